@@ -1,0 +1,297 @@
+//! The calibration document, `fluxcal/1`: what `fit-ortho`, `fit-tilt` and `calibrate` write
+//! and `apply` reads (JSON, snake_case field names, angles in degrees, fields in nT).
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{DocumentError, FitError};
+use crate::fit::{Correlation, Method, Termination};
+use crate::orthogonality::{
+    OrthogonalityFit, OrthogonalityModel, OrthogonalityModelKind, OrthogonalityStdErr,
+};
+use crate::stats::Spread;
+use crate::table::RejectedLine;
+use crate::tilt::{TiltAngles, TiltFit, TiltStdErr};
+
+/// The format this build writes and reads.
+pub const FORMAT: &str = "fluxcal/1";
+
+/// A calibration: the orthogonality correction, the tilt correction, or both.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationDocument {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// The orthogonality correction, applied first.
+    pub orthogonality: Option<OrthogonalitySection>,
+    /// The tilt correction, applied to orthogonality-corrected data.
+    pub tilt: Option<TiltSection>,
+}
+
+/// The orthogonality part of a [`CalibrationDocument`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OrthogonalitySection {
+    /// "angles" or "full".
+    pub model: OrthogonalityModelKind,
+    /// α, degrees.
+    pub alpha_deg: f64,
+    /// β, degrees.
+    pub beta_deg: f64,
+    /// γ, degrees.
+    pub gamma_deg: f64,
+    /// Gains (kx, ky, kz).
+    pub gains: [f64; 3],
+    /// Offsets (ox, oy, oz), nT.
+    pub offsets_nt: [f64; 3],
+    /// 1σ standard errors (0 for parameters the model fixes).
+    pub std_err: OrthogonalityStdErr,
+    /// Correlations between the free parameters.
+    #[serde(default)]
+    pub correlation: Correlation,
+    /// The total field the corrected |B| levels at, nT.
+    pub field_nt: f64,
+    /// The reference total field the fit was held to, nT, if any.
+    #[serde(default)]
+    pub reference_field_nt: Option<f64>,
+    /// "lm" or "paper-cg".
+    pub method: Method,
+    /// Samples used.
+    pub samples: usize,
+    /// Lines of the input file that were skipped, with the reason.
+    #[serde(default)]
+    pub rejected_lines: Vec<RejectedLine>,
+    /// |B| spread before the correction.
+    pub before: Spread,
+    /// |B| spread after the correction.
+    pub after: Spread,
+    /// Optimiser iterations.
+    pub iterations: usize,
+    /// Why the optimiser stopped.
+    pub termination: Termination,
+    /// Condition number of the start Jacobian.
+    #[serde(default)]
+    pub condition_number: f64,
+    /// Doubts about the result.
+    #[serde(default)]
+    pub warnings: Vec<String>,
+    /// Leave-one-out held-out |B| error RMS, nT, when it was computed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub held_out_rms_nt: Option<f64>,
+}
+
+/// The tilt part of a [`CalibrationDocument`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TiltSection {
+    /// θ, degrees.
+    pub theta_deg: f64,
+    /// φ, degrees.
+    pub phi_deg: f64,
+    /// 1σ standard errors.
+    pub std_err: TiltStdErr,
+    /// Correlation of θ and φ.
+    #[serde(default)]
+    pub correlation: Correlation,
+    /// Mean vertical field of the corrected turn, nT.
+    pub vertical_nt: f64,
+    /// "lm" or "paper-cg".
+    pub method: Method,
+    /// Samples used.
+    pub samples: usize,
+    /// Lines of the input file that were skipped, with the reason.
+    #[serde(default)]
+    pub rejected_lines: Vec<RejectedLine>,
+    /// Bz spread before the tilt correction (after the orthogonality correction).
+    pub before: Spread,
+    /// Bz spread after the tilt correction.
+    pub after: Spread,
+    /// Optimiser iterations.
+    pub iterations: usize,
+    /// Why the optimiser stopped.
+    pub termination: Termination,
+    /// Condition number of the start Jacobian.
+    #[serde(default)]
+    pub condition_number: f64,
+    /// Doubts about the result.
+    #[serde(default)]
+    pub warnings: Vec<String>,
+}
+
+impl OrthogonalitySection {
+    /// The section of a fit, with the input's rejected lines.
+    #[must_use]
+    pub fn from_fit(
+        fit: &OrthogonalityFit,
+        reference_field_nt: Option<f64>,
+        rejected_lines: Vec<RejectedLine>,
+    ) -> Self {
+        let m = &fit.model;
+        let r = &fit.report;
+        Self {
+            model: m.kind,
+            alpha_deg: m.alpha_deg,
+            beta_deg: m.beta_deg,
+            gamma_deg: m.gamma_deg,
+            gains: m.gains,
+            offsets_nt: m.offsets_nt,
+            std_err: fit.std_err,
+            correlation: fit.correlation.clone(),
+            field_nt: fit.field_nt,
+            reference_field_nt,
+            method: r.method,
+            samples: r.samples,
+            rejected_lines,
+            before: r.before,
+            after: r.after,
+            iterations: r.iterations,
+            termination: r.termination,
+            condition_number: r.condition_number,
+            warnings: r.warnings.clone(),
+            held_out_rms_nt: None,
+        }
+    }
+
+    /// The correction this section describes.
+    #[must_use]
+    pub fn model(&self) -> OrthogonalityModel {
+        OrthogonalityModel {
+            kind: self.model,
+            alpha_deg: self.alpha_deg,
+            beta_deg: self.beta_deg,
+            gamma_deg: self.gamma_deg,
+            gains: self.gains,
+            offsets_nt: self.offsets_nt,
+        }
+    }
+}
+
+impl TiltSection {
+    /// The section of a fit, with the input's rejected lines.
+    #[must_use]
+    pub fn from_fit(fit: &TiltFit, rejected_lines: Vec<RejectedLine>) -> Self {
+        let r = &fit.report;
+        Self {
+            theta_deg: fit.angles.theta_deg,
+            phi_deg: fit.angles.phi_deg,
+            std_err: fit.std_err,
+            correlation: fit.correlation.clone(),
+            vertical_nt: fit.vertical_nt,
+            method: r.method,
+            samples: r.samples,
+            rejected_lines,
+            before: r.before,
+            after: r.after,
+            iterations: r.iterations,
+            termination: r.termination,
+            condition_number: r.condition_number,
+            warnings: r.warnings.clone(),
+        }
+    }
+
+    /// The correction this section describes.
+    #[must_use]
+    pub fn angles(&self) -> TiltAngles {
+        TiltAngles {
+            theta_deg: self.theta_deg,
+            phi_deg: self.phi_deg,
+        }
+    }
+}
+
+impl CalibrationDocument {
+    /// A document with the given sections.
+    #[must_use]
+    pub fn new(orthogonality: Option<OrthogonalitySection>, tilt: Option<TiltSection>) -> Self {
+        Self {
+            format: FORMAT.to_string(),
+            orthogonality,
+            tilt,
+        }
+    }
+
+    /// Pretty JSON text of the document.
+    #[must_use]
+    pub fn to_json(&self) -> String {
+        // Serialising plain numbers, strings and vectors cannot fail.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Read a document, refusing other and newer formats with a clear reason.
+    ///
+    /// # Errors
+    /// [`DocumentError`] naming what is wrong.
+    pub fn from_json(text: &str) -> Result<Self, DocumentError> {
+        let value: serde_json::Value =
+            serde_json::from_str(text.trim_start_matches('\u{feff}')).map_err(|e| DocumentError::NotJson(e.to_string()))?;
+        let format = match value.get("format") {
+            Some(serde_json::Value::String(s)) => s.clone(),
+            Some(other) => {
+                return Err(DocumentError::BadField(format!(
+                    "\"format\" must be a string, got {other}"
+                )))
+            }
+            None => return Err(DocumentError::NoFormat),
+        };
+        if format != FORMAT {
+            let newer = format
+                .strip_prefix("fluxcal/")
+                .and_then(|v| v.parse::<u32>().ok())
+                .is_some_and(|v| v > 1);
+            return Err(if newer {
+                DocumentError::NewerFormat {
+                    found: format,
+                    supported: FORMAT,
+                }
+            } else {
+                DocumentError::UnknownFormat {
+                    found: format,
+                    supported: FORMAT,
+                }
+            });
+        }
+        let doc: CalibrationDocument =
+            serde_json::from_value(value).map_err(|e| DocumentError::BadField(e.to_string()))?;
+        if doc.orthogonality.is_none() && doc.tilt.is_none() {
+            return Err(DocumentError::Empty);
+        }
+        doc.validate()?;
+        Ok(doc)
+    }
+
+    fn validate(&self) -> Result<(), DocumentError> {
+        if let Some(o) = &self.orthogonality {
+            let m = o.model();
+            let all = [m.alpha_deg, m.beta_deg, m.gamma_deg]
+                .into_iter()
+                .chain(m.gains)
+                .chain(m.offsets_nt);
+            if all.into_iter().any(|v| !v.is_finite()) {
+                return Err(DocumentError::BadField(
+                    "an orthogonality parameter is not a finite number".into(),
+                ));
+            }
+            m.correction_matrix()?;
+        }
+        if let Some(t) = &self.tilt {
+            if !(t.theta_deg.is_finite() && t.phi_deg.is_finite()) {
+                return Err(DocumentError::BadField(
+                    "a tilt angle is not a finite number".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Apply the document to raw readings (nT): orthogonality first, then tilt.
+    ///
+    /// # Errors
+    /// [`FitError::InvalidModel`] when the orthogonality parameters cannot be inverted.
+    pub fn apply(&self, raw: &[Vector3<f64>]) -> Result<Vec<Vector3<f64>>, FitError> {
+        let mut b = match &self.orthogonality {
+            Some(o) => o.model().correct(raw)?,
+            None => raw.to_vec(),
+        };
+        if let Some(t) = &self.tilt {
+            b = t.angles().correct(&b);
+        }
+        Ok(b)
+    }
+}

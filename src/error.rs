@@ -1,0 +1,134 @@
+//! Why a fit refuses to run or to return a result.
+//!
+//! "Computed but doubtful" is not an error: it is a warning in the fit's report.
+
+/// A fit that could not be computed, with the reason in words a field engineer can act on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FitError {
+    /// Fewer samples than the model has parameters (plus one, so that a residual is left).
+    #[error("fewer samples than parameters: the {model} needs at least {need} samples, got {got}")]
+    TooFewSamples {
+        /// Which fit ("angles model", "full model", "tilt fit").
+        model: &'static str,
+        /// The least number of samples accepted.
+        need: usize,
+        /// The number of samples given.
+        got: usize,
+    },
+    /// A sample has a NaN or infinite component.
+    #[error("sample {index} has a non-finite value ({value}); remove it or fix the input")]
+    NonFinite {
+        /// 1-based index of the sample.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// The orthogonality problem is ill-conditioned: the attitudes do not span enough directions.
+    #[error("the attitudes cover too little of the sphere (condition number {condition:.1e}, limit {limit:.1e}); turn the sensor through more directions, including upside down")]
+    PoorCoverage {
+        /// Condition number of the column-scaled Jacobian at the start.
+        condition: f64,
+        /// The largest condition number accepted.
+        limit: f64,
+    },
+    /// The tilt run's Bz varies far more than a small tilt could explain.
+    #[error("the tilt run is not a rotation about Z on a level base: Bz varies by {bz_ptp_nt:.0} nT peak to peak while the horizontal field is {horizontal_nt:.0} nT, which would need a tilt of {implied_tilt_deg:.1} deg (limit {limit_deg:.1} deg); level the base and turn the sensor about its vertical axis only")]
+    NotAZRotation {
+        /// Peak-to-peak of Bz in the run, nT.
+        bz_ptp_nt: f64,
+        /// Mean horizontal field magnitude, nT.
+        horizontal_nt: f64,
+        /// Tilt that would explain the Bz variation, degrees.
+        implied_tilt_deg: f64,
+        /// Largest tilt accepted, degrees.
+        limit_deg: f64,
+    },
+    /// The horizontal magnitude changes too much for a pure rotation about Z.
+    #[error("the tilt run is not a rotation about Z: the horizontal field varies by {spread_percent:.1} % (limit {limit_percent:.1} %); keep the sensor on its level base and only turn it")]
+    HorizontalFieldVaries {
+        /// Peak-to-peak horizontal magnitude relative to its mean, percent.
+        spread_percent: f64,
+        /// Limit, percent.
+        limit_percent: f64,
+    },
+    /// The azimuths of the tilt run leave a gap.
+    #[error("the tilt run does not cover a full turn: there is a gap of {gap_deg:.0} deg in azimuth between {from_deg:.0} deg and {to_deg:.0} deg (limit {limit_deg:.0} deg); turn the sensor through a full 360 deg")]
+    IncompleteTurn {
+        /// Largest azimuth gap, degrees.
+        gap_deg: f64,
+        /// Azimuth where the gap starts, degrees.
+        from_deg: f64,
+        /// Azimuth where the gap ends, degrees.
+        to_deg: f64,
+        /// Largest gap accepted, degrees.
+        limit_deg: f64,
+    },
+    /// The horizontal field is too weak to define azimuths (sensor near vertical field).
+    #[error("the horizontal field is only {horizontal_nt:.0} nT, too weak to tell the azimuth; the tilt fit needs a horizontal field (not at a magnetic pole)")]
+    WeakHorizontalField {
+        /// Mean horizontal field magnitude, nT.
+        horizontal_nt: f64,
+    },
+    /// A reference field that is not a positive finite number.
+    #[error("the reference field must be a positive number of nT, got {0}")]
+    BadReferenceField(f64),
+    /// An option of the solver is out of its range.
+    #[error("invalid option: {0}")]
+    BadOption(String),
+    /// The paper-cg method is only defined for the paper's angle models.
+    #[error("the paper-cg method fits the paper's angles only; use --method lm for the full model")]
+    PaperCgNeedsAngles,
+    /// Model parameters outside the model's domain (e.g. sin²β + sin²γ ≥ 1, a zero gain).
+    #[error("the orthogonality parameters are invalid: {0}")]
+    InvalidModel(String),
+    /// The optimiser left the domain or produced non-finite values.
+    #[error("the {method} solver diverged after {iterations} iterations ({detail}); {hint}")]
+    Diverged {
+        /// Which solver.
+        method: &'static str,
+        /// Iterations done.
+        iterations: usize,
+        /// What happened.
+        detail: String,
+        /// What to try.
+        hint: &'static str,
+    },
+}
+
+/// Why a calibration document cannot be read or used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DocumentError {
+    /// Not JSON at all, or truncated.
+    #[error("the calibration document is not valid JSON: {0}")]
+    NotJson(String),
+    /// JSON without a "format" field.
+    #[error("this is not a fluxcal calibration document: it has no \"format\" field")]
+    NoFormat,
+    /// A later version of the format.
+    #[error("the calibration document is format {found}, newer than this fluxcal reads ({supported}); update fluxcal")]
+    NewerFormat {
+        /// The format the document declares.
+        found: String,
+        /// The format this build reads.
+        supported: &'static str,
+    },
+    /// Some other format string.
+    #[error("the calibration document's format is \"{found}\", not {supported}")]
+    UnknownFormat {
+        /// The format the document declares.
+        found: String,
+        /// The format this build reads.
+        supported: &'static str,
+    },
+    /// The right format but a missing or mistyped field.
+    #[error("the calibration document has a bad field: {0}")]
+    BadField(String),
+    /// Neither section present.
+    #[error("the calibration document holds neither an orthogonality nor a tilt correction")]
+    Empty,
+    /// Parameters that cannot be applied.
+    #[error("the calibration document cannot be applied: {0}")]
+    Invalid(#[from] FitError),
+}

@@ -1,0 +1,98 @@
+//! # fluxcal
+//!
+//! Calibration of triaxial fluxgate magnetometers: the orthogonality (non-orthogonal
+//! axes) correction, then the horizontal (tilt) correction, after Yan, Xiao & Zhang,
+//! *Horizontal Calibration to Triaxial Fluxgate Magnetometer* (2005).
+//!
+//! ## Conventions
+//! Fields are nT, angles are degrees in every interface (and say so: `alpha_deg`, `std_nt`).
+//!
+//! **Orthogonality.** Z is the reference axis. In the ideal orthogonal frame the sensor's
+//! axes are `e_z = (0, 0, 1)`, `e_x = (cos α, 0, −sin α)` and
+//! `e_y = (sin γ, √(1 − sin²β − sin²γ), sin β)`; `A` has rows e_x, e_y, e_z. The sensor
+//! reads `B1 = K·A·B + o` (`K = diag(kx, ky, kz)`, offsets `o` in nT) and the correction
+//! is `B = A⁻¹·K⁻¹·(B1 − o)`.
+//! - *angles* model (the paper's): `K = I`, `o = 0`; objective the variance of |B| over
+//!   samples at arbitrary attitudes in a constant field.
+//! - *full* model: gains and offsets too. Without a reference field `kz = 1` (gains are
+//!   relative to Z); with a reference total field F all three gains are fitted so that |B| = F.
+//!
+//! **Tilt.** The paper's eq. (1): `B1 = A0·B0`, θ between OX1 and OX0, φ between OY1 and OY0,
+//! ```text
+//!      | cos θ          0      −sin θ       |
+//! A0 = | −sin φ sin θ   cos φ  −sin φ cos θ |
+//!      | cos φ sin θ    sin φ   cos φ cos θ |
+//! ```
+//! corrected by eq. (2), `B = A0ᵀ·B1`; objective eq. (3), the variance of the corrected Bz
+//! over one turn about Z on a level base, of data already through the orthogonality correction.
+//!
+//! ## Example
+//! ```
+//! use fluxcal::{fit_orthogonality, fit_tilt, paper, OrthogonalityOptions, TiltOptions};
+//!
+//! let ortho = fit_orthogonality(&paper::table1(), &OrthogonalityOptions::default()).unwrap();
+//! assert!((ortho.model.alpha_deg - 0.5974).abs() < 1e-3);
+//! let tilt = fit_tilt(
+//!     &paper::table2(),
+//!     &TiltOptions { orthogonality: Some(ortho.model), ..TiltOptions::default() },
+//! )
+//! .unwrap();
+//! assert!(tilt.report.after.ptp_nt < 4.0);
+//! ```
+//!
+//! The core is plain Rust (no I/O, no wasm); `src/wasm.rs` and `src/bin/fluxcal.rs` are thin shells.
+
+pub mod document;
+pub mod error;
+pub mod fit;
+pub mod orthogonality;
+pub mod paper;
+pub mod paper_cg;
+pub mod serial;
+pub mod simulate;
+pub mod stats;
+pub mod table;
+pub mod tilt;
+
+pub use document::{CalibrationDocument, OrthogonalitySection, TiltSection, FORMAT};
+pub use error::{DocumentError, FitError};
+pub use fit::{Correlation, FitReport, LmSettings, Method, Termination, TraceStep};
+pub use nalgebra::Vector3;
+pub use orthogonality::{
+    fit_orthogonality, leave_one_out, HeldOut, OrthogonalityFit, OrthogonalityModel,
+    OrthogonalityModelKind, OrthogonalityOptions, OrthogonalityStdErr,
+};
+pub use paper_cg::PaperCgOptions;
+pub use simulate::{simulate, RunKind, SimulationOptions};
+pub use stats::Spread;
+pub use tilt::{azimuths_deg, fit_tilt, TiltAngles, TiltFit, TiltOptions, TiltStdErr};
+
+/// Zip three component columns (nT) into vectors.
+///
+/// # Errors
+/// [`FitError::BadOption`] when the columns differ in length.
+pub fn vectors_from_columns(x: &[f64], y: &[f64], z: &[f64]) -> Result<Vec<Vector3<f64>>, FitError> {
+    if x.len() != y.len() || x.len() != z.len() {
+        return Err(FitError::BadOption(format!(
+            "the x, y and z columns differ in length ({}, {}, {})",
+            x.len(),
+            y.len(),
+            z.len()
+        )));
+    }
+    Ok(x.iter()
+        .zip(y)
+        .zip(z)
+        .map(|((x, y), z)| Vector3::new(*x, *y, *z))
+        .collect())
+}
+
+/// Split vectors into three component columns (nT).
+#[must_use]
+pub fn columns_from_vectors(b: &[Vector3<f64>]) -> [Vec<f64>; 3] {
+    [
+        b.iter().map(|v| v.x).collect(),
+        b.iter().map(|v| v.y).collect(),
+        b.iter().map(|v| v.z).collect(),
+    ]
+}

@@ -1,0 +1,1 @@
+//! TEMPORARY: the serial line parser is being written in parallel.

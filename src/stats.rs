@@ -1,0 +1,91 @@
+//! Summary statistics of a residual series: the figures every fit reports.
+
+use serde::{Deserialize, Serialize};
+
+/// The spread of one quantity (|B| or Bz) over the samples of a fit.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Spread {
+    /// Population standard deviation (divided by N, as the paper's eq. 3), nT.
+    pub std_nt: f64,
+    /// Peak-to-peak range (maximum minus minimum), nT.
+    pub ptp_nt: f64,
+}
+
+impl Spread {
+    /// The spread of `values`; zero for an empty series.
+    #[must_use]
+    pub fn of(values: &[f64]) -> Spread {
+        Spread {
+            std_nt: variance(values).sqrt(),
+            ptp_nt: peak_to_peak(values),
+        }
+    }
+}
+
+/// Arithmetic mean; zero for an empty series.
+#[must_use]
+pub fn mean(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.iter().sum::<f64>() / values.len() as f64
+}
+
+/// Population variance (divided by N), the objective of the paper's eq. 3.
+#[must_use]
+pub fn variance(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let m = mean(values);
+    values.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / values.len() as f64
+}
+
+/// Maximum minus minimum; zero for an empty series.
+#[must_use]
+pub fn peak_to_peak(values: &[f64]) -> f64 {
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    if values.is_empty() {
+        0.0
+    } else {
+        hi - lo
+    }
+}
+
+/// Root mean square; zero for an empty series.
+#[must_use]
+pub fn rms(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    (values.iter().map(|v| v * v).sum::<f64>() / values.len() as f64).sqrt()
+}
+
+/// The sample standard deviation (divided by N − 1), used for Monte Carlo spreads.
+#[must_use]
+pub fn sample_std(values: &[f64]) -> f64 {
+    if values.len() < 2 {
+        return 0.0;
+    }
+    let n = values.len() as f64;
+    (variance(values) * n / (n - 1.0)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spread_of_a_known_series() {
+        let s = Spread::of(&[1.0, 2.0, 3.0, 4.0]);
+        assert!((s.std_nt - 1.25f64.sqrt()).abs() < 1e-15);
+        assert_eq!(s.ptp_nt, 3.0);
+        assert_eq!(Spread::of(&[]).ptp_nt, 0.0);
+        assert!((sample_std(&[1.0, 2.0, 3.0, 4.0]) - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
+        assert!((rms(&[3.0, 4.0]) - 12.5f64.sqrt()).abs() < 1e-15);
+    }
+}

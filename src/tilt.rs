@@ -1,0 +1,354 @@
+//! The horizontal (tilt) correction: the paper's eq. (1) and (2).
+//!
+//! `O−X1Y1Z1` is the sensor's (tilted) frame and `O−X0Y0Z0` the level one; OX1 lies in
+//! the X0OZ0 plane and OY0 in the Y1OZ1 plane; θ is the angle between OX1 and OX0,
+//! φ the angle between OY1 and OY0. The sensor reads `B1 = A0·B0` with (eq. 1)
+//!
+//! ```text
+//!      | cos θ          0      −sin θ       |
+//! A0 = | −sin φ sin θ   cos φ  −sin φ cos θ |
+//!      | cos φ sin θ    sin φ   cos φ cos θ |
+//! ```
+//!
+//! and the correction is `B = A0⁻¹·B1 = A0ᵀ·B1` (eq. 2; `A0` is a rotation).
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::FitError;
+use crate::fit::SpreadModel;
+
+/// The two horizontal error angles.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct TiltAngles {
+    /// θ: the angle between the sensor's X axis and the level X axis, degrees.
+    pub theta_deg: f64,
+    /// φ: the angle between the sensor's Y axis and the level Y axis, degrees.
+    pub phi_deg: f64,
+}
+
+impl TiltAngles {
+    /// The sensor's rotation `A0` of eq. (1).
+    #[must_use]
+    pub fn sensor_matrix(&self) -> Matrix3<f64> {
+        tilt_matrix(self.theta_deg.to_radians(), self.phi_deg.to_radians())
+    }
+
+    /// The correction matrix of eq. (2): `A0⁻¹ = A0ᵀ`.
+    #[must_use]
+    pub fn correction_matrix(&self) -> Matrix3<f64> {
+        self.sensor_matrix().transpose()
+    }
+
+    /// Level readings that have been through the orthogonality correction.
+    #[must_use]
+    pub fn correct(&self, b1: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+        let m = self.correction_matrix();
+        b1.iter().map(|b| m * b).collect()
+    }
+
+    /// What a tilted sensor reads for level fields `b0` (eq. 1).
+    #[must_use]
+    pub fn distort(&self, b0: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+        let m = self.sensor_matrix();
+        b0.iter().map(|b| m * b).collect()
+    }
+}
+
+fn tilt_matrix(theta: f64, phi: f64) -> Matrix3<f64> {
+    let (st, ct) = theta.sin_cos();
+    let (sp, cp) = phi.sin_cos();
+    #[rustfmt::skip]
+    let a = Matrix3::new(
+        ct, 0.0, -st,
+        -sp * st, cp, -sp * ct,
+        cp * st, sp, cp * ct,
+    );
+    a
+}
+
+/// Azimuth of each sample in the horizontal plane, `atan2(By, Bx)` in degrees, 0..360.
+#[must_use]
+pub fn azimuths_deg(b: &[Vector3<f64>]) -> Vec<f64> {
+    b.iter()
+        .map(|v| v.y.atan2(v.x).to_degrees().rem_euclid(360.0))
+        .collect()
+}
+
+/// The largest gap between consecutive azimuths around the circle: (gap, from, to), degrees.
+#[must_use]
+pub fn largest_azimuth_gap_deg(azimuths: &[f64]) -> (f64, f64, f64) {
+    let mut a: Vec<f64> = azimuths.iter().copied().filter(|v| v.is_finite()).collect();
+    if a.is_empty() {
+        return (360.0, 0.0, 360.0);
+    }
+    a.sort_by(f64::total_cmp);
+    let mut best = (a[0] + 360.0 - a[a.len() - 1], a[a.len() - 1], a[0]);
+    for w in a.windows(2) {
+        let gap = w[1] - w[0];
+        if gap > best.0 {
+            best = (gap, w[0], w[1]);
+        }
+    }
+    best
+}
+
+/// Bz after the tilt correction, as a function of (θ, φ) in radians: a [`SpreadModel`].
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct VerticalModel;
+
+/// Precomputed sines and cosines of [`VerticalModel`].
+pub(crate) struct VerticalAt {
+    st: f64,
+    ct: f64,
+    sp: f64,
+    cp: f64,
+}
+
+impl SpreadModel for VerticalModel {
+    type At = VerticalAt;
+
+    fn n_params(&self) -> usize {
+        2
+    }
+
+    fn at(&self, params: &[f64]) -> Result<VerticalAt, FitError> {
+        let (st, ct) = params[0].sin_cos();
+        let (sp, cp) = params[1].sin_cos();
+        Ok(VerticalAt { st, ct, sp, cp })
+    }
+
+    fn eval(&self, at: &VerticalAt, b: &Vector3<f64>, grad: Option<&mut [f64]>) -> f64 {
+        let VerticalAt { st, ct, sp, cp } = *at;
+        // Third row of eq. (2).
+        let bz = -st * b.x - sp * ct * b.y + cp * ct * b.z;
+        if let Some(g) = grad {
+            g[0] = -ct * b.x + sp * st * b.y - cp * st * b.z;
+            g[1] = -cp * ct * b.y - sp * ct * b.z;
+        }
+        bz
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_worked_example_of_eq_1() {
+        // The paper: B0 = (20000, 26000, 35000) nT gives (19816, 26000, 35104) for θ = 0.3°,
+        // and (20000, 25816, 35136) for φ = 0.3°.
+        let b0 = [Vector3::new(20000.0, 26000.0, 35000.0)];
+        let r = TiltAngles { theta_deg: 0.3, phi_deg: 0.0 }.distort(&b0)[0];
+        assert_eq!((r.x.round(), r.y.round(), r.z.round()), (19816.0, 26000.0, 35104.0));
+        let r = TiltAngles { theta_deg: 0.0, phi_deg: 0.3 }.distort(&b0)[0];
+        assert_eq!((r.x.round(), r.y.round(), r.z.round()), (20000.0, 25816.0, 35136.0));
+    }
+
+    #[test]
+    fn eq_2_is_the_inverse_of_eq_1() {
+        let t = TiltAngles { theta_deg: 0.7, phi_deg: -0.4 };
+        let p = t.correction_matrix() * t.sensor_matrix();
+        assert!((p - Matrix3::identity()).norm() < 1e-15);
+    }
+
+    #[test]
+    fn azimuth_gap_wraps_around() {
+        let (gap, from, to) = largest_azimuth_gap_deg(&[10.0, 100.0, 200.0, 300.0]);
+        assert_eq!((gap, from, to), (100.0, 100.0, 200.0));
+        let (gap, from, to) = largest_azimuth_gap_deg(&[30.0, 100.0, 170.0, 240.0]);
+        assert_eq!((gap, from, to), (150.0, 240.0, 30.0));
+    }
+}
+
+use crate::fit::{
+    check_conditioning, check_samples, correlation_warnings, reported_trace, run_method,
+    Correlation, FitReport, Level, LmSettings, Method,
+};
+use crate::orthogonality::OrthogonalityModel;
+use crate::paper_cg::PaperCgOptions;
+use crate::stats::{mean, peak_to_peak, Spread};
+
+/// Settings of [`fit_tilt`]; every threshold has a documented default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TiltOptions {
+    /// The orthogonality correction applied to the samples first; `None` = none.
+    pub orthogonality: Option<OrthogonalityModel>,
+    /// Which optimiser; default LM.
+    pub method: Method,
+    /// Largest tilt (degrees) the Bz variation of the run may imply; default 5.
+    pub max_tilt_deg: f64,
+    /// Largest peak-to-peak variation of the horizontal magnitude, percent of its mean; default 15.
+    pub max_horizontal_variation_percent: f64,
+    /// Largest gap in azimuth (degrees) for the run to count as a full turn; default 45.
+    pub max_azimuth_gap_deg: f64,
+    /// Largest condition number of the start Jacobian accepted; default 1e6.
+    pub max_condition: f64,
+    /// Angles above this (degrees) are reported as unusual; default 1 (the paper's bound).
+    pub max_plausible_angle_deg: f64,
+    /// LM tolerances.
+    pub lm: LmSettings,
+    /// Settings of the paper's CG method.
+    pub paper_cg: PaperCgOptions,
+}
+
+impl Default for TiltOptions {
+    fn default() -> Self {
+        Self {
+            orthogonality: None,
+            method: Method::Lm,
+            max_tilt_deg: 5.0,
+            max_horizontal_variation_percent: 15.0,
+            max_azimuth_gap_deg: 45.0,
+            max_condition: 1e6,
+            max_plausible_angle_deg: 1.0,
+            lm: LmSettings::default(),
+            paper_cg: PaperCgOptions::for_tilt(),
+        }
+    }
+}
+
+/// 1σ standard errors of [`TiltAngles`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct TiltStdErr {
+    /// Of θ, degrees.
+    pub theta_deg: f64,
+    /// Of φ, degrees.
+    pub phi_deg: f64,
+}
+
+/// The result of [`fit_tilt`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TiltFit {
+    /// The fitted horizontal error angles.
+    pub angles: TiltAngles,
+    /// Their 1σ standard errors.
+    pub std_err: TiltStdErr,
+    /// Correlation of θ and φ.
+    pub correlation: Correlation,
+    /// The level vertical field of the corrected run (mean Bz), nT.
+    pub vertical_nt: f64,
+    /// Iterations, termination, Bz spread before and after, warnings, trace.
+    pub report: FitReport,
+}
+
+/// Refuse a run that is not one level turn about Z.
+fn check_turn(b: &[Vector3<f64>], options: &TiltOptions) -> Result<(), FitError> {
+    let horizontal: Vec<f64> = b.iter().map(|v| v.x.hypot(v.y)).collect();
+    let h = mean(&horizontal);
+    let total = mean(&b.iter().map(|v| v.norm()).collect::<Vec<_>>());
+    if !(h > 0.02 * total) {
+        return Err(FitError::WeakHorizontalField { horizontal_nt: h });
+    }
+    let h_var = 100.0 * peak_to_peak(&horizontal) / h;
+    if h_var > options.max_horizontal_variation_percent {
+        return Err(FitError::HorizontalFieldVaries {
+            spread_percent: h_var,
+            limit_percent: options.max_horizontal_variation_percent,
+        });
+    }
+    let bz_ptp = peak_to_peak(&b.iter().map(|v| v.z).collect::<Vec<_>>());
+    let implied = (bz_ptp / (2.0 * h)).min(1.0).asin().to_degrees();
+    if implied > options.max_tilt_deg {
+        return Err(FitError::NotAZRotation {
+            bz_ptp_nt: bz_ptp,
+            horizontal_nt: h,
+            implied_tilt_deg: implied,
+            limit_deg: options.max_tilt_deg,
+        });
+    }
+    let (gap, from, to) = largest_azimuth_gap_deg(&azimuths_deg(b));
+    if gap > options.max_azimuth_gap_deg {
+        return Err(FitError::IncompleteTurn {
+            gap_deg: gap,
+            from_deg: from,
+            to_deg: to,
+            limit_deg: options.max_azimuth_gap_deg,
+        });
+    }
+    Ok(())
+}
+
+/// Fit the horizontal error angles to one turn about Z on a level base (eq. 3).
+///
+/// The samples are raw readings (nT); `options.orthogonality` is applied to them first.
+/// The start is the linear solution of `Bz1 ≈ c + θ·Bx1 + φ·By1`, then LM (or the paper's CG).
+///
+/// # Errors
+/// [`FitError::NonFinite`], [`FitError::TooFewSamples`], [`FitError::WeakHorizontalField`],
+/// [`FitError::HorizontalFieldVaries`], [`FitError::NotAZRotation`], [`FitError::IncompleteTurn`],
+/// [`FitError::PoorCoverage`], [`FitError::Diverged`], [`FitError::InvalidModel`].
+pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltFit, FitError> {
+    check_samples(samples, "tilt fit", 3)?;
+    let b = match &options.orthogonality {
+        Some(m) => m.correct(samples)?,
+        None => samples.to_vec(),
+    };
+    check_turn(&b, options)?;
+    let model = VerticalModel;
+    let start = [0.0, 0.0];
+    let condition = check_conditioning(&model, &b, Level::Free, &start, options.max_condition)?;
+    let to_reported = [180.0 / std::f64::consts::PI; 2];
+    let fit = run_method(
+        options.method,
+        &model,
+        &b,
+        Level::Free,
+        &start,
+        &options.lm,
+        &options.paper_cg,
+        &to_reported,
+    )?;
+    let angles = TiltAngles {
+        theta_deg: fit.params[0].to_degrees(),
+        phi_deg: fit.params[1].to_degrees(),
+    };
+    let before = Spread::of(&b.iter().map(|v| v.z).collect::<Vec<_>>());
+    let after = Spread::of(&angles.correct(&b).iter().map(|v| v.z).collect::<Vec<_>>());
+    let mut warnings = Vec::new();
+    if !fit.termination.was_successful() {
+        warnings.push(format!(
+            "the {} solver {}; the result may not be the minimum",
+            options.method.name(),
+            fit.termination
+        ));
+    }
+    for (name, value) in [("theta", angles.theta_deg), ("phi", angles.phi_deg)] {
+        if value.abs() > options.max_plausible_angle_deg {
+            warnings.push(format!(
+                "{name} = {value:.3} deg is larger than the usual horizontal error (< {} deg); check that the base was level",
+                options.max_plausible_angle_deg
+            ));
+        }
+    }
+    warnings.extend(correlation_warnings(&["theta_deg", "phi_deg"], &fit.correlation, 0.95));
+    if samples.len() < 9 {
+        warnings.push(format!(
+            "only {} samples in the turn; the standard errors are rough",
+            samples.len()
+        ));
+    }
+    Ok(TiltFit {
+        angles,
+        std_err: TiltStdErr {
+            theta_deg: fit.std_err[0].to_degrees(),
+            phi_deg: fit.std_err[1].to_degrees(),
+        },
+        correlation: Correlation {
+            parameters: vec!["theta_deg".into(), "phi_deg".into()],
+            matrix: fit.correlation,
+        },
+        vertical_nt: fit.level,
+        report: FitReport {
+            method: options.method,
+            samples: samples.len(),
+            iterations: fit.iterations,
+            termination: fit.termination,
+            before,
+            after,
+            condition_number: condition,
+            warnings,
+            trace: reported_trace(&fit.trace, &to_reported),
+        },
+    })
+}
