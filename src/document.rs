@@ -219,8 +219,8 @@ impl CalibrationDocument {
     /// # Errors
     /// [`DocumentError`] naming what is wrong.
     pub fn from_json(text: &str) -> Result<Self, DocumentError> {
-        let value: serde_json::Value =
-            serde_json::from_str(text.trim_start_matches('\u{feff}')).map_err(|e| DocumentError::NotJson(e.to_string()))?;
+        let value: serde_json::Value = serde_json::from_str(text.trim_start_matches('\u{feff}'))
+            .map_err(|e| DocumentError::NotJson(e.to_string()))?;
         let format = match value.get("format") {
             Some(serde_json::Value::String(s)) => s.clone(),
             Some(other) => {

@@ -77,7 +77,9 @@ pub enum FitError {
     #[error("invalid option: {0}")]
     BadOption(String),
     /// The paper-cg method is only defined for the paper's angle models.
-    #[error("the paper-cg method fits the paper's angles only; use --method lm for the full model")]
+    #[error(
+        "the paper-cg method fits the paper's angles only; use --method lm for the full model"
+    )]
     PaperCgNeedsAngles,
     /// Model parameters outside the model's domain (e.g. sin²β + sin²γ ≥ 1, a zero gain).
     #[error("the orthogonality parameters are invalid: {0}")]

@@ -214,7 +214,12 @@ pub(crate) struct LevelProblem<'a, M: SpreadModel> {
 }
 
 impl<'a, M: SpreadModel> LevelProblem<'a, M> {
-    pub(crate) fn new(model: &'a M, samples: &'a [Vector3<f64>], level: Level, start: &[f64]) -> Self {
+    pub(crate) fn new(
+        model: &'a M,
+        samples: &'a [Vector3<f64>],
+        level: Level,
+        start: &[f64],
+    ) -> Self {
         let mut x: Vec<f64> = start.to_vec();
         if level == Level::Free {
             let q = values(model, start, samples).unwrap_or_default();
@@ -282,7 +287,9 @@ impl<M: SpreadModel> LeastSquaresProblem<f64, Dyn, Dyn> for LevelProblem<'_, M> 
         let c = self.level_value();
         let r = DVector::from_iterator(
             self.samples.len(),
-            self.samples.iter().map(|s| self.model.eval(&at, s, None) - c),
+            self.samples
+                .iter()
+                .map(|s| self.model.eval(&at, s, None) - c),
         );
         r.iter().all(|v| v.is_finite()).then_some(r)
     }
@@ -323,7 +330,9 @@ pub(crate) fn covariance<M: SpreadModel>(
     problem: &LevelProblem<'_, M>,
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>), FitError> {
     let n = problem.n();
-    let (r, j) = problem.evaluate().ok_or_else(|| diverged("lm", 0, "the residuals at the optimum are not finite"))?;
+    let (r, j) = problem
+        .evaluate()
+        .ok_or_else(|| diverged("lm", 0, "the residuals at the optimum are not finite"))?;
     let dof = problem.samples.len().saturating_sub(j.ncols()).max(1);
     let s2 = r.norm_squared() / dof as f64;
     let jtj = j.transpose() * &j;
@@ -353,7 +362,11 @@ pub(crate) fn covariance<M: SpreadModel>(
     Ok((std_err, correlation))
 }
 
-pub(crate) fn diverged(method: &'static str, iterations: usize, detail: impl Into<String>) -> FitError {
+pub(crate) fn diverged(
+    method: &'static str,
+    iterations: usize,
+    detail: impl Into<String>,
+) -> FitError {
     FitError::Diverged {
         method,
         iterations,
@@ -427,7 +440,11 @@ pub(crate) fn fit_lm<M: SpreadModel>(
     start: &[f64],
     settings: &LmSettings,
 ) -> Result<SpreadFit, FitError> {
-    if !(settings.ftol >= 0.0 && settings.xtol >= 0.0 && settings.gtol >= 0.0 && settings.patience > 0) {
+    if !(settings.ftol >= 0.0
+        && settings.xtol >= 0.0
+        && settings.gtol >= 0.0
+        && settings.patience > 0)
+    {
         return Err(FitError::BadOption(
             "the LM tolerances must be zero or positive and patience at least 1".into(),
         ));
@@ -467,24 +484,29 @@ pub(crate) fn fit_lm<M: SpreadModel>(
     })
 }
 
+/// Which optimiser to run, with its settings.
+pub(crate) struct Solver<'a> {
+    pub method: Method,
+    pub lm: &'a LmSettings,
+    pub cg: &'a PaperCgOptions,
+}
+
 /// Run the chosen method; the paper's CG gets its standard errors from the same Jacobian.
 pub(crate) fn run_method<M: SpreadModel>(
-    method: Method,
+    solver: &Solver<'_>,
     model: &M,
     samples: &[Vector3<f64>],
     level: Level,
     start: &[f64],
-    lm: &LmSettings,
-    cg: &PaperCgOptions,
     to_reported: &[f64],
 ) -> Result<SpreadFit, FitError> {
-    match method {
+    match solver.method {
         Method::Lm => {
             let start = linearised_start(model, samples, level, start);
-            fit_lm(model, samples, level, &start, lm)
+            fit_lm(model, samples, level, &start, solver.lm)
         }
         Method::PaperCg => {
-            let cg_fit = crate::paper_cg::minimise(model, samples, start, cg, to_reported)?;
+            let cg_fit = crate::paper_cg::minimise(model, samples, start, solver.cg, to_reported)?;
             let problem = LevelProblem::new(model, samples, level, &cg_fit.params);
             let (std_err, correlation) = covariance(&problem)?;
             Ok(SpreadFit {
@@ -533,7 +555,10 @@ pub(crate) fn check_samples(
 ) -> Result<(), FitError> {
     for (i, s) in samples.iter().enumerate() {
         if let Some(&value) = s.iter().find(|v| !v.is_finite()) {
-            return Err(FitError::NonFinite { index: i + 1, value });
+            return Err(FitError::NonFinite {
+                index: i + 1,
+                value,
+            });
         }
     }
     let need = params + 1;
@@ -548,7 +573,11 @@ pub(crate) fn check_samples(
 }
 
 /// Warnings about strongly correlated parameter pairs.
-pub(crate) fn correlation_warnings(names: &[&str], correlation: &[Vec<f64>], limit: f64) -> Vec<String> {
+pub(crate) fn correlation_warnings(
+    names: &[&str],
+    correlation: &[Vec<f64>],
+    limit: f64,
+) -> Vec<String> {
     let mut out = Vec::new();
     for a in 0..names.len() {
         for b in a + 1..names.len() {

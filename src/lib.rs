@@ -71,7 +71,11 @@ pub use tilt::{azimuths_deg, fit_tilt, TiltAngles, TiltFit, TiltOptions, TiltStd
 ///
 /// # Errors
 /// [`FitError::BadOption`] when the columns differ in length.
-pub fn vectors_from_columns(x: &[f64], y: &[f64], z: &[f64]) -> Result<Vec<Vector3<f64>>, FitError> {
+pub fn vectors_from_columns(
+    x: &[f64],
+    y: &[f64],
+    z: &[f64],
+) -> Result<Vec<Vector3<f64>>, FitError> {
     if x.len() != y.len() || x.len() != z.len() {
         return Err(FitError::BadOption(format!(
             "the x, y and z columns differ in length ({}, {}, {})",

@@ -159,7 +159,7 @@ fn axis_matrix_rad(
     let (sb, cb) = beta.sin_cos();
     let (sg, cg) = gamma.sin_cos();
     let rest = 1.0 - sb * sb - sg * sg;
-    if !(rest > 0.0) || !alpha.is_finite() {
+    if rest.is_nan() || rest <= 0.0 || !alpha.is_finite() {
         return Err(FitError::InvalidModel(format!(
             "sin²β + sin²γ must be below 1 (β = {:.3} deg, γ = {:.3} deg)",
             beta.to_degrees(),
@@ -223,7 +223,9 @@ impl OrthoParam {
     /// Internal (radians, plain) to reported units (degrees, plain).
     pub(crate) fn to_reported(self) -> f64 {
         match self {
-            OrthoParam::Alpha | OrthoParam::Beta | OrthoParam::Gamma => 180.0 / std::f64::consts::PI,
+            OrthoParam::Alpha | OrthoParam::Beta | OrthoParam::Gamma => {
+                180.0 / std::f64::consts::PI
+            }
             _ => 1.0,
         }
     }
@@ -409,7 +411,7 @@ mod tests {
 
 use crate::fit::{
     check_conditioning, check_samples, correlation_warnings, reported_trace, run_method,
-    Correlation, FitReport, Level, LmSettings, Method,
+    Correlation, FitReport, Level, LmSettings, Method, Solver,
 };
 use crate::paper_cg::PaperCgOptions;
 use crate::stats::Spread;
@@ -536,16 +538,12 @@ pub fn fit_orthogonality(
     let start = model.params_of(&start_model);
     let condition = check_conditioning(&model, samples, level, &start, options.max_condition)?;
     let to_reported: Vec<f64> = model.free.iter().map(|p| p.to_reported()).collect();
-    let fit = run_method(
-        options.method,
-        &model,
-        samples,
-        level,
-        &start,
-        &options.lm,
-        &options.paper_cg,
-        &to_reported,
-    )?;
+    let solver = Solver {
+        method: options.method,
+        lm: &options.lm,
+        cg: &options.paper_cg,
+    };
+    let fit = run_method(&solver, &model, samples, level, &start, &to_reported)?;
     let fitted = model.model_at(&fit.params);
     let mut std_err = OrthogonalityStdErr::default();
     for ((p, e), s) in model.free.iter().zip(&fit.std_err).zip(&to_reported) {
@@ -591,7 +589,11 @@ pub fn fit_orthogonality(
             ));
         }
     }
-    warnings.extend(correlation_warnings(&names, &fit.correlation, options.max_correlation));
+    warnings.extend(correlation_warnings(
+        &names,
+        &fit.correlation,
+        options.max_correlation,
+    ));
     if samples.len() < 3 * n_params {
         warnings.push(format!(
             "only {} samples for {n_params} parameters; the standard errors are rough",
@@ -667,7 +669,13 @@ pub fn leave_one_out(
     let mut rest = Vec::with_capacity(samples.len());
     for i in 0..samples.len() {
         rest.clear();
-        rest.extend(samples.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, s)| *s));
+        rest.extend(
+            samples
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, s)| *s),
+        );
         let fit = fit_orthogonality(&rest, &options)?;
         let b = fit.model.correct(&samples[i..=i])?[0];
         errors_nt.push(b.norm() - fit.field_nt);

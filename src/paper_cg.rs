@@ -135,8 +135,12 @@ pub(crate) fn minimise<M: SpreadModel>(
     let n = model.n_params();
     let step = PaperCgOptions::per_param(&options.step, n, "step")?;
     let decay = PaperCgOptions::per_param(&options.decay, n, "decay")?;
-    if step.iter().chain(&decay).any(|v| !(v.is_finite() && *v >= 0.0))
-        || !(options.epsilon >= 0.0)
+    if step
+        .iter()
+        .chain(&decay)
+        .any(|v| !(v.is_finite() && *v >= 0.0))
+        || options.epsilon.is_nan()
+        || options.epsilon < 0.0
     {
         return Err(FitError::BadOption(
             "paper-cg step scales, decays and epsilon must be finite and not negative".into(),
@@ -151,9 +155,14 @@ pub(crate) fn minimise<M: SpreadModel>(
                 s.len()
             )))
         }
-        None => default_start.iter().zip(to_reported).map(|(v, s)| v * s).collect(),
+        None => default_start
+            .iter()
+            .zip(to_reported)
+            .map(|(v, s)| v * s)
+            .collect(),
     };
-    let internal = |x: &[f64]| -> Vec<f64> { x.iter().zip(to_reported).map(|(v, s)| v / s).collect() };
+    let internal =
+        |x: &[f64]| -> Vec<f64> { x.iter().zip(to_reported).map(|(v, s)| v / s).collect() };
     let (f0, mut g_prev) = objective_and_gradient(model, samples, &internal(&x), to_reported)?;
     let mut trace = vec![(f0, internal(&x))];
     let mut s: Vec<f64> = g_prev.iter().map(|g| -g).collect();
@@ -184,7 +193,11 @@ pub(crate) fn minimise<M: SpreadModel>(
             break;
         }
         let prev = norm(&g_prev);
-        let nu = if prev > 0.0 { (g_norm / prev).powi(2) } else { 0.0 };
+        let nu = if prev > 0.0 {
+            (g_norm / prev).powi(2)
+        } else {
+            0.0
+        };
         for i in 0..n {
             s[i] = -g[i] + nu * s[i];
         }

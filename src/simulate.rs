@@ -63,7 +63,9 @@ impl Default for SimulationOptions {
 /// [`FitError::InvalidModel`] for orthogonality parameters outside the model's domain.
 pub fn simulate(options: &SimulationOptions) -> Result<Vec<Vector3<f64>>, FitError> {
     if options.samples == 0 {
-        return Err(FitError::BadOption("simulate needs at least 1 sample".into()));
+        return Err(FitError::BadOption(
+            "simulate needs at least 1 sample".into(),
+        ));
     }
     if !(options.noise_nt.is_finite() && options.noise_nt >= 0.0) {
         return Err(FitError::BadOption(format!(

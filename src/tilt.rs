@@ -139,15 +139,32 @@ mod tests {
         // The paper: B0 = (20000, 26000, 35000) nT gives (19816, 26000, 35104) for θ = 0.3°,
         // and (20000, 25816, 35136) for φ = 0.3°.
         let b0 = [Vector3::new(20000.0, 26000.0, 35000.0)];
-        let r = TiltAngles { theta_deg: 0.3, phi_deg: 0.0 }.distort(&b0)[0];
-        assert_eq!((r.x.round(), r.y.round(), r.z.round()), (19816.0, 26000.0, 35104.0));
-        let r = TiltAngles { theta_deg: 0.0, phi_deg: 0.3 }.distort(&b0)[0];
-        assert_eq!((r.x.round(), r.y.round(), r.z.round()), (20000.0, 25816.0, 35136.0));
+        let r = TiltAngles {
+            theta_deg: 0.3,
+            phi_deg: 0.0,
+        }
+        .distort(&b0)[0];
+        assert_eq!(
+            (r.x.round(), r.y.round(), r.z.round()),
+            (19816.0, 26000.0, 35104.0)
+        );
+        let r = TiltAngles {
+            theta_deg: 0.0,
+            phi_deg: 0.3,
+        }
+        .distort(&b0)[0];
+        assert_eq!(
+            (r.x.round(), r.y.round(), r.z.round()),
+            (20000.0, 25816.0, 35136.0)
+        );
     }
 
     #[test]
     fn eq_2_is_the_inverse_of_eq_1() {
-        let t = TiltAngles { theta_deg: 0.7, phi_deg: -0.4 };
+        let t = TiltAngles {
+            theta_deg: 0.7,
+            phi_deg: -0.4,
+        };
         let p = t.correction_matrix() * t.sensor_matrix();
         assert!((p - Matrix3::identity()).norm() < 1e-15);
     }
@@ -163,7 +180,7 @@ mod tests {
 
 use crate::fit::{
     check_conditioning, check_samples, correlation_warnings, reported_trace, run_method,
-    Correlation, FitReport, Level, LmSettings, Method,
+    Correlation, FitReport, Level, LmSettings, Method, Solver,
 };
 use crate::orthogonality::OrthogonalityModel;
 use crate::paper_cg::PaperCgOptions;
@@ -237,7 +254,7 @@ fn check_turn(b: &[Vector3<f64>], options: &TiltOptions) -> Result<(), FitError>
     let horizontal: Vec<f64> = b.iter().map(|v| v.x.hypot(v.y)).collect();
     let h = mean(&horizontal);
     let total = mean(&b.iter().map(|v| v.norm()).collect::<Vec<_>>());
-    if !(h > 0.02 * total) {
+    if h.is_nan() || h <= 0.02 * total {
         return Err(FitError::WeakHorizontalField { horizontal_nt: h });
     }
     let h_var = 100.0 * peak_to_peak(&horizontal) / h;
@@ -289,16 +306,12 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
     let start = [0.0, 0.0];
     let condition = check_conditioning(&model, &b, Level::Free, &start, options.max_condition)?;
     let to_reported = [180.0 / std::f64::consts::PI; 2];
-    let fit = run_method(
-        options.method,
-        &model,
-        &b,
-        Level::Free,
-        &start,
-        &options.lm,
-        &options.paper_cg,
-        &to_reported,
-    )?;
+    let solver = Solver {
+        method: options.method,
+        lm: &options.lm,
+        cg: &options.paper_cg,
+    };
+    let fit = run_method(&solver, &model, &b, Level::Free, &start, &to_reported)?;
     let angles = TiltAngles {
         theta_deg: fit.params[0].to_degrees(),
         phi_deg: fit.params[1].to_degrees(),
@@ -321,7 +334,11 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
             ));
         }
     }
-    warnings.extend(correlation_warnings(&["theta_deg", "phi_deg"], &fit.correlation, 0.95));
+    warnings.extend(correlation_warnings(
+        &["theta_deg", "phi_deg"],
+        &fit.correlation,
+        0.95,
+    ));
     if samples.len() < 9 {
         warnings.push(format!(
             "only {} samples in the turn; the standard errors are rough",

@@ -1,1 +1,665 @@
-fn main(){}
+//! `fluxcal`: the command-line shell over the fluxcal core. It reads files, calls the core,
+//! prints; it computes nothing itself.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use fluxcal::table::{parse_table, ColumnSelector, RejectedLine, TableOptions, Units};
+use fluxcal::{
+    columns_from_vectors, fit_orthogonality, fit_tilt, leave_one_out, paper, simulate,
+    CalibrationDocument, Method, OrthogonalityFit, OrthogonalityModel, OrthogonalityModelKind,
+    OrthogonalityOptions, OrthogonalitySection, PaperCgOptions, RunKind, SimulationOptions,
+    TiltAngles, TiltFit, TiltOptions, TiltSection, Vector3,
+};
+
+#[derive(Parser)]
+#[command(
+    name = "fluxcal",
+    version,
+    about = "Orthogonality and horizontal (tilt) calibration of triaxial fluxgate magnetometers"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Fit the orthogonality correction to samples at arbitrary attitudes.
+    FitOrtho {
+        /// CSV/TSV/whitespace file of raw readings.
+        file: PathBuf,
+        #[command(flatten)]
+        ortho: OrthoArgs,
+        #[command(flatten)]
+        input: InputArgs,
+        /// Also compute the leave-one-out held-out |B| error (N extra fits).
+        #[arg(long)]
+        held_out: bool,
+        /// Print the fluxcal/1 calibration document instead of a summary.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Fit the tilt correction to one turn about Z on a level base.
+    FitTilt {
+        /// CSV/TSV/whitespace file of raw readings.
+        file: PathBuf,
+        /// A calibration document whose orthogonality part is applied first.
+        #[arg(long)]
+        calibration: Option<PathBuf>,
+        /// Optimiser: lm or paper-cg.
+        #[arg(long, default_value = "lm")]
+        method: Method,
+        #[command(flatten)]
+        cg: CgArgs,
+        #[command(flatten)]
+        input: InputArgs,
+        /// Print the fluxcal/1 calibration document instead of a summary.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Fit both corrections and write the calibration document.
+    Calibrate {
+        /// Samples at arbitrary attitudes (orthogonality step).
+        #[arg(long)]
+        ortho: PathBuf,
+        /// One turn on a level base (tilt step).
+        #[arg(long)]
+        tilt: PathBuf,
+        #[command(flatten)]
+        ortho_args: OrthoArgs,
+        #[command(flatten)]
+        input: InputArgs,
+        /// Where to write the document (default: standard output).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// Apply a calibration document to a file of raw readings.
+    Apply {
+        /// The calibration document.
+        #[arg(long)]
+        calibration: PathBuf,
+        /// CSV/TSV/whitespace file of raw readings.
+        file: PathBuf,
+        #[command(flatten)]
+        input: InputArgs,
+        /// Where to write the corrected CSV (default: standard output).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// The paper's Tables 1 and 2: the paper's figures and fluxcal's side by side.
+    Demo,
+    /// Write seeded synthetic readings from a sensor with known errors.
+    Simulate(SimulateArgs),
+}
+
+#[derive(Args)]
+struct OrthoArgs {
+    /// Orthogonality model: angles (the paper's) or full (angles, gains, offsets).
+    #[arg(long, default_value = "angles")]
+    model: OrthogonalityModelKind,
+    /// Optimiser: lm or paper-cg.
+    #[arg(long, default_value = "lm")]
+    method: Method,
+    /// A known total field, nT (e.g. from a proton magnetometer); the full model then fits all three gains.
+    #[arg(long, value_name = "NT")]
+    reference_field: Option<f64>,
+    #[command(flatten)]
+    cg: CgArgs,
+}
+
+#[derive(Args)]
+struct CgArgs {
+    /// paper-cg step scales a,b[,…] (deg²/nT²), one or one per parameter.
+    #[arg(long, value_delimiter = ',')]
+    cg_step: Option<Vec<f64>>,
+    /// paper-cg step decays ρ1,ρ2[,…], one or one per parameter.
+    #[arg(long, value_delimiter = ',')]
+    cg_decay: Option<Vec<f64>>,
+    /// paper-cg stopping tolerance on the gradient norm, nT²/deg.
+    #[arg(long)]
+    cg_epsilon: Option<f64>,
+    /// paper-cg iteration limit.
+    #[arg(long)]
+    cg_max_iterations: Option<usize>,
+}
+
+impl CgArgs {
+    fn apply(&self, mut o: PaperCgOptions) -> PaperCgOptions {
+        if let Some(s) = &self.cg_step {
+            o.step.clone_from(s);
+        }
+        if let Some(d) = &self.cg_decay {
+            o.decay.clone_from(d);
+        }
+        if let Some(e) = self.cg_epsilon {
+            o.epsilon = e;
+        }
+        if let Some(m) = self.cg_max_iterations {
+            o.max_iterations = m;
+        }
+        o
+    }
+}
+
+#[derive(Args)]
+struct InputArgs {
+    /// Units of the file: nT, uT, mG or G (default: from the header, else nT).
+    #[arg(long)]
+    units: Option<Units>,
+    /// The x, y, z columns by header name or 1-based number, e.g. bx,by,bz or 2,3,4.
+    #[arg(long, value_delimiter = ',', num_args = 3)]
+    columns: Option<Vec<String>>,
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    /// attitudes (for fit-ortho) or level-turn (for fit-tilt).
+    #[arg(long, default_value = "attitudes")]
+    run: String,
+    /// Number of samples.
+    #[arg(long, default_value_t = 100)]
+    samples: usize,
+    /// Ambient field in the level frame, nT.
+    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [20000.0, 26000.0, 35000.0])]
+    field_nt: Vec<f64>,
+    /// α, degrees.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    alpha_deg: f64,
+    /// β, degrees.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    beta_deg: f64,
+    /// γ, degrees.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    gamma_deg: f64,
+    /// Gains kx,ky,kz.
+    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [1.0, 1.0, 1.0])]
+    gains: Vec<f64>,
+    /// Offsets ox,oy,oz, nT.
+    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [0.0, 0.0, 0.0], allow_hyphen_values = true)]
+    offsets_nt: Vec<f64>,
+    /// θ, degrees.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    theta_deg: f64,
+    /// φ, degrees.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    phi_deg: f64,
+    /// White noise per component, nT (1σ).
+    #[arg(long, default_value_t = 1.0)]
+    noise_nt: f64,
+    /// Random seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Where to write the CSV (default: standard output).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+}
+
+/// A failure with its one-line reason.
+struct Failure(String);
+
+impl<E: std::fmt::Display> From<E> for Failure {
+    fn from(e: E) -> Self {
+        Failure(e.to_string())
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure(msg)) => {
+            eprintln!("fluxcal: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(command: Command) -> Result<(), Failure> {
+    match command {
+        Command::FitOrtho {
+            file,
+            ortho,
+            input,
+            held_out,
+            json,
+        } => {
+            let (samples, rejected) = read_samples(&file, &input)?;
+            let options = ortho_options(&ortho);
+            let fit = fit_orthogonality(&samples, &options).map_err(|e| in_file(&file, e))?;
+            let mut section =
+                OrthogonalitySection::from_fit(&fit, options.reference_field_nt, rejected);
+            if held_out {
+                section.held_out_rms_nt = Some(leave_one_out(&samples, &options)?.rms_nt);
+            }
+            if json {
+                println!(
+                    "{}",
+                    CalibrationDocument::new(Some(section), None).to_json()
+                );
+            } else {
+                print_rejected(&file, &section.rejected_lines);
+                print_ortho(&fit, section.held_out_rms_nt);
+            }
+        }
+        Command::FitTilt {
+            file,
+            calibration,
+            method,
+            cg,
+            input,
+            json,
+        } => {
+            let ortho_section = match &calibration {
+                Some(p) => read_document(p)?.orthogonality,
+                None => None,
+            };
+            let (samples, rejected) = read_samples(&file, &input)?;
+            let options = TiltOptions {
+                orthogonality: ortho_section.as_ref().map(OrthogonalitySection::model),
+                method,
+                paper_cg: cg.apply(PaperCgOptions::for_tilt()),
+                ..TiltOptions::default()
+            };
+            let fit = fit_tilt(&samples, &options).map_err(|e| in_file(&file, e))?;
+            if json {
+                let doc = CalibrationDocument::new(
+                    ortho_section,
+                    Some(TiltSection::from_fit(&fit, rejected)),
+                );
+                println!("{}", doc.to_json());
+            } else {
+                print_rejected(&file, &rejected);
+                print_tilt(&fit);
+            }
+        }
+        Command::Calibrate {
+            ortho,
+            tilt,
+            ortho_args,
+            input,
+            output,
+        } => {
+            let (ortho_samples, ortho_rejected) = read_samples(&ortho, &input)?;
+            let options = ortho_options(&ortho_args);
+            let o = fit_orthogonality(&ortho_samples, &options).map_err(|e| in_file(&ortho, e))?;
+            let (tilt_samples, tilt_rejected) = read_samples(&tilt, &input)?;
+            let t = fit_tilt(
+                &tilt_samples,
+                &TiltOptions {
+                    orthogonality: Some(o.model),
+                    method: ortho_args.method,
+                    paper_cg: ortho_args.cg.apply(PaperCgOptions::for_tilt()),
+                    ..TiltOptions::default()
+                },
+            )
+            .map_err(|e| in_file(&tilt, e))?;
+            print_rejected(&ortho, &ortho_rejected);
+            print_rejected(&tilt, &tilt_rejected);
+            let doc = CalibrationDocument::new(
+                Some(OrthogonalitySection::from_fit(
+                    &o,
+                    options.reference_field_nt,
+                    ortho_rejected,
+                )),
+                Some(TiltSection::from_fit(&t, tilt_rejected)),
+            );
+            write_output(output.as_deref(), &(doc.to_json() + "\n"))?;
+            if output.is_some() {
+                print_ortho(&o, None);
+                print_tilt(&t);
+            }
+        }
+        Command::Apply {
+            calibration,
+            file,
+            input,
+            output,
+        } => {
+            let doc = read_document(&calibration)?;
+            let (samples, rejected) = read_samples(&file, &input)?;
+            print_rejected(&file, &rejected);
+            let corrected = doc.apply(&samples)?;
+            let mut csv = String::from("bx_nt,by_nt,bz_nt,total_nt\n");
+            for b in &corrected {
+                csv.push_str(&format!("{},{},{},{}\n", b.x, b.y, b.z, b.norm()));
+            }
+            write_output(output.as_deref(), &csv)?;
+        }
+        Command::Demo => demo()?,
+        Command::Simulate(args) => {
+            let run = match args.run.as_str() {
+                "attitudes" => RunKind::Attitudes,
+                "level-turn" => RunKind::LevelTurn,
+                other => {
+                    return Err(Failure(format!(
+                        "unknown run \"{other}\"; use attitudes or level-turn"
+                    )))
+                }
+            };
+            let options = SimulationOptions {
+                run,
+                samples: args.samples,
+                field_nt: [args.field_nt[0], args.field_nt[1], args.field_nt[2]],
+                orthogonality: OrthogonalityModel {
+                    kind: OrthogonalityModelKind::Full,
+                    alpha_deg: args.alpha_deg,
+                    beta_deg: args.beta_deg,
+                    gamma_deg: args.gamma_deg,
+                    gains: [args.gains[0], args.gains[1], args.gains[2]],
+                    offsets_nt: [args.offsets_nt[0], args.offsets_nt[1], args.offsets_nt[2]],
+                },
+                tilt: TiltAngles {
+                    theta_deg: args.theta_deg,
+                    phi_deg: args.phi_deg,
+                },
+                noise_nt: args.noise_nt,
+                seed: args.seed,
+            };
+            let raw = simulate(&options)?;
+            let mut csv = format!(
+                "# fluxcal simulate --run {} --samples {} --alpha-deg {} --beta-deg {} --gamma-deg {} --gains {:?} --offsets-nt {:?} --theta-deg {} --phi-deg {} --noise-nt {} --seed {}\nbx,by,bz\n",
+                args.run, args.samples, args.alpha_deg, args.beta_deg, args.gamma_deg, args.gains, args.offsets_nt, args.theta_deg, args.phi_deg, args.noise_nt, args.seed
+            );
+            let [x, y, z] = columns_from_vectors(&raw);
+            for i in 0..raw.len() {
+                csv.push_str(&format!("{:.3},{:.3},{:.3}\n", x[i], y[i], z[i]));
+            }
+            write_output(args.output.as_deref(), &csv)?;
+        }
+    }
+    Ok(())
+}
+
+fn ortho_options(a: &OrthoArgs) -> OrthogonalityOptions {
+    OrthogonalityOptions {
+        model: a.model,
+        method: a.method,
+        reference_field_nt: a.reference_field,
+        paper_cg: a.cg.apply(PaperCgOptions::for_orthogonality()),
+        ..OrthogonalityOptions::default()
+    }
+}
+
+fn in_file(path: &Path, e: impl std::fmt::Display) -> Failure {
+    Failure(format!("{}: {e}", path.display()))
+}
+
+fn read_text(path: &Path) -> Result<String, Failure> {
+    let bytes =
+        std::fs::read(path).map_err(|e| in_file(path, format!("cannot read the file: {e}")))?;
+    // Invalid UTF-8 is kept (replaced) so that the parser can name the bad lines.
+    Ok(String::from_utf8(bytes)
+        .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned()))
+}
+
+fn read_samples(
+    path: &Path,
+    input: &InputArgs,
+) -> Result<(Vec<Vector3<f64>>, Vec<RejectedLine>), Failure> {
+    let text = read_text(path)?;
+    let columns = input.columns.as_ref().map(|c| {
+        let sel = |s: &String| match s.trim().parse::<usize>() {
+            Ok(i) => ColumnSelector::Index(i),
+            Err(_) => ColumnSelector::Name(s.trim().to_string()),
+        };
+        [sel(&c[0]), sel(&c[1]), sel(&c[2])]
+    });
+    let table = parse_table(
+        &text,
+        &TableOptions {
+            columns,
+            units: input.units,
+        },
+    )
+    .map_err(|e| in_file(path, e))?;
+    let samples = fluxcal::vectors_from_columns(&table.x_nt, &table.y_nt, &table.z_nt)?;
+    Ok((samples, table.rejected_lines))
+}
+
+fn read_document(path: &Path) -> Result<CalibrationDocument, Failure> {
+    CalibrationDocument::from_json(&read_text(path)?).map_err(|e| in_file(path, e))
+}
+
+fn write_output(path: Option<&Path>, text: &str) -> Result<(), Failure> {
+    match path {
+        Some(p) => {
+            std::fs::write(p, text).map_err(|e| in_file(p, format!("cannot write the file: {e}")))
+        }
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+fn print_rejected(path: &Path, rejected: &[RejectedLine]) {
+    for r in rejected {
+        eprintln!(
+            "fluxcal: {} line {}: skipped: {}",
+            path.display(),
+            r.line,
+            r.reason
+        );
+    }
+}
+
+fn print_ortho(fit: &OrthogonalityFit, held_out: Option<f64>) {
+    let m = &fit.model;
+    let e = &fit.std_err;
+    let r = &fit.report;
+    println!(
+        "orthogonality ({} model, {}, {} samples)",
+        match m.kind {
+            OrthogonalityModelKind::Angles => "angles",
+            OrthogonalityModelKind::Full => "full",
+        },
+        r.method.name(),
+        r.samples
+    );
+    println!("  alpha_deg  {:>12.5} ± {:.5}", m.alpha_deg, e.alpha_deg);
+    println!("  beta_deg   {:>12.5} ± {:.5}", m.beta_deg, e.beta_deg);
+    println!("  gamma_deg  {:>12.5} ± {:.5}", m.gamma_deg, e.gamma_deg);
+    if m.kind == OrthogonalityModelKind::Full {
+        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+            println!("  k{axis}         {:>12.6} ± {:.6}", m.gains[i], e.gains[i]);
+        }
+        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+            println!(
+                "  o{axis}_nt      {:>12.2} ± {:.2}",
+                m.offsets_nt[i], e.offsets_nt[i]
+            );
+        }
+    }
+    println!(
+        "  |B| std    {:>9.2} nT -> {:.2} nT",
+        r.before.std_nt, r.after.std_nt
+    );
+    println!(
+        "  |B| ptp    {:>9.2} nT -> {:.2} nT",
+        r.before.ptp_nt, r.after.ptp_nt
+    );
+    if let Some(h) = held_out {
+        println!("  held-out |B| error RMS (leave-one-out) {h:.2} nT");
+    }
+    println!("  {} iterations, {}", r.iterations, r.termination);
+    for w in &r.warnings {
+        println!("  warning: {w}");
+    }
+}
+
+fn print_tilt(fit: &TiltFit) {
+    let r = &fit.report;
+    println!("tilt ({}, {} samples)", r.method.name(), r.samples);
+    println!(
+        "  theta_deg  {:>12.5} ± {:.5}",
+        fit.angles.theta_deg, fit.std_err.theta_deg
+    );
+    println!(
+        "  phi_deg    {:>12.5} ± {:.5}",
+        fit.angles.phi_deg, fit.std_err.phi_deg
+    );
+    println!(
+        "  Bz std     {:>9.2} nT -> {:.2} nT",
+        r.before.std_nt, r.after.std_nt
+    );
+    println!(
+        "  Bz ptp     {:>9.2} nT -> {:.2} nT",
+        r.before.ptp_nt, r.after.ptp_nt
+    );
+    println!("  {} iterations, {}", r.iterations, r.termination);
+    for w in &r.warnings {
+        println!("  warning: {w}");
+    }
+}
+
+fn demo() -> Result<(), Failure> {
+    let t1 = paper::table1();
+    let t2 = paper::table2();
+    let lm = fit_orthogonality(&t1, &OrthogonalityOptions::default())?;
+    let cg = fit_orthogonality(
+        &t1,
+        &OrthogonalityOptions {
+            method: Method::PaperCg,
+            ..OrthogonalityOptions::default()
+        },
+    )?;
+    let spread =
+        |b: &[Vector3<f64>]| fluxcal::Spread::of(&b.iter().map(|v| v.norm()).collect::<Vec<_>>());
+    let paper_after = spread(&paper::PAPER_ORTHOGONALITY.correct(&t1)?);
+    println!("fluxcal demo: the paper's Tables 1 and 2 (Yan, Xiao & Zhang 2005)\n");
+    println!(
+        "Orthogonality, angles model, Table 1 ({} attitudes)",
+        t1.len()
+    );
+    println!(
+        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+        "", "paper", "fluxcal lm", "±1σ", "paper-cg"
+    );
+    for (name, p, a, e, c) in [
+        (
+            "alpha_deg",
+            paper::PAPER_ORTHOGONALITY.alpha_deg,
+            lm.model.alpha_deg,
+            lm.std_err.alpha_deg,
+            cg.model.alpha_deg,
+        ),
+        (
+            "beta_deg",
+            paper::PAPER_ORTHOGONALITY.beta_deg,
+            lm.model.beta_deg,
+            lm.std_err.beta_deg,
+            cg.model.beta_deg,
+        ),
+        (
+            "gamma_deg",
+            paper::PAPER_ORTHOGONALITY.gamma_deg,
+            lm.model.gamma_deg,
+            lm.std_err.gamma_deg,
+            cg.model.gamma_deg,
+        ),
+    ] {
+        println!("  {name:<14}{p:>12.4}{a:>14.5}{e:>10.4}{c:>14.5}");
+    }
+    let b = &lm.report.before;
+    println!(
+        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+        "|B| std nT",
+        format!("{:.1}->{:.1}", b.std_nt, paper_after.std_nt),
+        format!("{:.1}->{:.1}", b.std_nt, lm.report.after.std_nt),
+        "",
+        format!("{:.1}", cg.report.after.std_nt)
+    );
+    println!(
+        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+        "|B| ptp nT",
+        format!("{:.1}->{:.1}", b.ptp_nt, paper_after.ptp_nt),
+        format!("{:.1}->{:.1}", b.ptp_nt, lm.report.after.ptp_nt),
+        "",
+        format!("{:.1}", cg.report.after.ptp_nt)
+    );
+    println!(
+        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+        "iterations", "-", lm.report.iterations, "", cg.report.iterations
+    );
+
+    let tilt_lm = fit_tilt(
+        &t2,
+        &TiltOptions {
+            orthogonality: Some(lm.model),
+            ..TiltOptions::default()
+        },
+    )?;
+    let tilt_cg = fit_tilt(
+        &t2,
+        &TiltOptions {
+            orthogonality: Some(lm.model),
+            method: Method::PaperCg,
+            ..TiltOptions::default()
+        },
+    )?;
+    let ortho_t2 = lm.model.correct(&t2)?;
+    let bz = |b: &[Vector3<f64>]| fluxcal::Spread::of(&b.iter().map(|v| v.z).collect::<Vec<_>>());
+    let paper_tilt_after = bz(&paper::PAPER_TILT.correct(&ortho_t2));
+    let tb = &tilt_lm.report.before;
+    println!(
+        "\nTilt, Table 2 ({} samples of one level turn), after the orthogonality correction",
+        t2.len()
+    );
+    println!(
+        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+        "", "paper", "fluxcal lm", "±1σ", "paper-cg"
+    );
+    println!(
+        "  {:<14}{:>12.4}{:>14.5}{:>10.5}{:>14.5}",
+        "theta_deg",
+        paper::PAPER_TILT.theta_deg,
+        tilt_lm.angles.theta_deg,
+        tilt_lm.std_err.theta_deg,
+        tilt_cg.angles.theta_deg
+    );
+    println!(
+        "  {:<14}{:>12.4}{:>14.5}{:>10.5}{:>14.5}",
+        "phi_deg",
+        paper::PAPER_TILT.phi_deg,
+        tilt_lm.angles.phi_deg,
+        tilt_lm.std_err.phi_deg,
+        tilt_cg.angles.phi_deg
+    );
+    println!(
+        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+        "Bz std nT",
+        format!("{:.1}->{:.1}", tb.std_nt, paper_tilt_after.std_nt),
+        format!("{:.1}->{:.2}", tb.std_nt, tilt_lm.report.after.std_nt),
+        "",
+        format!("{:.2}", tilt_cg.report.after.std_nt)
+    );
+    println!(
+        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+        "Bz ptp nT",
+        format!("{:.0}->{:.1}", tb.ptp_nt, paper_tilt_after.ptp_nt),
+        format!("{:.0}->{:.2}", tb.ptp_nt, tilt_lm.report.after.ptp_nt),
+        "",
+        format!("{:.2}", tilt_cg.report.after.ptp_nt)
+    );
+    println!(
+        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+        "iterations", "-", tilt_lm.report.iterations, "", tilt_cg.report.iterations
+    );
+    println!("  The paper's (theta, phi) leave {:.0} nT peak to peak in Bz; the minimum of its own eq. (3) lies at ({:.4}, {:.4}) deg.", paper_tilt_after.ptp_nt, tilt_lm.angles.theta_deg, tilt_lm.angles.phi_deg);
+
+    let full_options = OrthogonalityOptions {
+        model: OrthogonalityModelKind::Full,
+        ..OrthogonalityOptions::default()
+    };
+    let full = fit_orthogonality(&t1, &full_options)?;
+    let held_full = leave_one_out(&t1, &full_options)?;
+    let held_angles = leave_one_out(&t1, &OrthogonalityOptions::default())?;
+    println!("\nBeyond the paper: the full model (angles, gains, offsets) on Table 1");
+    println!("  |B| std {:.2} nT (angles model {:.1} nT); held-out |B| error RMS (leave-one-out) {:.2} nT (angles model {:.1} nT)",
+        full.report.after.std_nt, lm.report.after.std_nt, held_full.rms_nt, held_angles.rms_nt);
+    println!("  offsets ({:.0}, {:.0}, {:.0}) nT: the paper's 3-angle model absorbs offsets it does not model.",
+        full.model.offsets_nt[0], full.model.offsets_nt[1], full.model.offsets_nt[2]);
+    Ok(())
+}
