@@ -605,3 +605,50 @@ pub(crate) fn reported_trace(trace: &[(f64, Vec<f64>)], to_reported: &[f64]) -> 
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::orthogonality::{MagnitudeModel, OrthogonalityModelKind};
+    use crate::tilt::VerticalModel;
+
+    fn check_jacobian<M: SpreadModel>(model: &M, level: Level, params: &[f64], what: &str) {
+        let samples = crate::paper::table1();
+        let mut problem = LevelProblem::new(model, &samples, level, params);
+        let analytic = problem.jacobian().unwrap();
+        let numeric = levenberg_marquardt::differentiate_numerically(&mut problem).unwrap();
+        for c in 0..analytic.ncols() {
+            let scale = analytic.column(c).amax().max(1e-12);
+            let err = (analytic.column(c) - numeric.column(c)).amax() / scale;
+            assert!(
+                err < 1e-6,
+                "{what}: column {c} differs by {err:e} (relative)"
+            );
+        }
+    }
+
+    #[test]
+    fn analytic_jacobians_match_finite_differences() {
+        let angles = MagnitudeModel::for_kind(OrthogonalityModelKind::Angles, false);
+        let p = [0.01, -0.013, -0.002];
+        check_jacobian(&angles, Level::Free, &p, "angles");
+        check_jacobian(&angles, Level::Fixed(49000.0), &p, "angles, reference");
+        let full = MagnitudeModel::for_kind(OrthogonalityModelKind::Full, false);
+        let p = [0.01, -0.013, -0.002, 1.01, 0.99, -300.0, 250.0, 120.0];
+        check_jacobian(&full, Level::Free, &p, "full");
+        let full_ref = MagnitudeModel::for_kind(OrthogonalityModelKind::Full, true);
+        let p = [
+            0.01, -0.013, -0.002, 1.01, 0.99, 1.003, -300.0, 250.0, 120.0,
+        ];
+        check_jacobian(&full_ref, Level::Fixed(49000.0), &p, "full, reference");
+        check_jacobian(&VerticalModel, Level::Free, &[0.005, -0.002], "tilt");
+    }
+
+    #[test]
+    fn condition_number_sees_a_degenerate_problem() {
+        let j = DMatrix::from_row_slice(3, 2, &[1.0, 2.0, 2.0, 4.0, 3.0, 6.0]);
+        assert!(condition_number(&j) > 1e12);
+        let j = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 5.0]);
+        assert!((condition_number(&j) - 1.0).abs() < 1e-12);
+    }
+}

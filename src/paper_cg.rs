@@ -179,6 +179,15 @@ pub(crate) fn minimise<M: SpreadModel>(
         }
         let (f, g) = objective_and_gradient(model, samples, &internal(&x), to_reported)
             .map_err(|e| diverged("paper-cg", iterations, e.to_string()))?;
+        // Every parameter of the paper's models is an angle, and the paper's problem lives in
+        // (−90°, 90°), where the sines are monotonic.
+        if let Some(v) = x.iter().find(|v| v.abs() >= 90.0) {
+            return Err(diverged(
+                "paper-cg",
+                iterations,
+                format!("an angle reached {v:.1} deg, outside (-90, 90) deg"),
+            ));
+        }
         if !f.is_finite() || g.iter().any(|v| !v.is_finite()) || f > 1e6 * f0.max(1.0) {
             return Err(diverged(
                 "paper-cg",

@@ -149,7 +149,7 @@ struct InputArgs {
     #[arg(long)]
     units: Option<Units>,
     /// The x, y, z columns by header name or 1-based number, e.g. bx,by,bz or 2,3,4.
-    #[arg(long, value_delimiter = ',', num_args = 3)]
+    #[arg(long, value_delimiter = ',')]
     columns: Option<Vec<String>>,
 }
 
@@ -162,7 +162,7 @@ struct SimulateArgs {
     #[arg(long, default_value_t = 100)]
     samples: usize,
     /// Ambient field in the level frame, nT.
-    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [20000.0, 26000.0, 35000.0])]
+    #[arg(long, value_delimiter = ',', default_values_t = [20000.0, 26000.0, 35000.0])]
     field_nt: Vec<f64>,
     /// α, degrees.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
@@ -174,10 +174,10 @@ struct SimulateArgs {
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     gamma_deg: f64,
     /// Gains kx,ky,kz.
-    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [1.0, 1.0, 1.0])]
+    #[arg(long, value_delimiter = ',', default_values_t = [1.0, 1.0, 1.0])]
     gains: Vec<f64>,
     /// Offsets ox,oy,oz, nT.
-    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [0.0, 0.0, 0.0], allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', default_values_t = [0.0, 0.0, 0.0], allow_hyphen_values = true)]
     offsets_nt: Vec<f64>,
     /// θ, degrees.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
@@ -338,17 +338,20 @@ fn run(command: Command) -> Result<(), Failure> {
                     )))
                 }
             };
+            let field_nt = triple(&args.field_nt, "--field-nt")?;
+            let gains = triple(&args.gains, "--gains")?;
+            let offsets_nt = triple(&args.offsets_nt, "--offsets-nt")?;
             let options = SimulationOptions {
                 run,
                 samples: args.samples,
-                field_nt: [args.field_nt[0], args.field_nt[1], args.field_nt[2]],
+                field_nt,
                 orthogonality: OrthogonalityModel {
                     kind: OrthogonalityModelKind::Full,
                     alpha_deg: args.alpha_deg,
                     beta_deg: args.beta_deg,
                     gamma_deg: args.gamma_deg,
-                    gains: [args.gains[0], args.gains[1], args.gains[2]],
-                    offsets_nt: [args.offsets_nt[0], args.offsets_nt[1], args.offsets_nt[2]],
+                    gains,
+                    offsets_nt,
                 },
                 tilt: TiltAngles {
                     theta_deg: args.theta_deg,
@@ -370,6 +373,15 @@ fn run(command: Command) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+fn triple(v: &[f64], flag: &str) -> Result<[f64; 3], Failure> {
+    <[f64; 3]>::try_from(v).map_err(|_| {
+        Failure(format!(
+            "{flag} needs three values (x,y,z), got {}",
+            v.len()
+        ))
+    })
 }
 
 fn ortho_options(a: &OrthoArgs) -> OrthogonalityOptions {
@@ -399,13 +411,22 @@ fn read_samples(
     input: &InputArgs,
 ) -> Result<(Vec<Vector3<f64>>, Vec<RejectedLine>), Failure> {
     let text = read_text(path)?;
-    let columns = input.columns.as_ref().map(|c| {
-        let sel = |s: &String| match s.trim().parse::<usize>() {
-            Ok(i) => ColumnSelector::Index(i),
-            Err(_) => ColumnSelector::Name(s.trim().to_string()),
-        };
-        [sel(&c[0]), sel(&c[1]), sel(&c[2])]
-    });
+    let columns = match &input.columns {
+        Some(c) if c.len() != 3 => {
+            return Err(Failure(format!(
+                "--columns needs three columns (x,y,z), got {}",
+                c.len()
+            )))
+        }
+        Some(c) => {
+            let sel = |s: &String| match s.trim().parse::<usize>() {
+                Ok(i) => ColumnSelector::Index(i),
+                Err(_) => ColumnSelector::Name(s.trim().to_string()),
+            };
+            Some([sel(&c[0]), sel(&c[1]), sel(&c[2])])
+        }
+        None => None,
+    };
     let table = parse_table(
         &text,
         &TableOptions {

@@ -1,0 +1,246 @@
+//! The `fluxcal` command line, end to end: exit codes, one-line reasons, documents.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn fluxcal(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fluxcal"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn data(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> Self {
+        let p = std::env::temp_dir().join(format!("fluxcal-cli-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&p).unwrap();
+        TempDir(p)
+    }
+    fn file(&self, name: &str, text: &str) -> String {
+        let p = self.0.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_string_lossy().into_owned()
+    }
+    fn path(&self, name: &str) -> String {
+        self.0.join(name).to_string_lossy().into_owned()
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        std::fs::remove_dir_all(&self.0).ok();
+    }
+}
+
+#[test]
+fn demo_prints_the_papers_figures_and_ours() {
+    let o = fluxcal(&["demo"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    for want in [
+        "0.5974",
+        "0.59739",
+        "-0.7875",
+        "-0.78763",
+        "-0.1035",
+        "-0.10384",
+        "269.8->37.5",
+        "807.6->127.8",
+        "0.2625",
+        "0.31280",
+        "-0.1440",
+        "-0.09366",
+        "389->84.1",
+        "389->2.98",
+        "held-out |B| error RMS (leave-one-out) 3.56 nT (angles model 47.4 nT)",
+    ] {
+        assert!(s.contains(want), "demo lacks {want:?}:\n{s}");
+    }
+}
+
+#[test]
+fn fit_ortho_json_is_the_calibration_document() {
+    let o = fluxcal(&["fit-ortho", &data("paper_table1.csv"), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(doc["format"], "fluxcal/1");
+    assert!(doc["tilt"].is_null());
+    let a = doc["orthogonality"]["alpha_deg"].as_f64().unwrap();
+    assert!((a - 0.5974).abs() < 1e-3);
+    assert_eq!(doc["orthogonality"]["model"], "angles");
+    assert_eq!(doc["orthogonality"]["samples"], 20);
+}
+
+#[test]
+fn calibrate_then_apply_then_fit_tilt_with_the_calibration() {
+    let dir = TempDir::new("calibrate");
+    let cal = dir.path("cal.json");
+    let o = fluxcal(&[
+        "calibrate",
+        "--ortho",
+        &data("paper_table1.csv"),
+        "--tilt",
+        &data("paper_table2.csv"),
+        "-o",
+        &cal,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("theta_deg"));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&cal).unwrap()).unwrap();
+    assert!((doc["tilt"]["theta_deg"].as_f64().unwrap() - 0.3128).abs() < 1e-3);
+
+    let out = dir.path("corrected.csv");
+    let o = fluxcal(&[
+        "apply",
+        "--calibration",
+        &cal,
+        &data("paper_table2.csv"),
+        "-o",
+        &out,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("bx_nt,by_nt,bz_nt,total_nt"));
+    let bz: Vec<f64> = lines
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(bz.len(), 30);
+    let ptp =
+        bz.iter().cloned().fold(f64::MIN, f64::max) - bz.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(ptp < 3.5, "corrected Bz ptp {ptp}");
+
+    let o = fluxcal(&[
+        "fit-tilt",
+        &data("paper_table2.csv"),
+        "--calibration",
+        &cal,
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(
+        doc["orthogonality"]["alpha_deg"].is_f64(),
+        "fit-tilt carries the orthogonality it applied"
+    );
+    assert!((doc["tilt"]["phi_deg"].as_f64().unwrap() + 0.0937).abs() < 1e-3);
+}
+
+#[test]
+fn simulate_then_fit_recovers_the_sensor() {
+    let dir = TempDir::new("simulate");
+    let f = dir.path("sim.csv");
+    let o = fluxcal(&[
+        "simulate",
+        "--samples",
+        "300",
+        "--alpha-deg",
+        "1.2",
+        "--beta-deg",
+        "-0.4",
+        "--gamma-deg",
+        "0.3",
+        "--gains",
+        "1.01,0.99,1",
+        "--offsets-nt",
+        "150,-80,40",
+        "--noise-nt",
+        "1",
+        "--seed",
+        "5",
+        "-o",
+        &f,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = fluxcal(&["fit-ortho", &f, "--model", "full", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let ortho = &doc["orthogonality"];
+    for (k, truth) in [("alpha_deg", 1.2), ("beta_deg", -0.4), ("gamma_deg", 0.3)] {
+        let v = ortho[k].as_f64().unwrap();
+        let se = ortho["std_err"][k].as_f64().unwrap();
+        assert!(
+            (v - truth).abs() < 3.0 * se,
+            "{k}: {v} ± {se}, truth {truth}"
+        );
+    }
+}
+
+#[test]
+fn paper_cg_method_from_the_cli() {
+    let o = fluxcal(&[
+        "fit-tilt",
+        &data("paper_table2.csv"),
+        "--method",
+        "paper-cg",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(doc["tilt"]["method"], "paper-cg");
+    // A huge step makes the paper's method diverge: a clear refusal, not NaN.
+    let o = fluxcal(&[
+        "fit-tilt",
+        &data("paper_table2.csv"),
+        "--method",
+        "paper-cg",
+        "--cg-step",
+        "1",
+    ]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("the paper-cg solver diverged after"), "{e}");
+    assert!(e.contains("reduce the step scales (--cg-step)"), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+}
+
+#[test]
+fn failures_exit_non_zero_with_one_line() {
+    let dir = TempDir::new("failures");
+    let cases: Vec<(Vec<String>, String)> = vec![
+        (
+            vec!["fit-ortho".into(), dir.path("missing.csv")],
+            format!("fluxcal: {}: cannot read the file: No such file or directory (os error 2)", dir.path("missing.csv")),
+        ),
+        (
+            vec!["fit-ortho".into(), dir.file("few.csv", "bx,by,bz\n1,2,3\n4,5,6\n7,8,9\n")],
+            format!("fluxcal: {}: fewer samples than parameters: the angles model needs at least 5 samples, got 3", dir.path("few.csv")),
+        ),
+        (
+            vec!["fit-tilt".into(), data("paper_table2.csv"), "--calibration".into(), dir.file("future.json", r#"{"format":"fluxcal/9"}"#)],
+            format!("fluxcal: {}: the calibration document is format fluxcal/9, newer than this fluxcal reads (fluxcal/1); update fluxcal", dir.path("future.json")),
+        ),
+        (
+            vec!["fit-tilt".into(), data("paper_table1.csv")],
+            String::from("fluxcal: "),
+        ),
+    ];
+    for (args, want) in cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = fluxcal(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        let e = stderr(&o);
+        assert_eq!(e.lines().count(), 1, "{args:?}: {e}");
+        assert!(e.starts_with(&want), "{args:?}:\n got  {e}\n want {want}");
+        assert!(!e.contains("panicked"));
+    }
+}

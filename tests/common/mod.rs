@@ -1,0 +1,562 @@
+//! Test bodies shared by the native suite (`tests/core.rs`) and the browser suite
+//! (`tests/web.rs`, wasm32 in headless Chromium): the same assertions on both targets.
+//! Each body panics on failure.
+#![allow(dead_code)]
+
+use fluxcal::{
+    fit_orthogonality, fit_tilt, leave_one_out, paper, simulate, stats, CalibrationDocument,
+    Method, OrthogonalityModel, OrthogonalityModelKind, OrthogonalityOptions, OrthogonalitySection,
+    RunKind, SimulationOptions, TiltAngles, TiltOptions, TiltSection, Vector3,
+};
+
+fn close(what: &str, got: f64, want: f64, tol: f64) {
+    assert!(
+        (got - want).abs() <= tol,
+        "{what}: got {got}, want {want} ± {tol}"
+    );
+}
+
+fn magnitudes(b: &[Vector3<f64>]) -> Vec<f64> {
+    b.iter().map(|v| v.norm()).collect()
+}
+
+/// Table 1, angles model: the paper's X = (0.5974, −0.7875, −0.1035) and |B| 269.8 → 37.5 nT.
+pub fn paper_table1_angles_model() {
+    let fit = fit_orthogonality(&paper::table1(), &OrthogonalityOptions::default()).unwrap();
+    close("alpha_deg", fit.model.alpha_deg, 0.5974, 1e-3);
+    close("beta_deg", fit.model.beta_deg, -0.7875, 1e-3);
+    close("gamma_deg", fit.model.gamma_deg, -0.1035, 1e-3);
+    close("std before", fit.report.before.std_nt, 269.8, 0.05);
+    close("std after", fit.report.after.std_nt, 37.5, 0.05);
+    close("ptp before", fit.report.before.ptp_nt, 807.6, 0.05);
+    close("ptp after", fit.report.after.ptp_nt, 127.8, 0.05);
+    assert!(
+        fit.report.iterations <= 10,
+        "{} iterations",
+        fit.report.iterations
+    );
+    assert!(fit.report.termination.was_successful());
+    assert_eq!(fit.report.samples, 20);
+    // The paper's own angles give the same spread (its figures are the same minimum).
+    let paper_after = stats::Spread::of(&magnitudes(
+        &paper::PAPER_ORTHOGONALITY
+            .correct(&paper::table1())
+            .unwrap(),
+    ));
+    close("paper's std after", paper_after.std_nt, 37.5, 0.05);
+    // And fluxcal tells the user the 3-angle model is absorbing offsets.
+    assert!(
+        fit.report
+            .warnings
+            .iter()
+            .any(|w| w.contains("absorbing offsets")),
+        "{:?}",
+        fit.report.warnings
+    );
+}
+
+/// Table 2: the true minimum of eq. (3) near (0.3128, −0.0937) deg, Bz ptp 389 → ~3 nT.
+pub fn paper_table2_tilt_true_minimum() {
+    let ortho = fit_orthogonality(&paper::table1(), &OrthogonalityOptions::default()).unwrap();
+    for method in [Method::Lm, Method::PaperCg] {
+        let fit = fit_tilt(
+            &paper::table2(),
+            &TiltOptions {
+                orthogonality: Some(ortho.model),
+                method,
+                ..TiltOptions::default()
+            },
+        )
+        .unwrap();
+        close("theta_deg", fit.angles.theta_deg, 0.3128, 1e-3);
+        close("phi_deg", fit.angles.phi_deg, -0.0937, 1e-3);
+        close("Bz ptp before", fit.report.before.ptp_nt, 389.0, 0.5);
+        assert!(fit.report.after.ptp_nt <= 3.5, "{:?}", fit.report.after);
+        assert!(fit.report.after.std_nt <= 0.8, "{:?}", fit.report.after);
+        assert!(fit.report.termination.was_successful(), "{method:?}");
+        if method == Method::Lm {
+            assert!(fit.report.iterations <= 10);
+        }
+    }
+    // The paper's reported angles leave about 84 nT peak to peak.
+    let b = ortho.model.correct(&paper::table2()).unwrap();
+    let bz: Vec<f64> = paper::PAPER_TILT.correct(&b).iter().map(|v| v.z).collect();
+    close("paper's Bz ptp", stats::peak_to_peak(&bz), 84.1, 0.5);
+}
+
+/// The paper's CG reaches the same minima and records its trace (Fig. 3).
+pub fn paper_cg_reaches_the_minimum_with_a_trace() {
+    let lm = fit_orthogonality(&paper::table1(), &OrthogonalityOptions::default()).unwrap();
+    let cg = fit_orthogonality(
+        &paper::table1(),
+        &OrthogonalityOptions {
+            method: Method::PaperCg,
+            ..OrthogonalityOptions::default()
+        },
+    )
+    .unwrap();
+    close("alpha", cg.model.alpha_deg, lm.model.alpha_deg, 1e-4);
+    close("beta", cg.model.beta_deg, lm.model.beta_deg, 1e-4);
+    close("gamma", cg.model.gamma_deg, lm.model.gamma_deg, 1e-4);
+    let trace = &cg.report.trace;
+    assert_eq!(trace.len(), cg.report.iterations + 1);
+    assert_eq!(trace[0].params, vec![0.0, 0.0, 0.0]);
+    close(
+        "trace start objective",
+        trace[0].objective_nt2,
+        269.76f64.powi(2),
+        5.0,
+    );
+    close(
+        "trace end objective",
+        trace.last().unwrap().objective_nt2,
+        cg.report.after.std_nt.powi(2),
+        1e-6,
+    );
+    assert!(cg.report.iterations > 3, "the CG needs several steps");
+}
+
+/// The full model on Table 1: |B| std ≤ 1.8 nT and held-out RMS ≤ 4 nT (angles: ~47 nT).
+pub fn paper_table1_full_model_and_held_out() {
+    let options = OrthogonalityOptions {
+        model: OrthogonalityModelKind::Full,
+        ..OrthogonalityOptions::default()
+    };
+    let fit = fit_orthogonality(&paper::table1(), &options).unwrap();
+    assert!(fit.report.after.std_nt <= 1.8, "{:?}", fit.report.after);
+    assert!(fit.report.iterations <= 10);
+    let held = leave_one_out(&paper::table1(), &options).unwrap();
+    assert!(held.rms_nt <= 4.0, "held-out RMS {}", held.rms_nt);
+    let angles = leave_one_out(&paper::table1(), &OrthogonalityOptions::default()).unwrap();
+    close("angles held-out RMS", angles.rms_nt, 47.0, 2.0);
+}
+
+fn sensor(kind: OrthogonalityModelKind) -> OrthogonalityModel {
+    match kind {
+        OrthogonalityModelKind::Angles => OrthogonalityModel::angles(0.6, -0.8, -0.1),
+        OrthogonalityModelKind::Full => OrthogonalityModel {
+            kind,
+            alpha_deg: 0.6,
+            beta_deg: -0.8,
+            gamma_deg: -0.1,
+            gains: [1.003, 0.996, 1.0],
+            offsets_nt: [-330.0, -270.0, 200.0],
+        },
+    }
+}
+
+/// Parameters of a fit as (name, estimate, standard error, truth).
+fn ortho_params(
+    fit: &fluxcal::OrthogonalityFit,
+    truth: &OrthogonalityModel,
+    gains: bool,
+) -> Vec<(&'static str, f64, f64, f64)> {
+    let (m, e) = (&fit.model, &fit.std_err);
+    let mut p = vec![
+        ("alpha_deg", m.alpha_deg, e.alpha_deg, truth.alpha_deg),
+        ("beta_deg", m.beta_deg, e.beta_deg, truth.beta_deg),
+        ("gamma_deg", m.gamma_deg, e.gamma_deg, truth.gamma_deg),
+    ];
+    if gains {
+        for i in 0..3 {
+            if e.gains[i] > 0.0 {
+                p.push((
+                    ["kx", "ky", "kz"][i],
+                    m.gains[i],
+                    e.gains[i],
+                    truth.gains[i],
+                ));
+            }
+            p.push((
+                ["ox_nt", "oy_nt", "oz_nt"][i],
+                m.offsets_nt[i],
+                e.offsets_nt[i],
+                truth.offsets_nt[i],
+            ));
+        }
+    }
+    p
+}
+
+fn ortho_case(
+    kind: OrthogonalityModelKind,
+    reference: bool,
+    seed: u64,
+    n: usize,
+) -> (fluxcal::OrthogonalityFit, OrthogonalityModel) {
+    let mut truth = sensor(kind);
+    let field = [20000.0, 26000.0, 35000.0];
+    if reference {
+        truth.gains[2] = 1.002;
+    }
+    let raw = simulate(&SimulationOptions {
+        run: RunKind::Attitudes,
+        samples: n,
+        field_nt: field,
+        orthogonality: truth,
+        noise_nt: 2.0,
+        seed,
+        ..SimulationOptions::default()
+    })
+    .unwrap();
+    let f = Vector3::from(field).norm();
+    let fit = fit_orthogonality(
+        &raw,
+        &OrthogonalityOptions {
+            model: kind,
+            reference_field_nt: reference.then_some(f),
+            ..OrthogonalityOptions::default()
+        },
+    )
+    .unwrap();
+    (fit, truth)
+}
+
+/// Synthetic recovery: every estimate within 3 reported standard errors of the truth.
+pub fn synthetic_recovery_orthogonality() {
+    for (kind, reference) in [
+        (OrthogonalityModelKind::Angles, false),
+        (OrthogonalityModelKind::Full, false),
+        (OrthogonalityModelKind::Full, true),
+    ] {
+        let (fit, truth) = ortho_case(kind, reference, 7, 200);
+        let gains = kind == OrthogonalityModelKind::Full;
+        for (name, est, se, t) in ortho_params(&fit, &truth, gains) {
+            assert!(se > 0.0 && se.is_finite(), "{kind:?} {name}: se {se}");
+            assert!(
+                (est - t).abs() <= 3.0 * se,
+                "{kind:?} ref={reference} {name}: {est} vs truth {t}, se {se}"
+            );
+        }
+        // The residual is the noise: |B| std near the 2 nT per component.
+        assert!(fit.report.after.std_nt < 2.6, "{:?}", fit.report.after);
+    }
+}
+
+fn tilt_case(seed: u64, n: usize) -> (fluxcal::TiltFit, TiltAngles) {
+    let ortho = sensor(OrthogonalityModelKind::Full);
+    let truth = TiltAngles {
+        theta_deg: 0.31,
+        phi_deg: -0.09,
+    };
+    let raw = simulate(&SimulationOptions {
+        run: RunKind::LevelTurn,
+        samples: n,
+        orthogonality: ortho,
+        tilt: truth,
+        noise_nt: 2.0,
+        seed,
+        ..SimulationOptions::default()
+    })
+    .unwrap();
+    let fit = fit_tilt(
+        &raw,
+        &TiltOptions {
+            orthogonality: Some(ortho),
+            ..TiltOptions::default()
+        },
+    )
+    .unwrap();
+    (fit, truth)
+}
+
+/// Synthetic tilt recovery within 3 reported standard errors.
+pub fn synthetic_recovery_tilt() {
+    let (fit, truth) = tilt_case(11, 60);
+    for (name, est, se, t) in [
+        (
+            "theta",
+            fit.angles.theta_deg,
+            fit.std_err.theta_deg,
+            truth.theta_deg,
+        ),
+        (
+            "phi",
+            fit.angles.phi_deg,
+            fit.std_err.phi_deg,
+            truth.phi_deg,
+        ),
+    ] {
+        assert!(se > 0.0);
+        assert!((est - t).abs() <= 3.0 * se, "{name}: {est} vs {t}, se {se}");
+    }
+}
+
+fn check_spread(what: &str, estimates: &[f64], reported: &[f64]) {
+    let spread = stats::sample_std(estimates);
+    let mean_se = stats::mean(reported);
+    let ratio = mean_se / spread;
+    assert!(
+        (0.7..=1.3).contains(&ratio),
+        "{what}: reported se {mean_se:.3e} vs Monte Carlo spread {spread:.3e} (ratio {ratio:.3})"
+    );
+}
+
+/// The reported standard errors agree with the Monte Carlo spread over 60 seeds within 30 %.
+pub fn standard_errors_match_monte_carlo() {
+    const SEEDS: u64 = 60;
+    for (kind, reference) in [
+        (OrthogonalityModelKind::Angles, false),
+        (OrthogonalityModelKind::Full, false),
+        (OrthogonalityModelKind::Full, true),
+    ] {
+        let gains = kind == OrthogonalityModelKind::Full;
+        let runs: Vec<_> = (0..SEEDS)
+            .map(|s| {
+                let (fit, truth) = ortho_case(kind, reference, 1000 + s, 100);
+                ortho_params(&fit, &truth, gains)
+            })
+            .collect();
+        for k in 0..runs[0].len() {
+            let est: Vec<f64> = runs.iter().map(|r| r[k].1).collect();
+            let se: Vec<f64> = runs.iter().map(|r| r[k].2).collect();
+            check_spread(
+                &format!("{kind:?} ref={reference} {}", runs[0][k].0),
+                &est,
+                &se,
+            );
+        }
+    }
+    let runs: Vec<_> = (0..SEEDS).map(|s| tilt_case(2000 + s, 36).0).collect();
+    let theta: Vec<f64> = runs.iter().map(|f| f.angles.theta_deg).collect();
+    let theta_se: Vec<f64> = runs.iter().map(|f| f.std_err.theta_deg).collect();
+    let phi: Vec<f64> = runs.iter().map(|f| f.angles.phi_deg).collect();
+    let phi_se: Vec<f64> = runs.iter().map(|f| f.std_err.phi_deg).collect();
+    check_spread("tilt theta", &theta, &theta_se);
+    check_spread("tilt phi", &phi, &phi_se);
+}
+
+/// A calibration document survives JSON and applying it equals applying the fits.
+pub fn document_round_trip() {
+    let o = fit_orthogonality(
+        &paper::table1(),
+        &OrthogonalityOptions {
+            model: OrthogonalityModelKind::Full,
+            ..OrthogonalityOptions::default()
+        },
+    )
+    .unwrap();
+    let t = fit_tilt(
+        &paper::table2(),
+        &TiltOptions {
+            orthogonality: Some(o.model),
+            ..TiltOptions::default()
+        },
+    )
+    .unwrap();
+    let rejected = vec![fluxcal::table::RejectedLine {
+        line: 7,
+        reason: "column 2 (\"by\") is \"abc\", not a number".into(),
+    }];
+    let doc = CalibrationDocument::new(
+        Some(OrthogonalitySection::from_fit(&o, None, rejected)),
+        Some(TiltSection::from_fit(&t, vec![])),
+    );
+    let json = doc.to_json();
+    let back = CalibrationDocument::from_json(&json).unwrap();
+    assert_eq!(back, doc);
+    let value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(value["format"], "fluxcal/1");
+    for key in [
+        "model",
+        "alpha_deg",
+        "beta_deg",
+        "gamma_deg",
+        "gains",
+        "offsets_nt",
+        "std_err",
+        "samples",
+        "rejected_lines",
+        "before",
+        "after",
+        "iterations",
+        "termination",
+        "warnings",
+    ] {
+        assert!(
+            value["orthogonality"].get(key).is_some(),
+            "orthogonality.{key}"
+        );
+    }
+    for key in [
+        "theta_deg",
+        "phi_deg",
+        "std_err",
+        "samples",
+        "rejected_lines",
+        "before",
+        "after",
+        "iterations",
+        "termination",
+        "warnings",
+    ] {
+        assert!(value["tilt"].get(key).is_some(), "tilt.{key}");
+    }
+    assert_eq!(
+        value["orthogonality"]["before"]["std_nt"],
+        o.report.before.std_nt
+    );
+    let applied = back.apply(&paper::table2()).unwrap();
+    let direct = t
+        .angles
+        .correct(&o.model.correct(&paper::table2()).unwrap());
+    for (a, b) in applied.iter().zip(&direct) {
+        assert!((a - b).norm() < 1e-9);
+    }
+}
+
+/// Documents of another format, newer format, or broken JSON are refused with their reason.
+pub fn document_refusals() {
+    let cases = [
+        (r#"{"format": "fluxcal/2", "orthogonality": null, "tilt": null}"#,
+         "the calibration document is format fluxcal/2, newer than this fluxcal reads (fluxcal/1); update fluxcal"),
+        (r#"{"orthogonality": null}"#,
+         "this is not a fluxcal calibration document: it has no \"format\" field"),
+        (r#"{"format": "magcal", "tilt": null}"#,
+         "the calibration document's format is \"magcal\", not fluxcal/1"),
+        (r#"{"format": "fluxcal/1", "orthogonality": null, "tilt": null}"#,
+         "the calibration document holds neither an orthogonality nor a tilt correction"),
+    ];
+    for (text, want) in cases {
+        assert_eq!(
+            CalibrationDocument::from_json(text)
+                .unwrap_err()
+                .to_string(),
+            want
+        );
+    }
+    let truncated =
+        CalibrationDocument::from_json(r#"{"format": "fluxcal/1", "tilt": {"theta_deg": 0.3"#)
+            .unwrap_err()
+            .to_string();
+    assert!(
+        truncated.starts_with("the calibration document is not valid JSON: EOF while parsing"),
+        "{truncated}"
+    );
+    let bad =
+        CalibrationDocument::from_json(r#"{"format": "fluxcal/1", "tilt": {"theta_deg": "x"}}"#)
+            .unwrap_err()
+            .to_string();
+    assert!(
+        bad.starts_with("the calibration document has a bad field: invalid type: string \"x\""),
+        "{bad}"
+    );
+}
+
+/// Bad inputs to the fits are refused with reasons a field engineer understands.
+pub fn fit_refusals() {
+    let t1 = paper::table1();
+    let few = &t1[..3];
+    assert_eq!(
+        fit_orthogonality(few, &OrthogonalityOptions::default())
+            .unwrap_err()
+            .to_string(),
+        "fewer samples than parameters: the angles model needs at least 5 samples, got 3"
+    );
+    let full = OrthogonalityOptions {
+        model: OrthogonalityModelKind::Full,
+        ..OrthogonalityOptions::default()
+    };
+    assert_eq!(
+        fit_orthogonality(&t1[..8], &full).unwrap_err().to_string(),
+        "fewer samples than parameters: the full model needs at least 10 samples, got 8"
+    );
+    let mut nan = t1.clone();
+    nan[4].y = f64::NAN;
+    assert_eq!(
+        fit_orthogonality(&nan, &OrthogonalityOptions::default())
+            .unwrap_err()
+            .to_string(),
+        "sample 5 has a non-finite value (NaN); remove it or fix the input"
+    );
+    // All attitudes in one plane (the sensor only turned about Z): the angles are undetermined.
+    let flat = paper::table2();
+    let err = fit_orthogonality(&flat, &full).unwrap_err().to_string();
+    assert!(
+        err.starts_with("the attitudes cover too little of the sphere (condition number"),
+        "{err}"
+    );
+    // The same point repeated: nothing to fit.
+    let same = vec![t1[0]; 30];
+    let err = fit_orthogonality(&same, &OrthogonalityOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("the attitudes cover too little of the sphere"),
+        "{err}"
+    );
+    assert_eq!(
+        fit_orthogonality(
+            &t1,
+            &OrthogonalityOptions {
+                reference_field_nt: Some(-5.0),
+                ..OrthogonalityOptions::default()
+            }
+        )
+        .unwrap_err()
+        .to_string(),
+        "the reference field must be a positive number of nT, got -5"
+    );
+    assert_eq!(
+        fit_orthogonality(
+            &t1,
+            &OrthogonalityOptions {
+                method: Method::PaperCg,
+                ..full.clone()
+            }
+        )
+        .unwrap_err()
+        .to_string(),
+        "the paper-cg method fits the paper's angles only; use --method lm for the full model"
+    );
+
+    // Tilt: half a turn, a tumbling run, too few samples.
+    let half: Vec<_> = paper::table2().into_iter().take(14).collect();
+    let err = fit_tilt(&half, &TiltOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("the tilt run does not cover a full turn: there is a gap of"),
+        "{err}"
+    );
+    let err = fit_tilt(&t1, &TiltOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("the tilt run is not a rotation about Z"),
+        "{err}"
+    );
+    assert_eq!(
+        fit_tilt(&paper::table2()[..3], &TiltOptions::default())
+            .unwrap_err()
+            .to_string(),
+        "fewer samples than parameters: the tilt fit needs at least 4 samples, got 3"
+    );
+}
+
+/// The real Earth-field check of the conventions: the worked example of eq. (1).
+pub fn simulate_is_seeded() {
+    let a = simulate(&SimulationOptions::default()).unwrap();
+    let b = simulate(&SimulationOptions::default()).unwrap();
+    assert_eq!(a, b);
+    let c = simulate(&SimulationOptions {
+        seed: 2,
+        ..SimulationOptions::default()
+    })
+    .unwrap();
+    assert_ne!(a, c);
+    // An ideal noiseless sensor gives |B| equal to the field everywhere.
+    let ideal = simulate(&SimulationOptions {
+        noise_nt: 0.0,
+        ..SimulationOptions::default()
+    })
+    .unwrap();
+    for b in ideal {
+        close(
+            "|B|",
+            b.norm(),
+            Vector3::new(20000.0, 26000.0, 35000.0).norm(),
+            1e-6,
+        );
+    }
+}

@@ -1,0 +1,144 @@
+//! The real recordings in `../shared/realdata/` (other sensors; each with its PROVENANCE.txt)
+//! run through `fluxcal fit-ortho`, with the |B| residual before and after in the output
+//! (`cargo test --test realdata -- --nocapture` shows it).
+//!
+//! The recordings are not copied into this repository (their licences differ from ours); the
+//! directory is found at `$FLUXCAL_REALDATA` or `../shared/realdata` beside the checkout. Where
+//! it is absent the tests say so and pass, except under CI (`CI=true`), where it must be there.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn realdata() -> Option<PathBuf> {
+    let dir = std::env::var_os("FLUXCAL_REALDATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/realdata"));
+    if dir.is_dir() {
+        Some(dir)
+    } else if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!("the real recordings are missing at {}", dir.display());
+    } else {
+        eprintln!("skipped: no real recordings at {}", dir.display());
+        None
+    }
+}
+
+/// Run `fluxcal fit-ortho --json` and return (before std, after std, document).
+fn fit_ortho(file: &Path, args: &[&str]) -> (f64, f64, serde_json::Value) {
+    let out = Command::new(env!("CARGO_BIN_EXE_fluxcal"))
+        .arg("fit-ortho")
+        .arg(file)
+        .args(args)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "fit-ortho {} {args:?} failed: {}",
+        file.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let o = &doc["orthogonality"];
+    let before = o["before"]["std_nt"].as_f64().unwrap();
+    let after = o["after"]["std_nt"].as_f64().unwrap();
+    println!(
+        "{} {args:?}: {} samples, |B| std {before:.1} -> {after:.1} nT, ptp {:.1} -> {:.1} nT, alpha {:.3} beta {:.3} gamma {:.3} deg, {} rejected lines, warnings {}",
+        file.file_name().unwrap().to_string_lossy(),
+        o["samples"],
+        o["before"]["ptp_nt"].as_f64().unwrap(),
+        o["after"]["ptp_nt"].as_f64().unwrap(),
+        o["alpha_deg"].as_f64().unwrap(),
+        o["beta_deg"].as_f64().unwrap(),
+        o["gamma_deg"].as_f64().unwrap(),
+        o["rejected_lines"].as_array().unwrap().len(),
+        o["warnings"],
+    );
+    (before, after, doc)
+}
+
+#[test]
+fn ckexplorer_lsm9ds1_tumbled_in_gauss() {
+    let Some(dir) = realdata() else { return };
+    let f = dir.join("ckexplorer-lsm9ds1/acc_mag_log.csv");
+    let (b, a, doc) = fit_ortho(&f, &["--units", "G"]);
+    assert_eq!(doc["orthogonality"]["samples"], 12000);
+    // A consumer MEMS sensor with hard iron: the full model takes out most of the spread.
+    let (fb, fa, _) = fit_ortho(&f, &["--units", "G", "--model", "full"]);
+    assert_eq!(b, fb);
+    assert!(a <= b);
+    assert!(fa < 0.25 * fb, "full model {fb} -> {fa}");
+}
+
+#[test]
+fn sunsided_hmc5883l_full_sphere_in_gauss() {
+    let Some(dir) = realdata() else { return };
+    let f = dir.join("sunsided-hmc5883l/set2_full-sphere_hmc5883l.csv");
+    let (b, a, doc) = fit_ortho(&f, &["--model", "full"]);
+    // The header says gauss: the parser converts to nT.
+    assert!(doc["orthogonality"]["field_nt"].as_f64().unwrap() > 30_000.0);
+    assert!(a < 0.5 * b, "{b} -> {a}");
+}
+
+#[test]
+fn broad_already_calibrated_imu_is_near_identity() {
+    let Some(dir) = realdata() else { return };
+    let f = dir.join("broad-slow-rotation/02_undisturbed_slow_rotation_B_every10th.csv");
+    let (b, a, doc) = fit_ortho(&f, &["--model", "full"]);
+    let o = &doc["orthogonality"];
+    assert!(a <= b);
+    // Calibrated by the IMU already: small angles and gains near 1.
+    for k in ["alpha_deg", "beta_deg", "gamma_deg"] {
+        assert!(o[k].as_f64().unwrap().abs() < 3.0, "{k} = {}", o[k]);
+    }
+    for g in o["gains"].as_array().unwrap() {
+        assert!((g.as_f64().unwrap() - 1.0).abs() < 0.05, "gain {g}");
+    }
+}
+
+#[test]
+fn animaltrack_tag_in_raw_bits() {
+    let Some(dir) = realdata() else { return };
+    let f = dir.join("animaltrack-missionbay/missionbay_calib2.csv");
+    // Raw ADC bits with no scale: fitted as numbers (read as nT), which the fit does not mind.
+    let (b, a, _) = fit_ortho(
+        &f,
+        &["--columns", "mx_raw,my_raw,mz_raw", "--model", "full"],
+    );
+    assert!(a < 0.5 * b, "{b} -> {a}");
+}
+
+#[test]
+fn furbrain_cave_survey_devices_one_by_one() {
+    let Some(dir) = realdata() else { return };
+    let text = std::fs::read_to_string(dir.join("furbrain-sap-shots/sap_shots.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let mut devices: Vec<(String, Vec<&str>)> = Vec::new();
+    for line in lines {
+        let mut f = line.split(',');
+        let key = format!("{}__{}", f.next().unwrap(), f.next().unwrap());
+        match devices.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, rows)) => rows.push(line),
+            None => devices.push((key, vec![line])),
+        }
+    }
+    assert_eq!(devices.len(), 16);
+    let tmp = std::env::temp_dir().join(format!("fluxcal-furbrain-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let mut improved = 0;
+    for (key, rows) in &devices {
+        let path = tmp.join(format!("{key}.csv"));
+        std::fs::write(&path, format!("{header}\n{}\n", rows.join("\n"))).unwrap();
+        // 24 shots per device, magnetometer in uT (PROVENANCE).
+        let (b, a, _) = fit_ortho(&path, &["--units", "uT", "--model", "full"]);
+        if a < 0.5 * b {
+            improved += 1;
+        }
+    }
+    std::fs::remove_dir_all(&tmp).ok();
+    assert!(
+        improved >= 12,
+        "only {improved} of 16 devices improved twofold"
+    );
+}
