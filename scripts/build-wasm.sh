@@ -122,7 +122,7 @@ sums() { (cd "$1" && find . -type f | sort | xargs sha256sum); }
 
 case "$MODE" in
   build)
-    tmp="$(mktemp -d "$ROOT/.pkg-tmp.XXXXXX")"; trap 'rm -rf "$tmp"' EXIT
+    tmp="$(mktemp -d /tmp/fluxcal-pkg.XXXXXX)"; trap 'rm -rf "$tmp"' EXIT
     build_pkg "$ROOT" "$tmp/pkg" "${CARGO_TARGET_DIR:-$ROOT/target}"
     rm -rf "$ROOT/pkg"; mv "$tmp/pkg" "$ROOT/pkg"
     report_sizes "$ROOT/pkg"

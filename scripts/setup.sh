@@ -45,7 +45,7 @@ if ((${#missing[@]})); then
   SUDO=(); [[ "$(id -u)" == 0 ]] || SUDO=(sudo)
   note "apt-get install ${missing[*]}"
   step "apt-get update" "${SUDO[@]}" apt-get update
-  step "apt-get install ${missing[*]}" "${SUDO[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
+  step "apt-get install ${missing[*]}" "${SUDO[@]}" apt-get install -y "${missing[@]}"
 fi
 
 # --- rustup components -----------------------------------------------------

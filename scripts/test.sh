@@ -59,12 +59,13 @@ wasm_browser_tests() {
   "--user-data-dir=$CHROME_TMP/profile"]}}
 JSON
   echo "route=$WASM_ROUTE chromedriver=${CHROMEDRIVER:-PATH} webdriver.json=$CHROME_TMP/webdriver.json"
-  # --lib --tests: unit and integration tests only.  Doc-tests are run
-  # natively in step 3; cross-compiled wasm doc-tests are plain binaries the
-  # browser runner cannot execute.
+  # This also cross-compiles the doc-tests (stable since Rust 1.89); the
+  # runner executes those in Node, not Chromium.  If a doc-test or an example
+  # cannot work on wasm32, add `--lib --tests` below (doc-tests still run
+  # natively in step 3).
   WASM_BINDGEN_TEST_WEBDRIVER_JSON="$CHROME_TMP/webdriver.json" \
     timeout --kill-after=30 2400 \
-    "${WASM_CARGO[@]}" test "${WASM_CARGO_ZFLAGS[@]}" --locked --target "$WASM_TARGET" --no-default-features --features wasm --lib --tests
+    "${WASM_CARGO[@]}" test "${WASM_CARGO_ZFLAGS[@]}" --locked --target "$WASM_TARGET" --no-default-features --features wasm
 }
 
 has_npm_test() {

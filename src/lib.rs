@@ -53,6 +53,8 @@ pub mod simulate;
 pub mod stats;
 pub mod table;
 pub mod tilt;
+#[cfg(feature = "wasm")]
+pub mod wasm;
 
 pub use document::{CalibrationDocument, OrthogonalitySection, TiltSection, FORMAT};
 pub use error::{DocumentError, FitError};
@@ -60,12 +62,12 @@ pub use fit::{Correlation, FitReport, LmSettings, Method, Termination, TraceStep
 pub use nalgebra::Vector3;
 pub use orthogonality::{
     fit_orthogonality, leave_one_out, HeldOut, OrthogonalityFit, OrthogonalityModel,
-    OrthogonalityModelKind, OrthogonalityOptions, OrthogonalityStdErr,
+    OrthogonalityModelKind, OrthogonalityOptions, OrthogonalitySeries, OrthogonalityStdErr,
 };
 pub use paper_cg::PaperCgOptions;
 pub use simulate::{simulate, RunKind, SimulationOptions};
 pub use stats::Spread;
-pub use tilt::{azimuths_deg, fit_tilt, TiltAngles, TiltFit, TiltOptions, TiltStdErr};
+pub use tilt::{azimuths_deg, fit_tilt, TiltAngles, TiltFit, TiltOptions, TiltSeries, TiltStdErr};
 
 /// Zip three component columns (nT) into vectors.
 ///

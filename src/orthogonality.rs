@@ -51,7 +51,8 @@ impl std::str::FromStr for OrthogonalityModelKind {
 /// The parameters of the orthogonality correction.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OrthogonalityModel {
-    /// Which model these parameters belong to.
+    /// Which model these parameters belong to ("model" in JSON, as in the document).
+    #[serde(rename = "model")]
     pub kind: OrthogonalityModelKind,
     /// α: angle of the X axis out of the XOY plane, towards −Z, degrees.
     pub alpha_deg: f64,
@@ -682,4 +683,30 @@ pub fn leave_one_out(
     }
     let rms_nt = crate::stats::rms(&errors_nt);
     Ok(HeldOut { errors_nt, rms_nt })
+}
+
+/// What a chart of the orthogonality step needs (the paper's Fig. 2), per sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrthogonalitySeries {
+    /// |B1| of the raw readings, nT.
+    pub magnitude_before_nt: Vec<f64>,
+    /// |B| after the correction, nT.
+    pub magnitude_after_nt: Vec<f64>,
+    /// The corrected components, nT.
+    pub corrected: Vec<Vector3<f64>>,
+}
+
+impl OrthogonalityModel {
+    /// The corrected samples and |B| before and after, for charts.
+    ///
+    /// # Errors
+    /// As [`OrthogonalityModel::correction_matrix`].
+    pub fn series(&self, raw: &[Vector3<f64>]) -> Result<OrthogonalitySeries, FitError> {
+        let corrected = self.correct(raw)?;
+        Ok(OrthogonalitySeries {
+            magnitude_before_nt: raw.iter().map(|b| b.norm()).collect(),
+            magnitude_after_nt: corrected.iter().map(|b| b.norm()).collect(),
+            corrected,
+        })
+    }
 }

@@ -1,1 +1,955 @@
-//! TEMPORARY: the serial line parser is being written in parallel.
+//! The serial-stream line parser: text arriving from a sensor in arbitrary
+//! chunks, cut into lines and read as x, y, z samples in nT.
+//!
+//! Lines end at `\n`, `\r\n` or `\r`. A line whose `\r` is the last character
+//! of a chunk is held back until the next chunk shows whether a `\n` follows,
+//! so that `\r` | `\n` split across chunks is one line end, not two. Blank
+//! lines are ignored (but counted); every other line is either a sample or a
+//! [`RejectedLine`] with a reason. Lines are numbered from 1 (or from
+//! `first_line_number` in [`parse_serial_text`]) counting every line seen,
+//! blank ones included.
+
+use crate::table::{
+    detect_columns, non_finite, parse_number, quote_limited, RejectedLine, Units, MAX_PLAUSIBLE_NT,
+};
+
+/// Longest piece of a line quoted back in a reason, in characters.
+const MAX_QUOTED_CHARS: usize = 40;
+
+/// Keys of a key-value record that are read as the time.
+const TIME_KEYS: [&str; 9] = [
+    "t",
+    "time",
+    "timestamp",
+    "ms",
+    "millis",
+    "us",
+    "micros",
+    "s",
+    "sec",
+];
+
+/// How the lines of a stream are written.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LineFormat {
+    /// Detect from the first line that parses as one of the formats below, then stick to it.
+    #[default]
+    Auto,
+    /// `x,y,z` numbers separated by `,`, `;` (decimal comma allowed), tab or spaces;
+    /// 4 numbers = a leading time column `t,x,y,z`.
+    Delimited,
+    /// `X:12.3 Y:-4 Z:5` or `x=1, y=2, z=3`: keys case-insensitive, any separators,
+    /// extra keys ignored (`mx:.. my:.. mz:..` beat `ax:..`); a `t`/`time`/`ms` key is the time.
+    KeyValue,
+    /// MotionCal / Adafruit `Raw:ax,ay,az,gx,gy,gz,mx,my,mz`; the magnetometer is
+    /// fields 7..9 by default. Those sketches print 0.1 µT counts, i.e. milligauss:
+    /// set [`SerialOptions::units`] to [`Units::MilliGauss`] for them.
+    MotionCal,
+}
+
+/// How to read a serial stream.
+#[derive(Clone, Debug)]
+pub struct SerialOptions {
+    /// The line format; [`LineFormat::Auto`] (the default) detects it.
+    pub format: LineFormat,
+    /// Units of the x, y, z numbers (default nT); values are multiplied into nT.
+    pub units: Units,
+    /// 1-based fields of the `Raw:` record holding mx, my, mz (default `[7, 8, 9]`).
+    pub motioncal_columns: [usize; 3],
+    /// Longest accepted line, in bytes (default 4096); a longer line is rejected and
+    /// never buffered beyond this length.
+    pub max_line_len: usize,
+}
+
+impl Default for SerialOptions {
+    fn default() -> Self {
+        SerialOptions {
+            format: LineFormat::Auto,
+            units: Units::NanoTesla,
+            motioncal_columns: [7, 8, 9],
+            max_line_len: 4096,
+        }
+    }
+}
+
+/// The samples found in one chunk of a stream.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct SerialChunk {
+    /// Field x component of each sample, nT.
+    pub x_nt: Vec<f64>,
+    /// Field y component of each sample, nT.
+    pub y_nt: Vec<f64>,
+    /// Field z component of each sample, nT.
+    pub z_nt: Vec<f64>,
+    /// The leading time column (delimited) or time key (key-value) of each sample, as sent; `None` where absent.
+    pub t: Vec<Option<f64>>,
+    /// The unfinished last line, to pass back in with the next chunk (at most `max_line_len + 5` bytes).
+    pub remainder: String,
+    /// Lines that are not samples; `line` = 1-based count of lines seen so far.
+    pub rejected_lines: Vec<RejectedLine>,
+    /// The format actually used (`Auto` only while no line has been recognised).
+    pub detected: LineFormat,
+    /// The number the next line will get: pass it as `first_line_number` with the next chunk.
+    pub next_line_number: usize,
+}
+
+/// What survives between chunks besides the remainder.
+#[derive(Clone, Copy, Debug)]
+struct State {
+    /// The format in use (`Auto` until a line is recognised).
+    detected: LineFormat,
+    /// The number the next line gets.
+    next_line: usize,
+}
+
+/// A stateful parser for a serial stream: keeps the unfinished line, the
+/// line counter and the detected format between [`push`](Self::push) calls.
+#[derive(Clone, Debug)]
+pub struct SerialLineParser {
+    options: SerialOptions,
+    remainder: String,
+    state: State,
+}
+
+impl SerialLineParser {
+    /// A parser at the start of a stream.
+    pub fn new(options: SerialOptions) -> Self {
+        let state = State {
+            detected: options.format,
+            next_line: 1,
+        };
+        SerialLineParser {
+            options,
+            remainder: String::new(),
+            state,
+        }
+    }
+
+    /// Read the complete lines of `chunk` (after what was left over from the
+    /// previous chunk); the unfinished last line is kept for the next call
+    /// and also returned in [`SerialChunk::remainder`].
+    pub fn push(&mut self, chunk: &str) -> SerialChunk {
+        let out = if self.remainder.is_empty() {
+            process(chunk, &mut self.state, &self.options, false)
+        } else {
+            let mut buf = std::mem::take(&mut self.remainder);
+            buf.push_str(chunk);
+            process(&buf, &mut self.state, &self.options, false)
+        };
+        self.remainder.clone_from(&out.remainder);
+        out
+    }
+
+    /// Read the unfinished last line, if any, as a complete line (end of stream).
+    pub fn finish(&mut self) -> SerialChunk {
+        let buf = std::mem::take(&mut self.remainder);
+        process(&buf, &mut self.state, &self.options, true)
+    }
+
+    /// Number of lines seen so far (blank and rejected ones included).
+    pub fn lines_seen(&self) -> usize {
+        self.state.next_line - 1
+    }
+
+    /// The format in use: the one asked for, or the detected one (`Auto` until a line is recognised).
+    pub fn detected(&self) -> LineFormat {
+        self.state.detected
+    }
+}
+
+/// Stateless variant of [`SerialLineParser::push`] for JS: reads
+/// `previous_remainder + chunk`, numbering lines from `first_line_number`.
+///
+/// To continue a stream, pass back the returned `remainder`,
+/// `next_line_number`, and `detected` as `options.format` (so that auto
+/// detection sticks). To flush a final line without a line end, call it
+/// once more with `chunk = "\n"`.
+pub fn parse_serial_text(
+    previous_remainder: &str,
+    chunk: &str,
+    options: &SerialOptions,
+    first_line_number: usize,
+) -> SerialChunk {
+    let mut state = State {
+        detected: options.format,
+        next_line: first_line_number,
+    };
+    if previous_remainder.is_empty() {
+        process(chunk, &mut state, options, false)
+    } else {
+        let mut buf = String::with_capacity(previous_remainder.len() + chunk.len());
+        buf.push_str(previous_remainder);
+        buf.push_str(chunk);
+        process(&buf, &mut state, options, false)
+    }
+}
+
+/// Cut `buf` into lines and read them. With `flush`, the text after the last
+/// line end is read as a line too; otherwise it is returned as the remainder.
+fn process(buf: &str, state: &mut State, options: &SerialOptions, flush: bool) -> SerialChunk {
+    let mut out = SerialChunk::default();
+    let bytes = buf.as_bytes();
+    let mut start = 0usize;
+    while let Some(rel) = buf[start..].find(['\r', '\n']) {
+        let end = start + rel;
+        let term = if bytes[end] == b'\n' {
+            1
+        } else if end + 1 < bytes.len() {
+            if bytes[end + 1] == b'\n' {
+                2
+            } else {
+                1
+            }
+        } else if flush {
+            1
+        } else {
+            // A '\r' ending the chunk: wait to see whether '\n' follows.
+            break;
+        };
+        read_line(&buf[start..end], state, options, &mut out);
+        start = end + term;
+    }
+    let rest = &buf[start..];
+    if flush {
+        if !rest.is_empty() {
+            read_line(rest, state, options, &mut out);
+        }
+    } else {
+        out.remainder = capped_remainder(rest, options.max_line_len);
+    }
+    out.detected = state.detected;
+    out.next_line_number = state.next_line;
+    out
+}
+
+/// The unfinished line, cut to just over `max` bytes (so that it is still
+/// rejected as too long when its end arrives), keeping a trailing `\r`.
+fn capped_remainder(rest: &str, max: usize) -> String {
+    let (content, cr) = match rest.strip_suffix('\r') {
+        Some(c) => (c, "\r"),
+        None => (rest, ""),
+    };
+    if content.len() <= max {
+        return rest.to_string();
+    }
+    // Round up to a char boundary: the kept text must stay longer than `max`.
+    let mut cut = max + 1;
+    while !content.is_char_boundary(cut) {
+        cut += 1;
+    }
+    let mut kept = content[..cut].to_string();
+    kept.push_str(cr);
+    kept
+}
+
+/// x, y, z (and t) as sent, before units and checks.
+struct Sample {
+    t: Option<f64>,
+    xyz: [f64; 3],
+}
+
+fn read_line(line: &str, state: &mut State, options: &SerialOptions, out: &mut SerialChunk) {
+    let number = state.next_line;
+    state.next_line += 1;
+    let mut reject = |reason: String| {
+        out.rejected_lines.push(RejectedLine {
+            line: number,
+            reason,
+        })
+    };
+    if line.len() > options.max_line_len {
+        reject(format!(
+            "line is longer than {} bytes; check the baud rate and that the sensor ends each record with a newline",
+            options.max_line_len
+        ));
+        return;
+    }
+    let text = line.trim_matches(|c: char| c.is_whitespace() || c == '\0');
+    if text.is_empty() {
+        return;
+    }
+    if text
+        .chars()
+        .any(|c| c == '\u{fffd}' || (c.is_control() && c != '\t'))
+    {
+        reject(format!(
+            "garbage characters, not a text record (\"{}\"); check the baud rate",
+            quote_limited(
+                &text.replace(|c: char| c.is_control(), "?"),
+                MAX_QUOTED_CHARS
+            )
+        ));
+        return;
+    }
+    let parsed = match state.detected {
+        LineFormat::Auto => match detect(text, options) {
+            Ok((format, sample)) => {
+                state.detected = format;
+                Ok(sample)
+            }
+            Err(reason) => Err(reason),
+        },
+        format => parse_as(format, text, options),
+    };
+    match parsed.and_then(|s| to_nt(s, options.units)) {
+        Ok((t, [x, y, z])) => {
+            out.x_nt.push(x);
+            out.y_nt.push(y);
+            out.z_nt.push(z);
+            out.t.push(t);
+        }
+        Err(reason) => reject(reason),
+    }
+}
+
+fn detect(text: &str, options: &SerialOptions) -> Result<(LineFormat, Sample), String> {
+    for format in [
+        LineFormat::MotionCal,
+        LineFormat::KeyValue,
+        LineFormat::Delimited,
+    ] {
+        if let Ok(sample) = parse_as(format, text, options) {
+            return Ok((format, sample));
+        }
+    }
+    // A line of numbers only: say what is wrong with the count.
+    let delimited = parse_delimited(text);
+    if let Err(reason) = &delimited {
+        if reason.starts_with("expected 3 or 4 numbers") {
+            return Err(reason.clone());
+        }
+    }
+    Err(format!(
+        "not a recognised record: \"{}\" (expected x,y,z numbers, \"X:.. Y:.. Z:..\" or \"Raw:...\")",
+        quote_limited(text, MAX_QUOTED_CHARS)
+    ))
+}
+
+fn parse_as(format: LineFormat, text: &str, options: &SerialOptions) -> Result<Sample, String> {
+    match format {
+        LineFormat::Delimited | LineFormat::Auto => parse_delimited(text),
+        LineFormat::KeyValue => parse_key_value(text),
+        LineFormat::MotionCal => parse_motioncal(text, options.motioncal_columns),
+    }
+}
+
+/// Units, finiteness and plausibility.
+fn to_nt(sample: Sample, units: Units) -> Result<(Option<f64>, [f64; 3]), String> {
+    if let Some(t) = sample.t {
+        if !t.is_finite() {
+            return Err(format!("time is not finite ({})", non_finite(t)));
+        }
+    }
+    let scale = units.nt_per_unit();
+    let mut out = [0.0; 3];
+    for ((slot, v), axis) in out.iter_mut().zip(sample.xyz).zip(["x", "y", "z"]) {
+        if !v.is_finite() {
+            return Err(format!("{axis} is not finite ({})", non_finite(v)));
+        }
+        let nt = v * scale;
+        if !nt.is_finite() || nt.abs() > MAX_PLAUSIBLE_NT {
+            return Err(format!(
+                "{axis} is {nt:e} nT, not a plausible field (limit {MAX_PLAUSIBLE_NT:e} nT); check the units"
+            ));
+        }
+        *slot = nt;
+    }
+    Ok((sample.t, out))
+}
+
+fn parse_delimited(text: &str) -> Result<Sample, String> {
+    let (mut fields, decimal_comma): (Vec<&str>, bool) = if text.contains(';') {
+        (text.split(';').map(str::trim).collect(), true)
+    } else if text.contains(',') {
+        (text.split(',').map(str::trim).collect(), false)
+    } else if text.contains('\t') {
+        (text.split('\t').map(str::trim).collect(), true)
+    } else {
+        (text.split_whitespace().collect(), false)
+    };
+    // "1,2,3," from a sketch that prints a separator after every value.
+    while fields.len() > 1 && fields.last().is_some_and(|f| f.is_empty()) {
+        fields.pop();
+    }
+    let mut numbers = Vec::with_capacity(4);
+    for (i, f) in fields.iter().enumerate() {
+        if f.is_empty() {
+            return Err(format!("field {} is empty", i + 1));
+        }
+        match parse_number(f, decimal_comma) {
+            Some(v) => numbers.push(v),
+            None => {
+                return Err(format!(
+                    "field {} is \"{}\", not a number",
+                    i + 1,
+                    quote_limited(f, MAX_QUOTED_CHARS)
+                ))
+            }
+        }
+    }
+    match numbers[..] {
+        [x, y, z] => Ok(Sample {
+            t: None,
+            xyz: [x, y, z],
+        }),
+        [t, x, y, z] => Ok(Sample {
+            t: Some(t),
+            xyz: [x, y, z],
+        }),
+        _ => Err(format!(
+            "expected 3 or 4 numbers (x,y,z or t,x,y,z), got {}",
+            numbers.len()
+        )),
+    }
+}
+
+/// `key:value` / `key=value` pairs; the value is `None` when no number follows.
+fn key_value_pairs(text: &str) -> Vec<(&str, Option<f64>)> {
+    let bytes = text.as_bytes();
+    let mut pairs = Vec::new();
+    for (i, &b) in bytes.iter().enumerate() {
+        if b != b':' && b != b'=' {
+            continue;
+        }
+        // The key: word characters just before the separator (spaces allowed between).
+        let mut end = i;
+        while end > 0 && bytes[end - 1] == b' ' {
+            end -= 1;
+        }
+        let mut begin = end;
+        while begin > 0 && (bytes[begin - 1].is_ascii_alphanumeric() || bytes[begin - 1] == b'_') {
+            begin -= 1;
+        }
+        if begin == end {
+            continue;
+        }
+        let mut v = i + 1;
+        while v < bytes.len() && bytes[v] == b' ' {
+            v += 1;
+        }
+        pairs.push((&text[begin..end], scan_number(text, v)));
+    }
+    pairs
+}
+
+/// The number starting at byte `i` of `s` (sign, digits, point, exponent), if any.
+fn scan_number(s: &str, i: usize) -> Option<f64> {
+    let b = s.as_bytes();
+    let mut j = i;
+    if j < b.len() && (b[j] == b'+' || b[j] == b'-') {
+        j += 1;
+    }
+    let digits_start = j;
+    while j < b.len() && b[j].is_ascii_digit() {
+        j += 1;
+    }
+    if j < b.len() && b[j] == b'.' {
+        j += 1;
+        while j < b.len() && b[j].is_ascii_digit() {
+            j += 1;
+        }
+    }
+    if !b[digits_start..j].iter().any(u8::is_ascii_digit) {
+        return None;
+    }
+    if j < b.len() && (b[j] == b'e' || b[j] == b'E') {
+        let mut k = j + 1;
+        if k < b.len() && (b[k] == b'+' || b[k] == b'-') {
+            k += 1;
+        }
+        if k < b.len() && b[k].is_ascii_digit() {
+            while k < b.len() && b[k].is_ascii_digit() {
+                k += 1;
+            }
+            j = k;
+        }
+    }
+    s[i..j].parse().ok()
+}
+
+fn parse_key_value(text: &str) -> Result<Sample, String> {
+    let pairs = key_value_pairs(text);
+    if pairs.is_empty() {
+        return Err("no key:value pairs (expected e.g. \"X:1.0 Y:2.0 Z:3.0\")".to_string());
+    }
+    let keys: Vec<&str> = pairs.iter().map(|p| p.0).collect();
+    let Some(cols) = detect_columns(&keys) else {
+        let mut listed: Vec<String> = keys
+            .iter()
+            .take(10)
+            .map(|k| quote_limited(k, MAX_QUOTED_CHARS))
+            .collect();
+        if keys.len() > 10 {
+            listed.push("…".to_string());
+        }
+        return Err(format!(
+            "expected x, y and z keys (e.g. \"X:1.0 Y:2.0 Z:3.0\"), found keys: {}",
+            listed.join(", ")
+        ));
+    };
+    let mut xyz = [0.0; 3];
+    for (slot, c) in xyz.iter_mut().zip(cols) {
+        let (key, value) = pairs[c];
+        *slot = value.ok_or_else(|| format!("key \"{key}\" has no number after it"))?;
+    }
+    let t = pairs
+        .iter()
+        .find(|(k, v)| v.is_some() && TIME_KEYS.contains(&k.to_ascii_lowercase().as_str()))
+        .and_then(|p| p.1);
+    Ok(Sample { t, xyz })
+}
+
+fn parse_motioncal(text: &str, columns: [usize; 3]) -> Result<Sample, String> {
+    let head = text.get(..4);
+    if !head.is_some_and(|h| h.eq_ignore_ascii_case("raw:")) {
+        if let Some(colon) = text.find(':') {
+            let tag = &text[..colon];
+            if !tag.is_empty() && tag.len() <= 8 && tag.bytes().all(|b| b.is_ascii_alphanumeric()) {
+                return Err(format!(
+                    "\"{tag}:\" record; only MotionCal \"Raw:\" records are read"
+                ));
+            }
+        }
+        return Err("not a MotionCal \"Raw:\" record".to_string());
+    }
+    let body = &text[4..];
+    let mut fields: Vec<&str> = body.split(',').map(str::trim).collect();
+    while fields.len() > 1 && fields.last().is_some_and(|f| f.is_empty()) {
+        fields.pop();
+    }
+    let mut xyz = [0.0; 3];
+    for ((slot, &c), name) in xyz.iter_mut().zip(columns.iter()).zip(["mx", "my", "mz"]) {
+        if c == 0 {
+            return Err("motioncal_columns are counted from 1; got 0".to_string());
+        }
+        let Some(f) = fields.get(c - 1) else {
+            return Err(format!(
+                "the Raw: record has {} fields, field {c} ({name}) is missing",
+                fields.len()
+            ));
+        };
+        *slot = parse_number(f, false).ok_or_else(|| {
+            format!(
+                "field {c} ({name}) of the Raw: record is \"{}\", not a number",
+                quote_limited(f, MAX_QUOTED_CHARS)
+            )
+        })?;
+    }
+    Ok(Sample { t: None, xyz })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn opts(format: LineFormat) -> SerialOptions {
+        SerialOptions {
+            format,
+            ..SerialOptions::default()
+        }
+    }
+
+    fn xyz(c: &SerialChunk) -> Vec<[f64; 3]> {
+        (0..c.x_nt.len())
+            .map(|i| [c.x_nt[i], c.y_nt[i], c.z_nt[i]])
+            .collect()
+    }
+
+    fn rejected(c: &SerialChunk) -> Vec<(usize, &str)> {
+        c.rejected_lines
+            .iter()
+            .map(|r| (r.line, r.reason.as_str()))
+            .collect()
+    }
+
+    #[test]
+    fn defaults() {
+        let o = SerialOptions::default();
+        assert_eq!(o.format, LineFormat::Auto);
+        assert_eq!(o.units, Units::NanoTesla);
+        assert_eq!(o.motioncal_columns, [7, 8, 9]);
+        assert_eq!(o.max_line_len, 4096);
+    }
+
+    #[test]
+    fn delimited_variants() {
+        let mut p = SerialLineParser::new(opts(LineFormat::Delimited));
+        let c = p.push("1,2,3\n4 5 6\n7\t8\t9\n1,5;2;3\n0.5, 10, 20, 30,\n");
+        assert_eq!(
+            xyz(&c),
+            vec![
+                [1.0, 2.0, 3.0],
+                [4.0, 5.0, 6.0],
+                [7.0, 8.0, 9.0],
+                [1.5, 2.0, 3.0],
+                [10.0, 20.0, 30.0]
+            ]
+        );
+        assert_eq!(c.t, vec![None, None, None, None, Some(0.5)]);
+        assert_eq!(c.detected, LineFormat::Delimited);
+        assert!(c.rejected_lines.is_empty());
+        assert_eq!(p.lines_seen(), 5);
+    }
+
+    #[test]
+    fn delimited_rejections() {
+        let mut p = SerialLineParser::new(opts(LineFormat::Delimited));
+        let c = p.push("1,2\n1,x,3\n1,,3\nX:1 Y:2 Z:3\n1,2,3,4,5\n");
+        assert_eq!(
+            rejected(&c),
+            vec![
+                (1, "expected 3 or 4 numbers (x,y,z or t,x,y,z), got 2"),
+                (2, "field 2 is \"x\", not a number"),
+                (3, "field 2 is empty"),
+                (4, "field 1 is \"X:1\", not a number"),
+                (5, "expected 3 or 4 numbers (x,y,z or t,x,y,z), got 5"),
+            ]
+        );
+        assert!(c.x_nt.is_empty());
+    }
+
+    #[test]
+    fn key_value_variants() {
+        let mut p = SerialLineParser::new(opts(LineFormat::KeyValue));
+        let c = p.push(
+            "X:12.3 Y:-4 Z:5\nx=1, y=2, z=3\nt=100 ax=0 ay=0 az=1 mx=7 my=8 mz=9 temp=21\nMag: X = 1e2 | Y = -2.5E1 | Z = 3uT\n",
+        );
+        assert_eq!(
+            xyz(&c),
+            vec![
+                [12.3, -4.0, 5.0],
+                [1.0, 2.0, 3.0],
+                [7.0, 8.0, 9.0],
+                [100.0, -25.0, 3.0]
+            ]
+        );
+        assert_eq!(c.t, vec![None, None, Some(100.0), None]);
+        assert!(c.rejected_lines.is_empty(), "{:?}", c.rejected_lines);
+    }
+
+    #[test]
+    fn key_value_rejections() {
+        let mut p = SerialLineParser::new(opts(LineFormat::KeyValue));
+        let c = p.push("X:1 Y:2\nX:1 Y:2 Z:\n1,2,3\nax:1 ay:2 az:3\n");
+        assert_eq!(
+            rejected(&c),
+            vec![
+                (
+                    1,
+                    "expected x, y and z keys (e.g. \"X:1.0 Y:2.0 Z:3.0\"), found keys: X, Y"
+                ),
+                (2, "key \"Z\" has no number after it"),
+                (
+                    3,
+                    "no key:value pairs (expected e.g. \"X:1.0 Y:2.0 Z:3.0\")"
+                ),
+                (
+                    4,
+                    "expected x, y and z keys (e.g. \"X:1.0 Y:2.0 Z:3.0\"), found keys: ax, ay, az"
+                ),
+            ]
+        );
+    }
+
+    #[test]
+    fn motioncal_default_and_selected_columns() {
+        let mut p = SerialLineParser::new(opts(LineFormat::MotionCal));
+        let c =
+            p.push("Raw:1,2,3,4,5,6,-70,80,90\nUni:0.1,0.2\nRaw:1,2,3\nRaw:1,2,3,4,5,6,a,8,9\n");
+        assert_eq!(xyz(&c), vec![[-70.0, 80.0, 90.0]]);
+        assert_eq!(
+            rejected(&c),
+            vec![
+                (
+                    2,
+                    "\"Uni:\" record; only MotionCal \"Raw:\" records are read"
+                ),
+                (3, "the Raw: record has 3 fields, field 7 (mx) is missing"),
+                (4, "field 7 (mx) of the Raw: record is \"a\", not a number"),
+            ]
+        );
+        let options = SerialOptions {
+            format: LineFormat::MotionCal,
+            motioncal_columns: [1, 2, 3],
+            ..SerialOptions::default()
+        };
+        let c = parse_serial_text("", "Raw:1,2,3,4,5,6,7,8,9\n", &options, 1);
+        assert_eq!(xyz(&c), vec![[1.0, 2.0, 3.0]]);
+        let options = SerialOptions {
+            motioncal_columns: [0, 2, 3],
+            ..options
+        };
+        let c = parse_serial_text("", "Raw:1,2,3\n", &options, 1);
+        assert_eq!(
+            rejected(&c),
+            vec![(1, "motioncal_columns are counted from 1; got 0")]
+        );
+    }
+
+    #[test]
+    fn auto_detects_each_format_and_sticks() {
+        let mut p = SerialLineParser::new(SerialOptions::default());
+        assert_eq!(p.detected(), LineFormat::Auto);
+        let c = p.push("Raw:0,0,0,0,0,0,1,2,3\n4,5,6\n");
+        assert_eq!(c.detected, LineFormat::MotionCal);
+        assert_eq!(xyz(&c), vec![[1.0, 2.0, 3.0]]);
+        assert_eq!(rejected(&c), vec![(2, "not a MotionCal \"Raw:\" record")]);
+
+        let mut p = SerialLineParser::new(SerialOptions::default());
+        let c = p.push("X:1 Y:2 Z:3\n4,5,6\n");
+        assert_eq!(c.detected, LineFormat::KeyValue);
+        assert_eq!(p.detected(), LineFormat::KeyValue);
+        assert_eq!(
+            rejected(&c),
+            vec![(
+                2,
+                "no key:value pairs (expected e.g. \"X:1.0 Y:2.0 Z:3.0\")"
+            )]
+        );
+
+        let mut p = SerialLineParser::new(SerialOptions::default());
+        let c = p.push("1 2 3\n1 2\nX:1 Y:2 Z:3\n");
+        assert_eq!(c.detected, LineFormat::Delimited);
+        assert_eq!(
+            rejected(&c),
+            vec![
+                (2, "expected 3 or 4 numbers (x,y,z or t,x,y,z), got 2"),
+                (3, "field 1 is \"X:1\", not a number"),
+            ]
+        );
+    }
+
+    #[test]
+    fn garbage_at_the_start() {
+        let mut p = SerialLineParser::new(SerialOptions::default());
+        let c = p.push("\u{fffd}\u{fffd}x\u{1}\nMPU9250 ready\n\n1,2\n1,2,3\n");
+        assert_eq!(
+            rejected(&c),
+            vec![
+                (
+                    1,
+                    "garbage characters, not a text record (\"\u{fffd}\u{fffd}x?\"); check the baud rate"
+                ),
+                (
+                    2,
+                    "not a recognised record: \"MPU9250 ready\" (expected x,y,z numbers, \"X:.. Y:.. Z:..\" or \"Raw:...\")"
+                ),
+                (4, "expected 3 or 4 numbers (x,y,z or t,x,y,z), got 2"),
+            ]
+        );
+        assert_eq!(xyz(&c), vec![[1.0, 2.0, 3.0]]);
+        assert_eq!(c.detected, LineFormat::Delimited);
+        assert_eq!(c.next_line_number, 6);
+    }
+
+    #[test]
+    fn chunks_split_mid_line_and_mid_number() {
+        let text = "0.5,100.25,-200.5,300\r\n1.5,101,-201,301\n";
+        for split in 0..=text.len() {
+            let mut p = SerialLineParser::new(SerialOptions::default());
+            let mut a = p.push(&text[..split]);
+            let b = p.push(&text[split..]);
+            let f = p.finish();
+            a.x_nt.extend(b.x_nt.iter().chain(&f.x_nt));
+            a.z_nt.extend(b.z_nt.iter().chain(&f.z_nt));
+            a.t.extend(b.t.iter().chain(&f.t));
+            assert_eq!(a.x_nt, vec![100.25, 101.0], "split at {split}");
+            assert_eq!(a.z_nt, vec![300.0, 301.0], "split at {split}");
+            assert_eq!(a.t, vec![Some(0.5), Some(1.5)], "split at {split}");
+            assert!(a.rejected_lines.is_empty() && b.rejected_lines.is_empty());
+            assert_eq!(p.lines_seen(), 2, "split at {split}");
+        }
+        let mut p = SerialLineParser::new(SerialOptions::default());
+        let c = p.push("1,2,3\n4,5,");
+        assert_eq!(c.remainder, "4,5,");
+        let c = p.push("6\n");
+        assert_eq!(xyz(&c), vec![[4.0, 5.0, 6.0]]);
+        assert_eq!(c.remainder, "");
+    }
+
+    #[test]
+    fn cr_lf_split_across_chunks_is_one_line_end() {
+        let mut p = SerialLineParser::new(SerialOptions::default());
+        let a = p.push("1,2,3\r");
+        assert!(a.x_nt.is_empty(), "held until we know whether \\n follows");
+        assert_eq!(a.remainder, "1,2,3\r");
+        let b = p.push("\n4,5,6\r\n");
+        assert_eq!(xyz(&b), vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]);
+        assert_eq!(p.lines_seen(), 2);
+        // "\r" line ends alone.
+        let c = p.push("7,8,9\r1,1,1\r");
+        assert_eq!(xyz(&c), vec![[7.0, 8.0, 9.0]]);
+        let c = p.push("junk\r");
+        assert_eq!(xyz(&c), vec![[1.0, 1.0, 1.0]]);
+        let c = p.finish();
+        assert_eq!(rejected(&c), vec![(5, "field 1 is \"junk\", not a number")]);
+        assert_eq!(p.lines_seen(), 5);
+    }
+
+    #[test]
+    fn stateless_variant_numbers_lines_and_carries_state() {
+        let o = SerialOptions::default();
+        let a = parse_serial_text("", "hello\n1,2,3\n4,5", &o, 10);
+        assert_eq!(a.rejected_lines[0].line, 10);
+        assert_eq!(a.detected, LineFormat::Delimited);
+        assert_eq!(a.next_line_number, 12);
+        assert_eq!(a.remainder, "4,5");
+        let o2 = SerialOptions {
+            format: a.detected,
+            ..o.clone()
+        };
+        let b = parse_serial_text(&a.remainder, ",6\r", &o2, a.next_line_number);
+        assert!(b.x_nt.is_empty());
+        let c = parse_serial_text(&b.remainder, "\nX:1 Y:2 Z:3\n", &o2, b.next_line_number);
+        assert_eq!(xyz(&c), vec![[4.0, 5.0, 6.0]]);
+        assert_eq!(rejected(&c), vec![(13, "field 1 is \"X:1\", not a number")]);
+        // Flushing a final line without a line end.
+        let d = parse_serial_text("7,8,9", "\n", &o2, 14);
+        assert_eq!(xyz(&d), vec![[7.0, 8.0, 9.0]]);
+    }
+
+    #[test]
+    fn too_long_line_is_rejected_not_buffered() {
+        let options = SerialOptions {
+            max_line_len: 16,
+            ..SerialOptions::default()
+        };
+        let mut p = SerialLineParser::new(options);
+        let mut total_rejected = Vec::new();
+        for _ in 0..1000 {
+            let c = p.push("1234567890é");
+            assert!(c.remainder.len() <= 16 + 5, "{}", c.remainder.len());
+            total_rejected.extend(c.rejected_lines);
+        }
+        assert!(total_rejected.is_empty());
+        let c = p.push("\n1,2,3\n");
+        assert_eq!(
+            rejected(&c),
+            vec![(
+                1,
+                "line is longer than 16 bytes; check the baud rate and that the sensor ends each record with a newline"
+            )]
+        );
+        assert_eq!(xyz(&c), vec![[1.0, 2.0, 3.0]]);
+        // Within one chunk too, and at the boundary.
+        let mut p = SerialLineParser::new(SerialOptions {
+            max_line_len: 5,
+            ..SerialOptions::default()
+        });
+        let c = p.push("1,2,3\n1,2,3 \n");
+        assert_eq!(xyz(&c), vec![[1.0, 2.0, 3.0]]);
+        assert_eq!(c.rejected_lines.len(), 1);
+        assert_eq!(c.rejected_lines[0].line, 2);
+        // A multi-byte character straddling the cap.
+        let mut p = SerialLineParser::new(SerialOptions {
+            max_line_len: 4,
+            ..SerialOptions::default()
+        });
+        let c = p.push("abcdéé");
+        assert_eq!(c.remainder, "abcdé");
+        let c = p.finish();
+        assert_eq!(c.rejected_lines.len(), 1);
+    }
+
+    #[test]
+    fn finish_flushes_final_line() {
+        let mut p = SerialLineParser::new(SerialOptions::default());
+        let c = p.push("1,2,3\n4,5,6");
+        assert_eq!(xyz(&c), vec![[1.0, 2.0, 3.0]]);
+        let c = p.finish();
+        assert_eq!(xyz(&c), vec![[4.0, 5.0, 6.0]]);
+        assert_eq!(c.remainder, "");
+        assert_eq!(p.lines_seen(), 2);
+        let c = p.finish();
+        assert!(c.x_nt.is_empty() && c.rejected_lines.is_empty());
+        assert_eq!(p.lines_seen(), 2);
+    }
+
+    #[test]
+    fn units_conversion_and_plausibility() {
+        let options = SerialOptions {
+            units: Units::MicroTesla,
+            ..SerialOptions::default()
+        };
+        let mut p = SerialLineParser::new(options);
+        let c = p.push("21.5,-3,40\n2e6,0,0\nnan,0,0\n0,inf,0\n");
+        assert_eq!(xyz(&c), vec![[21500.0, -3000.0, 40000.0]]);
+        assert_eq!(
+            rejected(&c),
+            vec![
+                (
+                    2,
+                    "x is 2e9 nT, not a plausible field (limit 1e9 nT); check the units"
+                ),
+                (3, "x is not finite (NaN)"),
+                (4, "y is not finite (inf)"),
+            ]
+        );
+        let options = SerialOptions {
+            units: Units::MilliGauss,
+            ..SerialOptions::default()
+        };
+        let c = parse_serial_text("", "Raw:0,0,0,0,0,0,200,-10,450\n", &options, 1);
+        assert_eq!(xyz(&c), vec![[20000.0, -1000.0, 45000.0]]);
+    }
+
+    #[test]
+    fn odd_input_never_panics() {
+        let mut p = SerialLineParser::new(SerialOptions::default());
+        for chunk in [
+            "",
+            "\r",
+            "\n",
+            "\r\r\n\n",
+            ":",
+            "=",
+            "x:",
+            "=1",
+            "Raw:",
+            "raw:,,,",
+            "é:é=é",
+            "\u{0}\u{0}",
+            "-",
+            "+.e",
+            "1e",
+            "1e+",
+            "X:-.5e-3 Y:+.5 Z:5.",
+        ] {
+            let _ = p.push(chunk);
+            let _ = p.push("\n");
+        }
+        let _ = p.finish();
+        let c = parse_serial_text("", "X:-.5e-3 Y:+.5 Z:5.\n", &opts(LineFormat::KeyValue), 1);
+        assert_eq!(xyz(&c), vec![[-0.0005, 0.5, 5.0]]);
+    }
+
+    #[test]
+    fn random_input_never_panics() {
+        let alphabet: Vec<char> = "0123456789.,;:=\t \r\nRaw:XYZxyz-+eE\u{fffd}é\u{0}"
+            .chars()
+            .collect();
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut p = SerialLineParser::new(SerialOptions {
+            max_line_len: 30,
+            ..SerialOptions::default()
+        });
+        for _ in 0..3000 {
+            let mut text = String::new();
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let len = (state % 60) as usize;
+            for _ in 0..len {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                text.push(alphabet[(state % alphabet.len() as u64) as usize]);
+            }
+            let c = p.push(&text);
+            assert!(c.remainder.len() <= 35);
+            let _ = parse_serial_text(&text, &text, &SerialOptions::default(), 1);
+        }
+        let _ = p.finish();
+    }
+}

@@ -369,3 +369,41 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
         },
     })
 }
+
+/// What a chart of the tilt step needs (the paper's Fig. 4), per sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TiltSeries {
+    /// Azimuth of each sample after the orthogonality correction, degrees 0..360.
+    pub azimuth_deg: Vec<f64>,
+    /// Bz after the orthogonality correction, before the tilt correction, nT.
+    pub bz_before_nt: Vec<f64>,
+    /// Bz after both corrections, nT.
+    pub bz_after_nt: Vec<f64>,
+    /// The fully corrected components, nT.
+    pub corrected: Vec<Vector3<f64>>,
+}
+
+impl TiltAngles {
+    /// Azimuths, Bz before and after and the corrected samples, for charts. `raw` are raw
+    /// readings; `orthogonality` is applied first when given.
+    ///
+    /// # Errors
+    /// As [`OrthogonalityModel::correct`].
+    pub fn series(
+        &self,
+        orthogonality: Option<&OrthogonalityModel>,
+        raw: &[Vector3<f64>],
+    ) -> Result<TiltSeries, FitError> {
+        let b = match orthogonality {
+            Some(m) => m.correct(raw)?,
+            None => raw.to_vec(),
+        };
+        let corrected = self.correct(&b);
+        Ok(TiltSeries {
+            azimuth_deg: azimuths_deg(&b),
+            bz_before_nt: b.iter().map(|v| v.z).collect(),
+            bz_after_nt: corrected.iter().map(|v| v.z).collect(),
+            corrected,
+        })
+    }
+}
