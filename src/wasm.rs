@@ -92,16 +92,19 @@ fn to_js<T: Serialize>(value: &T) -> Result<Object, JsError> {
     Ok(js.unchecked_into())
 }
 
-/// A JS object with camelCase keys as a Rust value (snake_case fields).
-fn from_js<T: for<'de> Deserialize<'de>>(value: JsValue, what: &str) -> Result<T, JsError> {
+/// A JS options object (camelCase keys, declared by the `Js*` structs) as a Rust value.
+/// Unknown keys, typed arrays among them, are ignored, so a result can be passed as options.
+fn from_js<T: for<'de> Deserialize<'de> + Default>(
+    value: JsValue,
+    what: &str,
+) -> Result<T, JsError> {
     if value.is_undefined() || value.is_null() {
-        return serde_json::from_value(Value::Object(serde_json::Map::new()))
-            .map_err(|e| JsError::new(&format!("{what}: {e}")));
+        return Ok(T::default());
     }
-    let json: Value =
-        serde_wasm_bindgen::from_value(value).map_err(|e| JsError::new(&format!("{what}: {e}")))?;
-    serde_json::from_value(rename_keys(json, &snake))
-        .map_err(|e| JsError::new(&format!("{what}: {e}")))
+    serde_wasm_bindgen::from_value(value).map_err(|e| {
+        let message = js_sys::Error::from(JsValue::from(e)).message();
+        JsError::new(&format!("{what}: {}", String::from(message)))
+    })
 }
 
 fn set(obj: &Object, key: &str, value: &JsValue) -> Result<(), JsError> {
@@ -135,7 +138,7 @@ fn samples(x: &[f64], y: &[f64], z: &[f64]) -> Result<Vec<Vector3<f64>>, JsError
 // ---------------------------------------------------------------- parsing
 
 #[derive(Deserialize, Default)]
-#[serde(default)]
+#[serde(default, rename_all = "camelCase")]
 struct JsTableOptions {
     /// Explicit x, y, z columns: header names or 1-based numbers.
     columns: Option<Vec<Value>>,
@@ -215,7 +218,7 @@ pub fn parse_serial_js(
     first_line_number: Option<u32>,
 ) -> Result<Object, JsError> {
     #[derive(Deserialize, Default)]
-    #[serde(default)]
+    #[serde(default, rename_all = "camelCase")]
     struct JsSerialOptions {
         format: Option<crate::serial::LineFormat>,
         units: Option<Units>,
@@ -258,7 +261,7 @@ pub fn parse_serial_js(
 // ---------------------------------------------------------------- fitting
 
 #[derive(Deserialize, Default)]
-#[serde(default)]
+#[serde(default, rename_all = "camelCase")]
 struct JsCgOptions {
     step: Option<Vec<f64>>,
     decay: Option<Vec<f64>>,
@@ -289,7 +292,7 @@ impl JsCgOptions {
 }
 
 #[derive(Deserialize, Default)]
-#[serde(default)]
+#[serde(default, rename_all = "camelCase")]
 struct JsOrthogonalityOptions {
     model: Option<OrthogonalityModelKind>,
     method: Option<Method>,
@@ -321,6 +324,7 @@ impl JsOrthogonalityOptions {
 /// The parameters of an orthogonality correction as JS passes them (any object with these keys,
 /// e.g. a `fitOrthogonality` result or a document's `orthogonality`).
 #[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
 struct JsOrthogonalityModel {
     #[serde(default)]
     model: OrthogonalityModelKind,
@@ -331,6 +335,13 @@ struct JsOrthogonalityModel {
     gains: [f64; 3],
     #[serde(default)]
     offsets_nt: [f64; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct JsTiltAngles {
+    theta_deg: f64,
+    phi_deg: f64,
 }
 
 fn unit_gains() -> [f64; 3] {
@@ -351,9 +362,9 @@ impl From<JsOrthogonalityModel> for OrthogonalityModel {
 }
 
 #[derive(Deserialize, Default)]
-#[serde(default)]
+#[serde(default, rename_all = "camelCase")]
 struct JsTiltOptions {
-    orthogonality: Option<Value>,
+    orthogonality: Option<JsOrthogonalityModel>,
     method: Option<Method>,
     max_tilt_deg: Option<f64>,
     max_azimuth_gap_deg: Option<f64>,
@@ -364,12 +375,10 @@ struct JsTiltOptions {
 
 impl JsTiltOptions {
     fn core(self) -> Result<(TiltOptions, Vec<RejectedLine>), JsError> {
-        let mut o = TiltOptions::default();
-        if let Some(v) = self.orthogonality.filter(|v| !v.is_null()) {
-            let m: JsOrthogonalityModel = serde_json::from_value(v)
-                .map_err(|e| JsError::new(&format!("fitTilt options.orthogonality: {e}")))?;
-            o.orthogonality = Some(m.into());
-        }
+        let mut o = TiltOptions {
+            orthogonality: self.orthogonality.map(Into::into),
+            ..TiltOptions::default()
+        };
         if let Some(m) = self.method {
             o.method = m;
         }
@@ -483,7 +492,7 @@ pub fn calibrate(
     #[wasm_bindgen(unchecked_param_type = "CalibrateOptions | undefined")] options: JsValue,
 ) -> Result<Object, JsError> {
     #[derive(Deserialize, Default)]
-    #[serde(default)]
+    #[serde(default, rename_all = "camelCase")]
     struct JsCalibrateOptions {
         orthogonality: JsOrthogonalityOptions,
         tilt: JsTiltOptions,
@@ -603,30 +612,28 @@ pub fn simulate(
     #[wasm_bindgen(unchecked_param_type = "SimulateOptions | undefined")] options: JsValue,
 ) -> Result<Object, JsError> {
     #[derive(Deserialize, Default)]
-    #[serde(default)]
+    #[serde(default, rename_all = "camelCase")]
     struct JsSimulateOptions {
         run: Option<RunKind>,
         samples: Option<usize>,
         field_nt: Option<[f64; 3]>,
-        orthogonality: Option<Value>,
-        tilt: Option<TiltAngles>,
+        orthogonality: Option<JsOrthogonalityModel>,
+        tilt: Option<JsTiltAngles>,
         noise_nt: Option<f64>,
         seed: Option<u64>,
     }
     let o: JsSimulateOptions = from_js(options, "simulate options")?;
     let d = SimulationOptions::default();
-    let orthogonality = match o.orthogonality {
-        Some(v) => serde_json::from_value::<JsOrthogonalityModel>(v)
-            .map_err(|e| JsError::new(&format!("simulate options.orthogonality: {e}")))?
-            .into(),
-        None => d.orthogonality,
-    };
+    let orthogonality = o.orthogonality.map_or(d.orthogonality, Into::into);
     let raw = core_simulate(&SimulationOptions {
         run: o.run.unwrap_or(d.run),
         samples: o.samples.unwrap_or(d.samples),
         field_nt: o.field_nt.unwrap_or(d.field_nt),
         orthogonality,
-        tilt: o.tilt.unwrap_or(d.tilt),
+        tilt: o.tilt.map_or(d.tilt, |t| TiltAngles {
+            theta_deg: t.theta_deg,
+            phi_deg: t.phi_deg,
+        }),
         noise_nt: o.noise_nt.unwrap_or(d.noise_nt),
         seed: o.seed.unwrap_or(d.seed),
     })

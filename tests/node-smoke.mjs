@@ -1,0 +1,36 @@
+// Node smoke test of the committed pkg/: import it as a package, fit Table 1 and Table 2.
+// Run: node tests/node-smoke.mjs   (prints "N passed, N failed")
+import { readFile } from 'node:fs/promises';
+import init, { paperTables, fitOrthogonality, fitTilt, calibrate, serializeCalibration, parseCalibration, version } from '../pkg/fluxcal.js';
+
+const wasm = await readFile(new URL('../pkg/fluxcal_bg.wasm', import.meta.url));
+await init({ module_or_path: wasm });
+
+let passed = 0, failed = 0;
+function check(name, ok, detail = '') {
+  if (ok) { passed++; console.log(`ok   ${name}`); }
+  else { failed++; console.log(`FAIL ${name} ${detail}`); }
+}
+
+const t = paperTables();
+const o = fitOrthogonality(t.table1.x, t.table1.y, t.table1.z);
+check('alpha 0.5974', Math.abs(o.alphaDeg - 0.5974) < 1e-3, o.alphaDeg);
+check('beta -0.7875', Math.abs(o.betaDeg + 0.7875) < 1e-3, o.betaDeg);
+check('gamma -0.1035', Math.abs(o.gammaDeg + 0.1035) < 1e-3, o.gammaDeg);
+check('|B| std 269.8 -> 37.5', Math.abs(o.before.stdNt - 269.8) < 0.05 && Math.abs(o.after.stdNt - 37.5) < 0.05);
+check('series are Float64Array', o.magnitudeAfterNt instanceof Float64Array && o.magnitudeAfterNt.length === 20);
+const tilt = fitTilt(t.table2.x, t.table2.y, t.table2.z, { orthogonality: o });
+check('theta 0.3128', Math.abs(tilt.thetaDeg - 0.3128) < 1e-3, tilt.thetaDeg);
+check('phi -0.0937', Math.abs(tilt.phiDeg + 0.0937) < 1e-3, tilt.phiDeg);
+const both = calibrate(t.table1.x, t.table1.y, t.table1.z, t.table2.x, t.table2.y, t.table2.z);
+const text = serializeCalibration(both.document);
+check('document round trip', parseCalibration(text).tilt.thetaDeg === both.document.tilt.thetaDeg);
+try {
+  fitOrthogonality(new Float64Array(3), new Float64Array(3), new Float64Array(3));
+  check('refusal throws', false);
+} catch (e) {
+  check('refusal throws an Error with the core message', e instanceof Error && e.message === 'fewer samples than parameters: the angles model needs at least 5 samples, got 3', e.message);
+}
+check('version', typeof version() === 'string');
+console.log(`node smoke (pkg ${version()}): ${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
