@@ -5,7 +5,7 @@
 # the run.  Optional steps print "skipped: <why>" only when their input file
 # does not exist; a step whose inputs exist is never skipped.
 #   1 cargo fmt --check
-#   2 cargo clippy --all-targets -- -D warnings
+#   2 cargo clippy --all-targets -- -D warnings (and again with --features wasm)
 #   3 cargo test                                  (native, default features)
 #   4 cargo test --no-default-features --lib      (the core needs no CLI/wasm)
 #   5 wasm-bindgen tests in headless Chromium     (wasm32, --features wasm)
@@ -59,13 +59,12 @@ wasm_browser_tests() {
   "--user-data-dir=$CHROME_TMP/profile"]}}
 JSON
   echo "route=$WASM_ROUTE chromedriver=${CHROMEDRIVER:-PATH} webdriver.json=$CHROME_TMP/webdriver.json"
-  # This also cross-compiles the doc-tests (stable since Rust 1.89); the
-  # runner executes those in Node, not Chromium.  If a doc-test or an example
-  # cannot work on wasm32, add `--lib --tests` below (doc-tests still run
-  # natively in step 3).
+  # Only tests/web.rs: it holds the shared test bodies (tests/common) and the
+  # JS-API tests as wasm_bindgen_test; the other integration tests drive the
+  # native CLI binary, and the doc-tests run natively in step 3.
   WASM_BINDGEN_TEST_WEBDRIVER_JSON="$CHROME_TMP/webdriver.json" \
     timeout --kill-after=30 2400 \
-    "${WASM_CARGO[@]}" test "${WASM_CARGO_ZFLAGS[@]}" --locked --target "$WASM_TARGET" --no-default-features --features wasm
+    "${WASM_CARGO[@]}" test "${WASM_CARGO_ZFLAGS[@]}" --locked --target "$WASM_TARGET" --no-default-features --features wasm --test web
 }
 
 has_npm_test() {
@@ -74,6 +73,7 @@ has_npm_test() {
 
 step "cargo fmt --check" cargo fmt --all -- --check
 step "cargo clippy --all-targets -- -D warnings" cargo clippy --locked --all-targets -- -D warnings
+step "cargo clippy --all-targets --features wasm -- -D warnings" cargo clippy --locked --all-targets --features wasm -- -D warnings
 step "cargo test (native, default features)" cargo test --locked
 step "cargo test --no-default-features --lib" cargo test --locked --no-default-features --lib
 step "wasm tests in headless Chromium ($WASM_TARGET)" wasm_browser_tests
