@@ -216,6 +216,22 @@ export function applyCalibration(doc: CalibrationDocument | string, x: Float64Ar
 export function calibrate(ortho_x: Float64Array | number[], ortho_y: Float64Array | number[], ortho_z: Float64Array | number[], tilt_x: Float64Array | number[], tilt_y: Float64Array | number[], tilt_z: Float64Array | number[], options: CalibrateOptions | undefined): CalibrationResult;
 
 /**
+ * A C header for firmware: `B = FLUXCAL_MATRIX·(B_raw − FLUXCAL_OFFSET_NT)`.
+ *
+ * # Errors
+ * A document of the wrong or a newer format, or parameters that cannot be inverted.
+ */
+export function calibrationCHeader(doc: CalibrationDocument | string): string;
+
+/**
+ * The whole correction as `B = matrix·(B_raw − offsetsNt)`: `{ matrix (row-major), offsetsNt }`.
+ *
+ * # Errors
+ * A document of the wrong or a newer format, or parameters that cannot be inverted.
+ */
+export function correctionMatrix(doc: CalibrationDocument | string): { matrix: number[][]; offsetsNt: number[] };
+
+/**
  * Fit the orthogonality correction to samples (nT) at arbitrary attitudes.
  *
  * # Errors
@@ -305,6 +321,8 @@ export interface InitOutput {
     readonly memory: WebAssembly.Memory;
     readonly applyCalibration: (a: any, b: number, c: number, d: number, e: number, f: number, g: number) => [number, number, number];
     readonly calibrate: (a: number, b: number, c: number, d: number, e: number, f: number, g: number, h: number, i: number, j: number, k: number, l: number, m: any) => [number, number, number];
+    readonly calibrationCHeader: (a: any) => [number, number, number, number];
+    readonly correctionMatrix: (a: any) => [number, number, number];
     readonly fitOrthogonality: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];
     readonly fitTilt: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];
     readonly leaveOneOut: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];

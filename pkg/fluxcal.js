@@ -81,6 +81,49 @@ export function calibrate(ortho_x, ortho_y, ortho_z, tilt_x, tilt_y, tilt_z, opt
 }
 
 /**
+ * A C header for firmware: `B = FLUXCAL_MATRIX·(B_raw − FLUXCAL_OFFSET_NT)`.
+ *
+ * # Errors
+ * A document of the wrong or a newer format, or parameters that cannot be inverted.
+ * @param {CalibrationDocument | string} doc
+ * @returns {string}
+ */
+export function calibrationCHeader(doc) {
+    let deferred2_0;
+    let deferred2_1;
+    try {
+        const ret = wasm.calibrationCHeader(doc);
+        var ptr1 = ret[0];
+        var len1 = ret[1];
+        if (ret[3]) {
+            ptr1 = 0; len1 = 0;
+            throw takeFromExternrefTable0(ret[2]);
+        }
+        deferred2_0 = ptr1;
+        deferred2_1 = len1;
+        return getStringFromWasm0(ptr1, len1);
+    } finally {
+        wasm.__wbindgen_free(deferred2_0, deferred2_1, 1);
+    }
+}
+
+/**
+ * The whole correction as `B = matrix·(B_raw − offsetsNt)`: `{ matrix (row-major), offsetsNt }`.
+ *
+ * # Errors
+ * A document of the wrong or a newer format, or parameters that cannot be inverted.
+ * @param {CalibrationDocument | string} doc
+ * @returns {{ matrix: number[][]; offsetsNt: number[] }}
+ */
+export function correctionMatrix(doc) {
+    const ret = wasm.correctionMatrix(doc);
+    if (ret[2]) {
+        throw takeFromExternrefTable0(ret[1]);
+    }
+    return takeFromExternrefTable0(ret[0]);
+}
+
+/**
  * Fit the orthogonality correction to samples (nT) at arbitrary attitudes.
  *
  * # Errors

@@ -3,6 +3,8 @@
 export const memory: WebAssembly.Memory;
 export const applyCalibration: (a: any, b: number, c: number, d: number, e: number, f: number, g: number) => [number, number, number];
 export const calibrate: (a: number, b: number, c: number, d: number, e: number, f: number, g: number, h: number, i: number, j: number, k: number, l: number, m: any) => [number, number, number];
+export const calibrationCHeader: (a: any) => [number, number, number, number];
+export const correctionMatrix: (a: any) => [number, number, number];
 export const fitOrthogonality: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];
 export const fitTilt: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];
 export const leaveOneOut: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];

@@ -374,7 +374,7 @@ struct JsTiltOptions {
 }
 
 impl JsTiltOptions {
-    fn core(self) -> Result<(TiltOptions, Vec<RejectedLine>), JsError> {
+    fn core(self) -> (TiltOptions, Vec<RejectedLine>) {
         let mut o = TiltOptions {
             orthogonality: self.orthogonality.map(Into::into),
             ..TiltOptions::default()
@@ -392,7 +392,7 @@ impl JsTiltOptions {
             o.max_horizontal_variation_percent = v;
         }
         o.paper_cg = self.paper_cg.apply(PaperCgOptions::for_tilt());
-        Ok((o, self.rejected_lines))
+        (o, self.rejected_lines)
     }
 }
 
@@ -470,7 +470,7 @@ pub fn fit_tilt(
     #[wasm_bindgen(unchecked_param_type = "TiltOptions | undefined")] options: JsValue,
 ) -> Result<Object, JsError> {
     let raw = samples(x, y, z)?;
-    let (options, rejected) = from_js::<JsTiltOptions>(options, "fitTilt options")?.core()?;
+    let (options, rejected) = from_js::<JsTiltOptions>(options, "fitTilt options")?.core();
     let fit = core_fit_tilt(&raw, &options).map_err(err)?;
     tilt_result(&fit, options.orthogonality.as_ref(), rejected, &raw)
 }
@@ -503,7 +503,7 @@ pub fn calibrate(
     let (oopts, orej) = o.orthogonality.core();
     let ofit = core_fit_orthogonality(&raw_o, &oopts)
         .map_err(|e| JsError::new(&format!("orthogonality step: {e}")))?;
-    let (mut topts, trej) = o.tilt.core()?;
+    let (mut topts, trej) = o.tilt.core();
     topts.orthogonality = Some(ofit.model);
     let tfit =
         core_fit_tilt(&raw_t, &topts).map_err(|e| JsError::new(&format!("tilt step: {e}")))?;
@@ -590,6 +590,30 @@ pub fn serialize_calibration(
     #[wasm_bindgen(unchecked_param_type = "CalibrationDocument")] doc: JsValue,
 ) -> Result<String, JsError> {
     Ok(document_from_js(doc)?.to_json())
+}
+
+/// A C header for firmware: `B = FLUXCAL_MATRIX·(B_raw − FLUXCAL_OFFSET_NT)`.
+///
+/// # Errors
+/// A document of the wrong or a newer format, or parameters that cannot be inverted.
+#[wasm_bindgen(js_name = calibrationCHeader)]
+pub fn calibration_c_header(
+    #[wasm_bindgen(unchecked_param_type = "CalibrationDocument | string")] doc: JsValue,
+) -> Result<String, JsError> {
+    document_from_js(doc)?.c_header().map_err(err)
+}
+
+/// The whole correction as `B = matrix·(B_raw − offsetsNt)`: `{ matrix (row-major), offsetsNt }`.
+///
+/// # Errors
+/// A document of the wrong or a newer format, or parameters that cannot be inverted.
+#[wasm_bindgen(js_name = correctionMatrix, unchecked_return_type = "{ matrix: number[][]; offsetsNt: number[] }")]
+pub fn correction_matrix(
+    #[wasm_bindgen(unchecked_param_type = "CalibrationDocument | string")] doc: JsValue,
+) -> Result<Object, JsError> {
+    let (c, o) = document_from_js(doc)?.combined_correction().map_err(err)?;
+    let rows: Vec<[f64; 3]> = (0..3).map(|r| [c[(r, 0)], c[(r, 1)], c[(r, 2)]]).collect();
+    to_js(&serde_json::json!({ "matrix": rows, "offsets_nt": [o.x, o.y, o.z] }))
 }
 
 /// Read a `fluxcal/1` calibration document's JSON text.

@@ -142,3 +142,30 @@ fn furbrain_cave_survey_devices_one_by_one() {
         "only {improved} of 16 devices improved twofold"
     );
 }
+
+#[test]
+fn sunsided_hand_held_turn_is_refused_as_a_level_turn() {
+    let Some(dir) = realdata() else { return };
+    let d = dir.join("sunsided-hmc5883l");
+    let tmp = std::env::temp_dir().join(format!("fluxcal-sunsided-{}.json", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_fluxcal"))
+        .arg("calibrate")
+        .arg("--ortho")
+        .arg(d.join("set2_full-sphere_hmc5883l.csv"))
+        .arg("--tilt")
+        .arg(d.join("set2_rotate-ccw-around-z-pointing-up_hmc5883l.csv"))
+        .args(["--model", "full", "-o"])
+        .arg(&tmp)
+        .output()
+        .unwrap();
+    std::fs::remove_file(&tmp).ok();
+    // Two turns by hand on a board: after the full-sphere correction the horizontal field still
+    // swings between about 10 and 26 µT, which no level turn does. fluxcal says so.
+    let err = String::from_utf8_lossy(&out.stderr);
+    println!("{err}");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        err.contains("the tilt run is not a rotation about Z: the horizontal field varies by"),
+        "{err}"
+    );
+}

@@ -88,6 +88,15 @@ enum Command {
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
+    /// Write a C header with the correction matrix and offsets, for firmware.
+    CHeader {
+        /// The calibration document.
+        #[arg(long)]
+        calibration: PathBuf,
+        /// Where to write the header (default: standard output).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
     /// The paper's Tables 1 and 2: the paper's figures and fluxcal's side by side.
     Demo,
     /// Write seeded synthetic readings from a sensor with known errors.
@@ -326,6 +335,16 @@ fn run(command: Command) -> Result<(), Failure> {
                 csv.push_str(&format!("{},{},{},{}\n", b.x, b.y, b.z, b.norm()));
             }
             write_output(output.as_deref(), &csv)?;
+        }
+        Command::CHeader {
+            calibration,
+            output,
+        } => {
+            let doc = read_document(&calibration)?;
+            write_output(
+                output.as_deref(),
+                &doc.c_header().map_err(|e| in_file(&calibration, e))?,
+            )?;
         }
         Command::Demo => demo()?,
         Command::Simulate(args) => {

@@ -403,6 +403,15 @@ pub fn document_round_trip() {
     for (a, b) in applied.iter().zip(&direct) {
         assert!((a - b).norm() < 1e-9);
     }
+    // The firmware form: one matrix and the offsets give the same corrected field.
+    let (c, o) = back.combined_correction().unwrap();
+    for (raw, a) in paper::table2().iter().zip(&applied) {
+        assert!((c * (raw - o) - a).norm() < 1e-9);
+    }
+    let header = back.c_header().unwrap();
+    assert!(header.contains("static const double FLUXCAL_MATRIX[3][3] = {"));
+    assert!(header.contains(&format!("{:.17e}", c[(0, 0)])));
+    assert!(header.contains(&format!("{:.17e}", o.x)));
 }
 
 /// Documents of another format, newer format, or broken JSON are refused with their reason.
