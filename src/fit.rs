@@ -4,13 +4,13 @@
 //! |B| for the orthogonality correction, the corrected Bz for the tilt correction.
 //! Minimising `(1/N) Σ (q_i − q̄)²` is the least-squares problem `r_i = q_i(p) − c` with the
 //! level `c` as one more (nuisance) parameter: at the optimum `c = q̄`. With a reference
-//! total field `F` the level is fixed, `c = F`. This form gives Levenberg–Marquardt
-//! (the `levenberg-marquardt` crate) and the standard errors from the Jacobian.
+//! total field `F` the level is fixed, `c = F`. This form gives Levenberg–Marquardt and the
+//! standard errors from the Jacobian. Each LM iteration is one pass over the samples that
+//! accumulates `JᵀJ` (at most 10×10) and `Jᵀr`; no N×p Jacobian is ever stored. The
+//! `levenberg-marquardt` crate (MINPACK's QR-based LM on the full Jacobian) solves the same
+//! problems in the tests, as the reference this solver must agree with.
 
-use std::cell::RefCell;
-
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
-use nalgebra::{storage::Owned, DMatrix, DVector, Dyn, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::FitError;
@@ -80,8 +80,6 @@ pub enum Termination {
     ConvergedFtol,
     /// The relative change of the parameters fell below `xtol`.
     ConvergedXtol,
-    /// Both `ftol` and `xtol` were met.
-    ConvergedFtolXtol,
     /// The residuals are orthogonal to the Jacobian's columns (`gtol`): a stationary point.
     ConvergedGradient,
     /// The residuals are exactly zero.
@@ -98,22 +96,6 @@ impl Termination {
     pub fn was_successful(self) -> bool {
         !matches!(self, Termination::MaxIterations)
     }
-
-    fn from_lm(reason: &TerminationReason) -> Result<Termination, String> {
-        Ok(match reason {
-            TerminationReason::Converged {
-                ftol: true,
-                xtol: true,
-            } => Termination::ConvergedFtolXtol,
-            TerminationReason::Converged { ftol: true, .. } => Termination::ConvergedFtol,
-            TerminationReason::Converged { .. } => Termination::ConvergedXtol,
-            TerminationReason::Orthogonal => Termination::ConvergedGradient,
-            TerminationReason::ResidualsZero => Termination::ResidualsZero,
-            TerminationReason::NoImprovementPossible(_) => Termination::MachinePrecision,
-            TerminationReason::LostPatience => Termination::MaxIterations,
-            other => return Err(format!("{other:?}")),
-        })
-    }
 }
 
 impl std::fmt::Display for Termination {
@@ -121,7 +103,6 @@ impl std::fmt::Display for Termination {
         f.write_str(match self {
             Termination::ConvergedFtol => "converged (objective stopped decreasing, ftol)",
             Termination::ConvergedXtol => "converged (parameters stopped changing, xtol)",
-            Termination::ConvergedFtolXtol => "converged (ftol and xtol)",
             Termination::ConvergedGradient => "converged (gradient vanished)",
             Termination::ResidualsZero => "converged (residuals are zero)",
             Termination::MachinePrecision => "converged to machine precision",
@@ -130,27 +111,26 @@ impl std::fmt::Display for Termination {
     }
 }
 
-/// Tolerances of the Levenberg–Marquardt solver (see the `levenberg-marquardt` crate).
+/// Tolerances of the Levenberg–Marquardt solver (MINPACK's criteria).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LmSettings {
-    /// Relative reduction of the sum of squares below which it stops; default 30·ε.
+    /// Stop when the actual and predicted relative reductions of Σr² are at most this; default 1e-12.
     pub ftol: f64,
-    /// Relative change of the parameters below which it stops; default 30·ε.
+    /// Stop when the scaled step is at most this relative to the scaled parameters; default 1e-10.
     pub xtol: f64,
-    /// Cosine between residuals and Jacobian columns below which it stops; default 30·ε.
+    /// Stop when the cosine between residuals and every Jacobian column is at most this; default 1e-10.
     pub gtol: f64,
-    /// Evaluations allowed, as a multiple of (parameters + 1); default 100.
-    pub patience: usize,
+    /// Accepted steps allowed; default 100.
+    pub max_iterations: usize,
 }
 
 impl Default for LmSettings {
     fn default() -> Self {
-        let tol = 30.0 * f64::EPSILON;
         Self {
-            ftol: tol,
-            xtol: tol,
-            gtol: tol,
-            patience: 100,
+            ftol: 1e-12,
+            xtol: 1e-10,
+            gtol: 1e-10,
+            max_iterations: 100,
         }
     }
 }
@@ -186,12 +166,14 @@ pub(crate) struct SpreadFit {
     pub std_err: Vec<f64>,
     /// Correlation of `params` (level excluded).
     pub correlation: Vec<Vec<f64>>,
-    /// Outer iterations.
+    /// Outer iterations (accepted steps).
     pub iterations: usize,
     /// Why the solver stopped.
     pub termination: Termination,
     /// Objective and parameters (internal units) per iteration.
     pub trace: Vec<(f64, Vec<f64>)>,
+    /// Condition number of the column-scaled Jacobian at the start.
+    pub condition: f64,
 }
 
 /// How the level `c` of `r_i = q_i − c` is treated.
@@ -203,163 +185,200 @@ pub(crate) enum Level {
     Fixed(f64),
 }
 
-/// The least-squares form of a [`SpreadModel`], for `levenberg-marquardt`.
-pub(crate) struct LevelProblem<'a, M: SpreadModel> {
-    pub model: &'a M,
-    pub samples: &'a [Vector3<f64>],
-    pub level: Level,
-    pub x: DVector<f64>,
-    /// Objective and model parameters at each Jacobian evaluation (one per outer iteration).
-    pub trace: RefCell<Vec<(f64, Vec<f64>)>>,
+/// The most parameters any model has (9), plus the level.
+pub(crate) const MAX_PARAMS: usize = 10;
+
+/// The sums of one pass over the samples at one parameter vector: everything an LM
+/// iteration needs, without an N×p Jacobian (`JᵀJ` is at most 10×10).
+#[derive(Clone, Debug)]
+pub(crate) struct Pass {
+    /// Number of solver parameters (model parameters, plus the level when free).
+    p: usize,
+    /// `JᵀJ` (full, symmetric).
+    jtj: [[f64; MAX_PARAMS]; MAX_PARAMS],
+    /// `Jᵀr`.
+    jtr: [f64; MAX_PARAMS],
+    /// `Σ r²`, nT².
+    ssr: f64,
+    /// The variance of `q` (the paper's objective), nT².
+    variance: f64,
 }
 
-impl<'a, M: SpreadModel> LevelProblem<'a, M> {
-    pub(crate) fn new(
-        model: &'a M,
-        samples: &'a [Vector3<f64>],
-        level: Level,
-        start: &[f64],
-    ) -> Self {
-        let mut x: Vec<f64> = start.to_vec();
-        if level == Level::Free {
-            let q = values(model, start, samples).unwrap_or_default();
-            x.push(crate::stats::mean(&q));
-        }
-        Self {
-            model,
-            samples,
-            level,
-            x: DVector::from_vec(x),
-            trace: RefCell::new(Vec::new()),
-        }
+/// The solver's vector: the model parameters, then the level when it is free.
+fn solver_vector(params: &[f64], level: Level, level_value: f64) -> Vec<f64> {
+    let mut x = params.to_vec();
+    if level == Level::Free {
+        x.push(level_value);
     }
+    x
+}
 
-    fn n(&self) -> usize {
-        self.model.n_params()
-    }
+/// Mean of `q` over the samples, in one pass without gradients.
+fn mean_value<M: SpreadModel>(
+    model: &M,
+    params: &[f64],
+    samples: &[Vector3<f64>],
+) -> Result<f64, FitError> {
+    let at = model.at(params)?;
+    let sum: f64 = samples.iter().map(|s| model.eval(&at, s, None)).sum();
+    Ok(sum / samples.len().max(1) as f64)
+}
 
-    fn level_value(&self) -> f64 {
-        match self.level {
-            Level::Free => self.x[self.n()],
-            Level::Fixed(c) => c,
-        }
-    }
-
-    /// Residuals and Jacobian at the current parameters.
-    pub(crate) fn evaluate(&self) -> Option<(DVector<f64>, DMatrix<f64>)> {
-        let n = self.n();
-        let at = self.model.at(&self.x.as_slice()[..n]).ok()?;
-        let cols = self.x.len();
-        let c = self.level_value();
-        let mut r = DVector::zeros(self.samples.len());
-        // Column-major storage: fill row by row through a row buffer.
-        let mut j = DMatrix::zeros(self.samples.len(), cols);
-        let mut g = vec![0.0; n];
-        for (i, s) in self.samples.iter().enumerate() {
-            r[i] = self.model.eval(&at, s, Some(&mut g)) - c;
-            for (k, v) in g.iter().enumerate() {
-                j[(i, k)] = *v;
+/// One pass: residuals and Jacobian rows are accumulated into `JᵀJ`, `Jᵀr` and `Σr²`.
+pub(crate) fn pass<M: SpreadModel>(
+    model: &M,
+    samples: &[Vector3<f64>],
+    level: Level,
+    x: &[f64],
+) -> Result<Pass, FitError> {
+    let n = model.n_params();
+    let (p, c) = match level {
+        Level::Free => (n + 1, x[n]),
+        Level::Fixed(c) => (n, c),
+    };
+    let at = model.at(&x[..n])?;
+    let mut jtj = [[0.0; MAX_PARAMS]; MAX_PARAMS];
+    let mut jtr = [0.0; MAX_PARAMS];
+    let mut g = [0.0; MAX_PARAMS];
+    g[n] = -1.0;
+    let (mut ssr, mut sum_r) = (0.0, 0.0);
+    for s in samples {
+        let r = model.eval(&at, s, Some(&mut g[..n])) - c;
+        ssr += r * r;
+        sum_r += r;
+        for a in 0..p {
+            let ga = g[a];
+            jtr[a] += ga * r;
+            let row = &mut jtj[a];
+            for b in a..p {
+                row[b] += ga * g[b];
             }
-            if self.level == Level::Free {
-                j[(i, n)] = -1.0;
+        }
+    }
+    for a in 0..p {
+        for b in 0..a {
+            jtj[a][b] = jtj[b][a];
+        }
+    }
+    let count = samples.len().max(1) as f64;
+    let mean_r = sum_r / count;
+    let variance = (ssr / count - mean_r * mean_r).max(0.0);
+    let finite = ssr.is_finite()
+        && jtr
+            .iter()
+            .chain(jtj.iter().flatten())
+            .all(|v| v.is_finite());
+    if !finite {
+        return Err(diverged(
+            "lm",
+            0,
+            "the residuals or their derivatives are not finite",
+        ));
+    }
+    Ok(Pass {
+        p,
+        jtj,
+        jtr,
+        ssr,
+        variance,
+    })
+}
+
+impl Pass {
+    /// Column scales `d_a = √(JᵀJ)_aa` (1 for an all-zero column).
+    fn scales(&self) -> [f64; MAX_PARAMS] {
+        let mut d = [1.0; MAX_PARAMS];
+        for (a, da) in d.iter_mut().enumerate().take(self.p) {
+            let v = self.jtj[a][a].sqrt();
+            if v > 0.0 {
+                *da = v;
             }
         }
-        (r.iter().all(|v| v.is_finite()) && j.iter().all(|v| v.is_finite())).then_some((r, j))
-    }
-}
-
-impl<M: SpreadModel> LeastSquaresProblem<f64, Dyn, Dyn> for LevelProblem<'_, M> {
-    type ResidualStorage = Owned<f64, Dyn>;
-    type JacobianStorage = Owned<f64, Dyn, Dyn>;
-    type ParameterStorage = Owned<f64, Dyn>;
-
-    fn set_params(&mut self, x: &DVector<f64>) {
-        self.x.copy_from(x);
+        d
     }
 
-    fn params(&self) -> DVector<f64> {
-        self.x.clone()
+    /// `D⁻¹·JᵀJ·D⁻¹`: the normal matrix of the column-scaled Jacobian (unit diagonal).
+    fn scaled_normal(&self, d: &[f64; MAX_PARAMS]) -> DMatrix<f64> {
+        DMatrix::from_fn(self.p, self.p, |a, b| self.jtj[a][b] / (d[a] * d[b]))
     }
 
-    fn residuals(&self) -> Option<DVector<f64>> {
-        let n = self.n();
-        let at = self.model.at(&self.x.as_slice()[..n]).ok()?;
-        let c = self.level_value();
-        let r = DVector::from_iterator(
-            self.samples.len(),
-            self.samples
-                .iter()
-                .map(|s| self.model.eval(&at, s, None) - c),
-        );
-        r.iter().all(|v| v.is_finite()).then_some(r)
-    }
-
-    fn jacobian(&self) -> Option<DMatrix<f64>> {
-        let (_, j) = self.evaluate()?;
-        let n = self.n();
-        let q = values(self.model, &self.x.as_slice()[..n], self.samples).ok()?;
-        self.trace
-            .borrow_mut()
-            .push((crate::stats::variance(&q), self.x.as_slice()[..n].to_vec()));
-        Some(j)
-    }
-}
-
-/// The condition number of the column-scaled Jacobian: how well the data determine the parameters.
-pub(crate) fn condition_number(j: &DMatrix<f64>) -> f64 {
-    let mut scaled = j.clone();
-    for mut col in scaled.column_iter_mut() {
-        let norm = col.norm();
-        if norm > 0.0 {
-            col /= norm;
+    /// Condition number of the column-scaled Jacobian: √(λmax/λmin) of its normal matrix.
+    fn condition_number(&self) -> f64 {
+        let eig = self.scaled_normal(&self.scales()).symmetric_eigenvalues();
+        let max = eig.iter().copied().fold(0.0, f64::max);
+        let min = eig.iter().copied().fold(f64::INFINITY, f64::min);
+        if min > 0.0 {
+            (max / min).sqrt()
+        } else {
+            f64::INFINITY
         }
     }
-    let sv = scaled.singular_values();
-    let max = sv.iter().copied().fold(0.0, f64::max);
-    let min = sv.iter().copied().fold(f64::INFINITY, f64::min);
-    if min > 0.0 {
-        max / min
-    } else {
-        f64::INFINITY
-    }
-}
 
-/// Standard errors and correlation of the parameters at the problem's current point:
-/// `cov = s²·(JᵀJ)⁻¹`, `s² = Σr²/(N − p)`.
-pub(crate) fn covariance<M: SpreadModel>(
-    problem: &LevelProblem<'_, M>,
-) -> Result<(Vec<f64>, Vec<Vec<f64>>), FitError> {
-    let n = problem.n();
-    let (r, j) = problem
-        .evaluate()
-        .ok_or_else(|| diverged("lm", 0, "the residuals at the optimum are not finite"))?;
-    let dof = problem.samples.len().saturating_sub(j.ncols()).max(1);
-    let s2 = r.norm_squared() / dof as f64;
-    let jtj = j.transpose() * &j;
-    // A pseudo-inverse through the SVD stays finite when a parameter is barely determined.
-    let inv = jtj
-        .clone()
-        .pseudo_inverse(1e-14 * jtj.norm())
-        .map_err(|e| diverged("lm", 0, e))?;
-    let cov = inv * s2;
-    let std_err: Vec<f64> = (0..n).map(|i| cov[(i, i)].max(0.0).sqrt()).collect();
-    let correlation = (0..n)
-        .map(|a| {
-            (0..n)
-                .map(|b| {
-                    let d = std_err[a] * std_err[b];
-                    if d > 0.0 {
-                        cov[(a, b)] / d
-                    } else if a == b {
-                        1.0
-                    } else {
-                        0.0
-                    }
-                })
-                .collect()
-        })
-        .collect();
-    Ok((std_err, correlation))
+    /// Standard errors and correlation of the first `n` parameters:
+    /// `cov = s²·(JᵀJ)⁻¹`, `s² = Σr²/(N − p)`, with `ssr` the residual sum at the optimum.
+    fn covariance(&self, n: usize, ssr: f64, samples: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
+        let d = self.scales();
+        let s = self.scaled_normal(&d);
+        let eig = s.symmetric_eigen();
+        let max = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
+        // A pseudo-inverse stays finite where a parameter is barely determined.
+        let mut inv = DMatrix::zeros(self.p, self.p);
+        for (k, &l) in eig.eigenvalues.iter().enumerate() {
+            if l > 1e-14 * max {
+                let v = eig.eigenvectors.column(k);
+                inv += (v * v.transpose()) / l;
+            }
+        }
+        let dof = samples.saturating_sub(self.p).max(1) as f64;
+        let s2 = ssr / dof;
+        let cov = |a: usize, b: usize| s2 * inv[(a, b)] / (d[a] * d[b]);
+        let std_err: Vec<f64> = (0..n).map(|a| cov(a, a).max(0.0).sqrt()).collect();
+        let correlation = (0..n)
+            .map(|a| {
+                (0..n)
+                    .map(|b| {
+                        let den = std_err[a] * std_err[b];
+                        if den > 0.0 {
+                            cov(a, b) / den
+                        } else if a == b {
+                            1.0
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        (std_err, correlation)
+    }
+
+    /// The damped step `δ` solving `(JᵀJ + λ·diag(JᵀJ))·δ = −Jᵀr`, and its predicted
+    /// reduction of `Σr²`; `None` when the system is not positive definite.
+    fn damped_step(&self, lambda: f64) -> Option<(Vec<f64>, f64, f64)> {
+        let d = self.scales();
+        let mut m = self.scaled_normal(&d);
+        for a in 0..self.p {
+            m[(a, a)] += lambda;
+        }
+        let g = DVector::from_fn(self.p, |a, _| self.jtr[a] / d[a]);
+        let y = m.cholesky()?.solve(&(-&g));
+        let s = self.scaled_normal(&d);
+        let predicted = -(2.0 * g.dot(&y) + (y.transpose() * &s * &y)[(0, 0)]);
+        let step: Vec<f64> = (0..self.p).map(|a| y[a] / d[a]).collect();
+        Some((step, predicted, y.norm()))
+    }
+
+    /// The cosine between the residuals and the Jacobian's columns (MINPACK's gtol test).
+    fn gradient_cosine(&self) -> f64 {
+        if self.ssr <= 0.0 {
+            return 0.0;
+        }
+        let d = self.scales();
+        let r = self.ssr.sqrt();
+        (0..self.p)
+            .map(|a| (self.jtr[a] / (d[a] * r)).abs())
+            .fold(0.0, f64::max)
+    }
 }
 
 pub(crate) fn diverged(
@@ -379,109 +398,84 @@ pub(crate) fn diverged(
     }
 }
 
-/// Refuse problems the data cannot determine, judged by the Jacobian at the start.
-pub(crate) fn check_conditioning<M: SpreadModel>(
+/// Levenberg–Marquardt on the normal equations from the pass at `x`: each iteration is one
+/// pass over the samples, accumulating `JᵀJ` and `Jᵀr` (Marquardt's scaling, Nielsen's
+/// damping update). The first step from the start, with λ ≈ 0, is the linearised
+/// (Gauss–Newton) solution.
+fn lm<M: SpreadModel>(
     model: &M,
     samples: &[Vector3<f64>],
     level: Level,
-    start: &[f64],
-    limit: f64,
-) -> Result<f64, FitError> {
-    let problem = LevelProblem::new(model, samples, level, start);
-    let (_, j) = problem
-        .evaluate()
-        .ok_or_else(|| diverged("lm", 0, "the start point gives non-finite residuals"))?;
-    let condition = condition_number(&j);
-    if condition > limit {
-        return Err(FitError::PoorCoverage { condition, limit });
-    }
-    Ok(condition)
-}
-
-/// A Gauss–Newton step from `start`: the linearised solution used as the solvers' start.
-pub(crate) fn linearised_start<M: SpreadModel>(
-    model: &M,
-    samples: &[Vector3<f64>],
-    level: Level,
-    start: &[f64],
-) -> Vec<f64> {
-    let problem = LevelProblem::new(model, samples, level, start);
-    let Some((r, j)) = problem.evaluate() else {
-        return start.to_vec();
-    };
-    let step = j.svd(true, true).solve(&(-r), 1e-12);
-    match step {
-        Ok(step) => {
-            let next: Vec<f64> = start.iter().zip(step.iter()).map(|(x, d)| x + d).collect();
-            // Keep the start only where the linearisation made things better.
-            let before = values(model, start, samples).map(|q| sum_sq(&q, level));
-            let after = values(model, &next, samples).map(|q| sum_sq(&q, level));
-            match (before, after) {
-                (Ok(b), Ok(a)) if a.is_finite() && a <= b => next,
-                _ => start.to_vec(),
+    mut x: Vec<f64>,
+    mut current: Pass,
+    settings: &LmSettings,
+) -> Result<(Vec<f64>, Pass, usize, Termination, Vec<(f64, Vec<f64>)>), FitError> {
+    let n = model.n_params();
+    let mut trace = vec![(current.variance, x[..n].to_vec())];
+    let mut lambda = 1e-9;
+    let mut nu = 2.0;
+    let mut iterations = 0;
+    let termination = 'outer: loop {
+        if current.ssr == 0.0 {
+            break Termination::ResidualsZero;
+        }
+        if current.gradient_cosine() <= settings.gtol {
+            break Termination::ConvergedGradient;
+        }
+        if iterations >= settings.max_iterations {
+            break Termination::MaxIterations;
+        }
+        loop {
+            let Some((step, predicted, step_norm)) = current.damped_step(lambda) else {
+                lambda *= nu;
+                nu *= 2.0;
+                if lambda > 1e16 {
+                    break 'outer Termination::MachinePrecision;
+                }
+                continue;
+            };
+            let d = current.scales();
+            let x_norm = (0..current.p)
+                .map(|a| (d[a] * x[a]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if step_norm <= settings.xtol * (x_norm + settings.xtol) {
+                break 'outer Termination::ConvergedXtol;
+            }
+            let trial: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
+            let next = pass(model, samples, level, &trial);
+            let accepted = match &next {
+                Ok(next) if predicted > 0.0 && next.ssr < current.ssr => {
+                    Some((current.ssr - next.ssr) / predicted)
+                }
+                _ => None,
+            };
+            match (accepted, next) {
+                (Some(rho), Ok(next)) => {
+                    let reduction = current.ssr - next.ssr;
+                    let old = current.ssr;
+                    x = trial;
+                    current = next;
+                    iterations += 1;
+                    trace.push((current.variance, x[..n].to_vec()));
+                    lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
+                    nu = 2.0;
+                    if reduction <= settings.ftol * old && predicted <= settings.ftol * old {
+                        break 'outer Termination::ConvergedFtol;
+                    }
+                    break;
+                }
+                _ => {
+                    lambda *= nu;
+                    nu *= 2.0;
+                    if lambda > 1e16 {
+                        break 'outer Termination::MachinePrecision;
+                    }
+                }
             }
         }
-        Err(_) => start.to_vec(),
-    }
-}
-
-fn sum_sq(q: &[f64], level: Level) -> f64 {
-    match level {
-        Level::Free => crate::stats::variance(q),
-        Level::Fixed(c) => q.iter().map(|v| (v - c) * (v - c)).sum::<f64>() / q.len().max(1) as f64,
-    }
-}
-
-/// Levenberg–Marquardt from `start` to convergence.
-pub(crate) fn fit_lm<M: SpreadModel>(
-    model: &M,
-    samples: &[Vector3<f64>],
-    level: Level,
-    start: &[f64],
-    settings: &LmSettings,
-) -> Result<SpreadFit, FitError> {
-    if !(settings.ftol >= 0.0
-        && settings.xtol >= 0.0
-        && settings.gtol >= 0.0
-        && settings.patience > 0)
-    {
-        return Err(FitError::BadOption(
-            "the LM tolerances must be zero or positive and patience at least 1".into(),
-        ));
-    }
-    let problem = LevelProblem::new(model, samples, level, start);
-    let (problem, report) = LevenbergMarquardt::new()
-        .with_ftol(settings.ftol)
-        .with_xtol(settings.xtol)
-        .with_gtol(settings.gtol)
-        .with_patience(settings.patience)
-        .minimize(problem);
-    let iterations = problem.trace.borrow().len();
-    let termination = Termination::from_lm(&report.termination)
-        .map_err(|detail| diverged("lm", iterations, detail))?;
-    let n = model.n_params();
-    let params = problem.x.as_slice()[..n].to_vec();
-    if params.iter().any(|v| !v.is_finite()) {
-        return Err(diverged("lm", iterations, "the parameters are not finite"));
-    }
-    let (std_err, correlation) = covariance(&problem)?;
-    let level_value = problem.level_value();
-    let mut trace = problem.trace.into_inner();
-    if let Ok(q) = values(model, &params, samples) {
-        let final_objective = crate::stats::variance(&q);
-        if trace.last().map(|t| &t.1) != Some(&params) {
-            trace.push((final_objective, params.clone()));
-        }
-    }
-    Ok(SpreadFit {
-        params,
-        level: level_value,
-        std_err,
-        correlation,
-        iterations,
-        termination,
-        trace,
-    })
+    };
+    Ok((x, current, iterations, termination, trace))
 }
 
 /// Which optimiser to run, with its settings.
@@ -489,9 +483,12 @@ pub(crate) struct Solver<'a> {
     pub method: Method,
     pub lm: &'a LmSettings,
     pub cg: &'a PaperCgOptions,
+    /// Largest condition number of the start Jacobian accepted.
+    pub max_condition: f64,
 }
 
-/// Run the chosen method; the paper's CG gets its standard errors from the same Jacobian.
+/// Refuse what the data cannot determine (judged by the conditioning at the start), then run
+/// the chosen method from `start`; the paper's CG gets its standard errors from the same sums.
 pub(crate) fn run_method<M: SpreadModel>(
     solver: &Solver<'_>,
     model: &M,
@@ -500,23 +497,71 @@ pub(crate) fn run_method<M: SpreadModel>(
     start: &[f64],
     to_reported: &[f64],
 ) -> Result<SpreadFit, FitError> {
+    let s = solver.lm;
+    if !(s.ftol >= 0.0 && s.xtol >= 0.0 && s.gtol >= 0.0 && s.max_iterations > 0) {
+        return Err(FitError::BadOption(
+            "the LM tolerances must be zero or positive and max_iterations at least 1".into(),
+        ));
+    }
+    let n = model.n_params();
+    let start_level = match level {
+        Level::Free => mean_value(model, start, samples)?,
+        Level::Fixed(c) => c,
+    };
+    let x0 = solver_vector(start, level, start_level);
+    let first = pass(model, samples, level, &x0)?;
+    let condition = first.condition_number();
+    if condition.is_nan() || condition > solver.max_condition {
+        return Err(FitError::PoorCoverage {
+            condition,
+            limit: solver.max_condition,
+        });
+    }
     match solver.method {
         Method::Lm => {
-            let start = linearised_start(model, samples, level, start);
-            fit_lm(model, samples, level, &start, solver.lm)
-        }
-        Method::PaperCg => {
-            let cg_fit = crate::paper_cg::minimise(model, samples, start, solver.cg, to_reported)?;
-            let problem = LevelProblem::new(model, samples, level, &cg_fit.params);
-            let (std_err, correlation) = covariance(&problem)?;
+            let (x, last, iterations, termination, trace) =
+                lm(model, samples, level, x0, first, solver.lm)?;
+            if x.iter().any(|v| !v.is_finite()) {
+                return Err(diverged("lm", iterations, "the parameters are not finite"));
+            }
+            let (std_err, correlation) = last.covariance(n, last.ssr, samples.len());
+            let level_value = match level {
+                Level::Free => x[n],
+                Level::Fixed(c) => c,
+            };
             Ok(SpreadFit {
-                level: problem.level_value(),
-                params: cg_fit.params,
+                params: x[..n].to_vec(),
+                level: level_value,
                 std_err,
                 correlation,
-                iterations: cg_fit.iterations,
-                termination: cg_fit.termination,
-                trace: cg_fit.trace,
+                iterations,
+                termination,
+                trace,
+                condition,
+            })
+        }
+        Method::PaperCg => {
+            let cg = crate::paper_cg::minimise(model, samples, start, solver.cg, to_reported)?;
+            let level_value = match level {
+                Level::Free => mean_value(model, &cg.params, samples)?,
+                Level::Fixed(c) => c,
+            };
+            let at_end = pass(
+                model,
+                samples,
+                level,
+                &solver_vector(&cg.params, level, level_value),
+            )?;
+            let (std_err, correlation) = at_end.covariance(n, at_end.ssr, samples.len());
+            Ok(SpreadFit {
+                params: cg.params,
+                level: level_value,
+                std_err,
+                correlation,
+                iterations: cg.iterations,
+                termination: cg.termination,
+                trace: cg.trace,
+                condition,
             })
         }
     }
@@ -611,10 +656,88 @@ mod tests {
     use super::*;
     use crate::orthogonality::{MagnitudeModel, OrthogonalityModelKind};
     use crate::tilt::VerticalModel;
+    use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+    use nalgebra::{storage::Owned, Dyn};
+
+    /// The same least-squares problem with a stored N×p Jacobian, for the
+    /// `levenberg-marquardt` crate: the reference our one-pass solver must agree with.
+    struct Reference<'a, M: SpreadModel> {
+        model: &'a M,
+        samples: &'a [Vector3<f64>],
+        level: Level,
+        x: DVector<f64>,
+    }
+
+    impl<M: SpreadModel> Reference<'_, M> {
+        fn level_value(&self) -> f64 {
+            match self.level {
+                Level::Free => self.x[self.model.n_params()],
+                Level::Fixed(c) => c,
+            }
+        }
+    }
+
+    impl<M: SpreadModel> LeastSquaresProblem<f64, Dyn, Dyn> for Reference<'_, M> {
+        type ResidualStorage = Owned<f64, Dyn>;
+        type JacobianStorage = Owned<f64, Dyn, Dyn>;
+        type ParameterStorage = Owned<f64, Dyn>;
+
+        fn set_params(&mut self, x: &DVector<f64>) {
+            self.x.copy_from(x);
+        }
+
+        fn params(&self) -> DVector<f64> {
+            self.x.clone()
+        }
+
+        fn residuals(&self) -> Option<DVector<f64>> {
+            let n = self.model.n_params();
+            let at = self.model.at(&self.x.as_slice()[..n]).ok()?;
+            let c = self.level_value();
+            Some(DVector::from_iterator(
+                self.samples.len(),
+                self.samples
+                    .iter()
+                    .map(|s| self.model.eval(&at, s, None) - c),
+            ))
+        }
+
+        fn jacobian(&self) -> Option<DMatrix<f64>> {
+            let n = self.model.n_params();
+            let at = self.model.at(&self.x.as_slice()[..n]).ok()?;
+            let mut j = DMatrix::zeros(self.samples.len(), self.x.len());
+            let mut g = vec![0.0; n];
+            for (i, s) in self.samples.iter().enumerate() {
+                self.model.eval(&at, s, Some(&mut g));
+                for (k, v) in g.iter().enumerate() {
+                    j[(i, k)] = *v;
+                }
+                if self.level == Level::Free {
+                    j[(i, n)] = -1.0;
+                }
+            }
+            Some(j)
+        }
+    }
+
+    fn reference<'a, M: SpreadModel>(
+        model: &'a M,
+        samples: &'a [Vector3<f64>],
+        level: Level,
+        params: &[f64],
+    ) -> Reference<'a, M> {
+        let c = mean_value(model, params, samples).unwrap();
+        Reference {
+            model,
+            samples,
+            level,
+            x: DVector::from_vec(solver_vector(params, level, c)),
+        }
+    }
 
     fn check_jacobian<M: SpreadModel>(model: &M, level: Level, params: &[f64], what: &str) {
         let samples = crate::paper::table1();
-        let mut problem = LevelProblem::new(model, &samples, level, params);
+        let mut problem = reference(model, &samples, level, params);
         let analytic = problem.jacobian().unwrap();
         let numeric = levenberg_marquardt::differentiate_numerically(&mut problem).unwrap();
         for c in 0..analytic.ncols() {
@@ -624,6 +747,22 @@ mod tests {
                 err < 1e-6,
                 "{what}: column {c} differs by {err:e} (relative)"
             );
+        }
+        // And the one-pass sums are JᵀJ and Jᵀr of that Jacobian.
+        let sums = pass(model, &samples, level, problem.x.as_slice()).unwrap();
+        let jtj = analytic.transpose() * &analytic;
+        let jtr = analytic.transpose() * problem.residuals().unwrap();
+        for a in 0..sums.p {
+            assert!(
+                (sums.jtr[a] - jtr[a]).abs() <= 1e-9 * jtr.amax().max(1.0),
+                "{what}: Jᵀr[{a}]"
+            );
+            for b in 0..sums.p {
+                assert!(
+                    (sums.jtj[a][b] - jtj[(a, b)]).abs() <= 1e-9 * jtj.amax(),
+                    "{what}: JᵀJ[{a}][{b}]"
+                );
+            }
         }
     }
 
@@ -644,11 +783,88 @@ mod tests {
         check_jacobian(&VerticalModel, Level::Free, &[0.005, -0.002], "tilt");
     }
 
+    fn agree_with_minpack<M: SpreadModel>(
+        model: &M,
+        samples: &[Vector3<f64>],
+        level: Level,
+        start: &[f64],
+        what: &str,
+    ) {
+        let solver = Solver {
+            method: Method::Lm,
+            lm: &LmSettings::default(),
+            cg: &PaperCgOptions::for_tilt(),
+            max_condition: 1e6,
+        };
+        let ours = run_method(
+            &solver,
+            model,
+            samples,
+            level,
+            start,
+            &vec![1.0; start.len()],
+        )
+        .unwrap();
+        let (theirs, report) =
+            LevenbergMarquardt::new().minimize(reference(model, samples, level, start));
+        assert!(
+            report.termination.was_successful(),
+            "{what}: {:?}",
+            report.termination
+        );
+        for (k, (a, b)) in ours.params.iter().zip(theirs.x.iter()).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+                "{what}: parameter {k}: ours {a}, MINPACK {b}"
+            );
+        }
+    }
+
+    #[test]
+    fn one_pass_lm_agrees_with_minpack() {
+        let t1 = crate::paper::table1();
+        let angles = MagnitudeModel::for_kind(OrthogonalityModelKind::Angles, false);
+        agree_with_minpack(&angles, &t1, Level::Free, &[0.0; 3], "angles, Table 1");
+        let full = MagnitudeModel::for_kind(OrthogonalityModelKind::Full, false);
+        agree_with_minpack(
+            &full,
+            &t1,
+            Level::Free,
+            &[0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0],
+            "full, Table 1",
+        );
+        let full_ref = MagnitudeModel::for_kind(OrthogonalityModelKind::Full, true);
+        agree_with_minpack(
+            &full_ref,
+            &t1,
+            Level::Fixed(49390.0),
+            &[0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0],
+            "full with reference, Table 1",
+        );
+        agree_with_minpack(
+            &VerticalModel,
+            &crate::paper::table2(),
+            Level::Free,
+            &[0.0, 0.0],
+            "tilt, Table 2",
+        );
+    }
+
     #[test]
     fn condition_number_sees_a_degenerate_problem() {
-        let j = DMatrix::from_row_slice(3, 2, &[1.0, 2.0, 2.0, 4.0, 3.0, 6.0]);
-        assert!(condition_number(&j) > 1e12);
-        let j = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 5.0]);
-        assert!((condition_number(&j) - 1.0).abs() < 1e-12);
+        let samples = crate::paper::table2();
+        // A level turn determines the tilt well...
+        let good = pass(&VerticalModel, &samples, Level::Free, &[0.0, 0.0, 35000.0]).unwrap();
+        assert!(good.condition_number() < 2.0, "{}", good.condition_number());
+        // ...but not the full orthogonality model (no attitude has Z horizontal).
+        let full = MagnitudeModel::for_kind(OrthogonalityModelKind::Full, false);
+        let bad = pass(
+            &full,
+            &samples,
+            Level::Free,
+            &[0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 49000.0],
+        )
+        .unwrap();
+        assert!(bad.condition_number() > 1e5, "{}", bad.condition_number());
     }
 }

@@ -411,8 +411,8 @@ mod tests {
 }
 
 use crate::fit::{
-    check_conditioning, check_samples, correlation_warnings, reported_trace, run_method,
-    Correlation, FitReport, Level, LmSettings, Method, Solver,
+    check_samples, correlation_warnings, reported_trace, run_method, Correlation, FitReport, Level,
+    LmSettings, Method, Solver,
 };
 use crate::paper_cg::PaperCgOptions;
 use crate::stats::Spread;
@@ -487,19 +487,24 @@ pub struct OrthogonalityFit {
 }
 
 /// The closed-form sphere fit `|B1 − o|² = R²`: offsets and radius, if determined.
+///
+/// Linear in `(o, R² − |o|²)`: `|B1|² = 2·o·B1 + (R² − |o|²)`. Solved from its 4×4 normal
+/// equations, accumulated in one pass about the samples' mean for precision.
 fn sphere_fit(samples: &[Vector3<f64>]) -> Option<(Vector3<f64>, f64)> {
-    let a = nalgebra::DMatrix::from_fn(samples.len(), 4, |i, j| {
-        if j < 3 {
-            2.0 * samples[i][j]
-        } else {
-            1.0
-        }
-    });
-    let b = nalgebra::DVector::from_fn(samples.len(), |i, _| samples[i].norm_squared());
-    let x = a.svd(true, true).solve(&b, 1e-12).ok()?;
+    let n = samples.len() as f64;
+    let centre = samples.iter().fold(Vector3::zeros(), |a, s| a + s) / n;
+    let mut ata = nalgebra::Matrix4::<f64>::zeros();
+    let mut atb = nalgebra::Vector4::<f64>::zeros();
+    for s in samples {
+        let d = s - centre;
+        let row = nalgebra::Vector4::new(2.0 * d.x, 2.0 * d.y, 2.0 * d.z, 1.0);
+        ata += row * row.transpose();
+        atb += row * d.norm_squared();
+    }
+    let x = ata.cholesky()?.solve(&atb);
     let o = Vector3::new(x[0], x[1], x[2]);
     let r2 = x[3] + o.norm_squared();
-    (r2 > 0.0 && r2.is_finite()).then(|| (o, r2.sqrt()))
+    (r2 > 0.0 && r2.is_finite() && o.iter().all(|v| v.is_finite())).then(|| (o + centre, r2.sqrt()))
 }
 
 /// Fit the orthogonality correction to samples taken at arbitrary attitudes in a constant field.
@@ -537,12 +542,12 @@ pub fn fit_orthogonality(
         }
     }
     let start = model.params_of(&start_model);
-    let condition = check_conditioning(&model, samples, level, &start, options.max_condition)?;
     let to_reported: Vec<f64> = model.free.iter().map(|p| p.to_reported()).collect();
     let solver = Solver {
         method: options.method,
         lm: &options.lm,
         cg: &options.paper_cg,
+        max_condition: options.max_condition,
     };
     let fit = run_method(&solver, &model, samples, level, &start, &to_reported)?;
     let fitted = model.model_at(&fit.params);
@@ -557,10 +562,10 @@ pub fn fit_orthogonality(
             OrthoParam::Offset(i) => std_err.offsets_nt[i] = e,
         }
     }
-    let before: Vec<f64> = samples.iter().map(|s| s.norm()).collect();
-    let after: Vec<f64> = fitted.correct(samples)?.iter().map(|b| b.norm()).collect();
-    let before = Spread::of(&before);
-    let after = Spread::of(&after);
+    let before = Spread::of_iter(samples.iter().map(|s| s.norm()));
+    let inverse = fitted.correction_matrix()?;
+    let offsets = Vector3::from(fitted.offsets_nt);
+    let after = Spread::of_iter(samples.iter().map(|s| (inverse * (s - offsets)).norm()));
     let names: Vec<&str> = model.free.iter().map(|p| p.name()).collect();
 
     let mut warnings = Vec::new();
@@ -638,7 +643,7 @@ pub fn fit_orthogonality(
             termination: fit.termination,
             before,
             after,
-            condition_number: condition,
+            condition_number: fit.condition,
             warnings,
             trace: reported_trace(&fit.trace, &to_reported),
         },

@@ -22,6 +22,29 @@ impl Spread {
     }
 }
 
+impl Spread {
+    /// The spread of a series given as an iterator (two passes over a clone of it, no storage).
+    #[must_use]
+    pub fn of_iter<I: Iterator<Item = f64> + Clone>(values: I) -> Spread {
+        let (count, sum, lo, hi) = values.clone().fold(
+            (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY),
+            |(c, s, lo, hi), v| (c + 1, s + v, lo.min(v), hi.max(v)),
+        );
+        if count == 0 {
+            return Spread {
+                std_nt: 0.0,
+                ptp_nt: 0.0,
+            };
+        }
+        let m = sum / count as f64;
+        let var = values.map(|v| (v - m) * (v - m)).sum::<f64>() / count as f64;
+        Spread {
+            std_nt: var.sqrt(),
+            ptp_nt: hi - lo,
+        }
+    }
+}
+
 /// Arithmetic mean; zero for an empty series.
 #[must_use]
 pub fn mean(values: &[f64]) -> f64 {
@@ -85,6 +108,7 @@ mod tests {
         assert!((s.std_nt - 1.25f64.sqrt()).abs() < 1e-15);
         assert_eq!(s.ptp_nt, 3.0);
         assert_eq!(Spread::of(&[]).ptp_nt, 0.0);
+        assert_eq!(Spread::of_iter([1.0, 2.0, 3.0, 4.0].into_iter()), s);
         assert!((sample_std(&[1.0, 2.0, 3.0, 4.0]) - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
         assert!((rms(&[3.0, 4.0]) - 12.5f64.sqrt()).abs() < 1e-15);
     }

@@ -179,8 +179,8 @@ mod tests {
 }
 
 use crate::fit::{
-    check_conditioning, check_samples, correlation_warnings, reported_trace, run_method,
-    Correlation, FitReport, Level, LmSettings, Method, Solver,
+    check_samples, correlation_warnings, reported_trace, run_method, Correlation, FitReport, Level,
+    LmSettings, Method, Solver,
 };
 use crate::orthogonality::OrthogonalityModel;
 use crate::paper_cg::PaperCgOptions;
@@ -304,12 +304,12 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
     check_turn(&b, options)?;
     let model = VerticalModel;
     let start = [0.0, 0.0];
-    let condition = check_conditioning(&model, &b, Level::Free, &start, options.max_condition)?;
     let to_reported = [180.0 / std::f64::consts::PI; 2];
     let solver = Solver {
         method: options.method,
         lm: &options.lm,
         cg: &options.paper_cg,
+        max_condition: options.max_condition,
     };
     let fit = run_method(&solver, &model, &b, Level::Free, &start, &to_reported)?;
     let angles = TiltAngles {
@@ -363,7 +363,7 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
             termination: fit.termination,
             before,
             after,
-            condition_number: condition,
+            condition_number: fit.condition,
             warnings,
             trace: reported_trace(&fit.trace, &to_reported),
         },

@@ -1,0 +1,501 @@
+// End-to-end tests of the field page in headless Chromium (playwright-core, no bundled browser).
+//
+//   npm test            (= node tests/page/run.mjs)
+//
+// Starts scripts/serve.mjs on a free port, drives www/ and dist/fluxcal.html, and fails a test on
+// any console.error, pageerror or request that leaves the page. Screenshots go to
+// target/page-artifacts/. Prints "N passed, N failed" last; exits 1 on any failure.
+// CHROMIUM=/path/to/chromium overrides /usr/bin/chromium.
+import { chromium } from 'playwright-core';
+import { spawn, execFileSync } from 'node:child_process';
+import { readFile, writeFile, mkdir, readdir } from 'node:fs/promises';
+import path from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+import assert from 'node:assert/strict';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+const art = path.join(root, 'target', 'page-artifacts');
+const data = (f) => path.join(root, 'data', f);
+await mkdir(art, { recursive: true });
+
+const PAPER = { alpha: 0.5974, beta: -0.7875, gamma: -0.1035, theta: 0.3128, phi: -0.0937 };
+const TOL = 0.001;
+const T = 20000; // ms for any wait
+
+// ------------------------------------------------------------------ tiny runner
+
+let passed = 0, failed = 0;
+const only = process.argv.slice(2);
+async function test(name, fn) {
+  if (only.length && !only.some((o) => name.includes(o))) return;
+  const t0 = Date.now();
+  try {
+    await fn();
+    passed++;
+    console.log(`ok   ${name} (${Date.now() - t0} ms)`);
+  } catch (e) {
+    failed++;
+    console.log(`FAIL ${name} (${Date.now() - t0} ms)\n     ${String(e && e.stack || e).split('\n').slice(0, 6).join('\n     ')}`);
+  }
+}
+
+// ------------------------------------------------------------------ server and browser
+
+function startServer() {
+  return new Promise((resolve, reject) => {
+    const proc = spawn(process.execPath, [path.join(root, 'scripts', 'serve.mjs'), '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '';
+    const timer = setTimeout(() => reject(new Error(`serve.mjs printed no URL: ${out}`)), 10000);
+    proc.stdout.on('data', (d) => {
+      out += d;
+      const m = /fluxcal page: (http:\/\/127\.0\.0\.1:\d+\/)/.exec(out);
+      if (m) { clearTimeout(timer); resolve({ proc, url: m[1] }); }
+    });
+    proc.stderr.on('data', (d) => { out += d; });
+    proc.on('exit', (code) => reject(new Error(`serve.mjs exited with ${code}: ${out}`)));
+  });
+}
+
+const server = await startServer();
+const origin = new URL(server.url).origin;
+const browser = await chromium.launch({
+  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+    '--no-first-run', '--disable-sync', '--disable-dev-shm-usage'],
+});
+
+const localUrl = (u) => u.startsWith(origin + '/') || u.startsWith('file:') || u.startsWith('data:') || u.startsWith('blob:');
+
+/** A fresh context and page that record every problem the tests must fail on. */
+async function open(url = server.url, { viewport = { width: 1366, height: 768 }, init = null, initArg = undefined } = {}) {
+  const context = await browser.newContext({ viewport, acceptDownloads: true });
+  if (init) await context.addInitScript(init, initArg);
+  const page = await context.newPage();
+  const problems = [];
+  const requests = [];
+  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console.error: ${m.text()}`); });
+  page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
+  page.on('worker', (w) => w.on('console', (m) => { if (m.type() === 'error') problems.push(`worker console.error: ${m.text()}`); }));
+  context.on('request', (r) => {
+    requests.push(r.url());
+    if (!localUrl(r.url())) problems.push(`request that leaves the page: ${r.url()}`);
+  });
+  await page.goto(url);
+  await page.waitForSelector('body[data-ready="true"]', { timeout: T });
+  return {
+    page, context, requests, problems,
+    async close() {
+      await context.close();
+      assert.deepEqual(problems, [], 'console errors, page errors or outside requests');
+    },
+  };
+}
+
+const text = (page, testid) => page.locator(`[data-testid="${testid}"]`).first().textContent();
+
+async function waitResults(page) {
+  await page.waitForFunction(() => {
+    const a = document.querySelector('[data-testid="result-alpha"]');
+    const e = document.querySelector('[data-testid="error"]');
+    return (a && /\d/.test(a.textContent)) || (e && !e.hidden);
+  }, null, { timeout: T });
+  const err = await page.locator('[data-testid="error"]').evaluate((e) => (e.hidden ? '' : e.textContent));
+  assert.equal(err, '', 'an error was shown');
+}
+
+async function readFigures(page) {
+  const out = {};
+  for (const k of Object.keys(PAPER)) {
+    const s = (await text(page, `result-${k}`)).trim();
+    assert.match(s, /^-?\d+\.\d+$/, `result-${k} is a plain number, got "${s}"`);
+    out[k] = Number(s);
+  }
+  return out;
+}
+
+function assertPaper(fig, label = '') {
+  for (const [k, want] of Object.entries(PAPER)) {
+    assert.ok(Math.abs(fig[k] - want) <= TOL, `${label}${k}: ${fig[k]} is not ${want} ± ${TOL}`);
+  }
+}
+
+async function waitError(page) {
+  await page.waitForSelector('[data-testid="error"]:not([hidden])', { timeout: T });
+  return text(page, 'error');
+}
+
+async function shot(page, name, fullPage = true) {
+  const file = path.join(art, name);
+  await page.screenshot({ path: file, fullPage });
+  return file;
+}
+
+async function downloadText(page, testid) {
+  const [dl] = await Promise.all([page.waitForEvent('download', { timeout: T }), page.click(`[data-testid="${testid}"]`)]);
+  const file = path.join(art, `download-${dl.suggestedFilename()}`);
+  await dl.saveAs(file);
+  return { name: dl.suggestedFilename(), text: await readFile(file, 'utf8'), file };
+}
+
+// Table 1 as the lines a sensor would send: "x,y,z\n".
+const table1Rows = (await readFile(data('paper_table1.csv'), 'utf8')).split('\n')
+  .filter((l) => /^\d/.test(l)).map((l) => l.split(',').slice(1).map(Number));
+
+// ------------------------------------------------------------------ tests
+
+await test('serve.mjs: www/ at /, pkg/ at /pkg/, 404 outside, CSP header', async () => {
+  const r = await fetch(server.url);
+  assert.equal(r.status, 200);
+  assert.match(r.headers.get('content-security-policy'), /script-src 'self' 'wasm-unsafe-eval'/);
+  const w = await fetch(`${origin}/pkg/fluxcal_bg.wasm`);
+  assert.equal(w.headers.get('content-type'), 'application/wasm');
+  assert.equal((await fetch(`${origin}/pkg/../../Cargo.toml`)).status, 404);
+  assert.equal((await fetch(`${origin}/%2e%2e/Cargo.toml`)).status, 404);
+});
+
+await test("example: one click shows the paper's figures (fits in a worker)", async () => {
+  const s = await open();
+  assert.equal(await s.page.locator('[data-testid="engine"]').getAttribute('data-mode'), 'worker');
+  await s.page.click('[data-testid="load-example"]');
+  await waitResults(s.page);
+  assertPaper(await readFigures(s.page));
+  for (const id of ['chart-magnitude', 'chart-trace', 'chart-params', 'chart-bz', 'chart-components', 'chart-histogram']) {
+    assert.ok(await s.page.locator(`[data-testid="${id}"] canvas`).count() > 0, `${id} drew nothing`);
+  }
+  // both methods are in the trace chart, and the σ cells are filled
+  assert.match(await s.page.locator('[data-testid="chart-trace"]').textContent(), /gradient search/);
+  assert.match(await text(s.page, 'result-alpha-sd'), /^0\.0\d+/);
+  assert.match(await text(s.page, 'warnings'), /full model/);
+  await shot(s.page, '01-example-1366x768-full.png');
+  await shot(s.page, '01-example-1366x768-viewport.png', false);
+  await s.page.locator('#results').scrollIntoViewIfNeeded();
+  await shot(s.page, '01-example-1366x768-results.png', false);
+  await s.close();
+});
+
+await test('tablet (820×1180): one column, nothing wider than the screen', async () => {
+  const s = await open(server.url, { viewport: { width: 820, height: 1180 } });
+  await s.page.click('[data-testid="load-example"]');
+  await waitResults(s.page);
+  const over = await s.page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+  assert.ok(over <= 0, `the page is ${over}px wider than the viewport`);
+  await shot(s.page, '02-tablet-820x1180.png');
+  for (const [id, name] of [['step-ortho', 'steps'], ['results', 'results'], ['charts', 'charts']]) {
+    await s.page.locator(`#${id}`).evaluate((e) => e.scrollIntoView());
+    await shot(s.page, `02-tablet-820x1180-${name}.png`, false);
+  }
+  await s.close();
+});
+
+await test('files: paper_table1.csv and paper_table2.csv through the pickers', async () => {
+  const s = await open();
+  await s.page.setInputFiles('[data-testid="ortho-file"]', data('paper_table1.csv'));
+  await s.page.waitForFunction(() => /20 samples/.test(document.querySelector('[data-testid="ortho-source"]').textContent), null, { timeout: T });
+  assert.match(await text(s.page, 'ortho-detected'), /bx, by, bz · units nT/);
+  assert.equal(await s.page.locator('[data-testid="ortho-preview-table"] tr').count(), 6);
+  await s.page.setInputFiles('[data-testid="tilt-file"]', data('paper_table2.csv'));
+  await s.page.waitForFunction(() => /30 samples/.test(document.querySelector('[data-testid="tilt-source"]').textContent), null, { timeout: T });
+  await s.page.click('[data-testid="run"]');
+  await waitResults(s.page);
+  assertPaper(await readFigures(s.page));
+  await s.close();
+});
+
+await test('files: a µT file with a bad line; units and columns can be changed', async () => {
+  const lines = ['t,Bx [uT],By [uT],Bz [uT]'];
+  table1Rows.forEach(([x, y, z], i) => {
+    lines.push(`${i * 0.5},${x / 1000},${y / 1000},${z / 1000}`);
+    if (i === 4) lines.push('2.2,oops,1,2');
+  });
+  const file = path.join(art, 'table1_uT.csv');
+  await writeFile(file, lines.join('\n') + '\n');
+  const s = await open();
+  await s.page.setInputFiles('[data-testid="ortho-file"]', file);
+  await s.page.waitForFunction(() => /20 samples, 1 lines rejected/.test(document.querySelector('[data-testid="ortho-source"]').textContent), null, { timeout: T });
+  assert.match(await text(s.page, 'ortho-detected'), /Bx \[uT\], By \[uT\], Bz \[uT\] · units uT/);
+  assert.match(await text(s.page, 'ortho-rejected'), /line 7: .*"oops"/);
+  // µT read as nT: the preview shows 1000× smaller values
+  const firstX = () => s.page.locator('[data-testid="ortho-preview-table"] tr').nth(1).locator('td').nth(1).textContent();
+  assert.equal(Number(await firstX()), -21080);
+  await s.page.selectOption('[data-testid="ortho-units"]', 'nT');
+  await s.page.waitForFunction(() => /units nT/.test(document.querySelector('[data-testid="ortho-detected"]')?.textContent), null, { timeout: T });
+  assert.equal(Number(await firstX()), -21.08);
+  await s.page.selectOption('[data-testid="ortho-units"]', 'uT');
+  await s.page.waitForFunction(() => /units uT/.test(document.querySelector('[data-testid="ortho-detected"]')?.textContent), null, { timeout: T });
+  // an explicit column by number: column 2 is Bx
+  await s.page.fill('[data-testid="ortho-col-x"]', '2');
+  await s.page.click('[data-testid="ortho-reparse"]');
+  await s.page.waitForFunction(() => /^Columns x, y, z: Bx \[uT\]/.test(document.querySelector('[data-testid="ortho-detected"]')?.textContent), null, { timeout: T });
+  await s.page.setInputFiles('[data-testid="tilt-file"]', data('paper_table2.csv'));
+  await s.page.waitForFunction(() => /30 samples/.test(document.querySelector('[data-testid="tilt-source"]').textContent), null, { timeout: T });
+  await s.page.click('[data-testid="run"]');
+  await waitResults(s.page);
+  assertPaper(await readFigures(s.page), 'µT file: ');
+  await shot(s.page, '03-upload-uT.png');
+  await s.close();
+});
+
+await test('errors: a header-only file, an unknown column, a refused tilt run', async () => {
+  const s = await open();
+  const headerOnly = path.join(art, 'header_only.csv');
+  await writeFile(headerOnly, 'sample,bx,by,bz\n');
+  await s.page.setInputFiles('[data-testid="ortho-file"]', headerOnly);
+  assert.match(await waitError(s.page), /header_only\.csv: the file has a header but no data rows/);
+  await shot(s.page, '04-error-header-only.png', false);
+  // a column that is not there: the file stays, the reason is shown, another column can be tried
+  await s.page.setInputFiles('[data-testid="ortho-file"]', data('paper_table1.csv'));
+  await s.page.waitForFunction(() => document.querySelector('[data-testid="error"]').hidden, null, { timeout: T });
+  await s.page.fill('[data-testid="ortho-col-x"]', 'nope');
+  await s.page.click('[data-testid="ortho-reparse"]');
+  assert.match(await waitError(s.page), /there is no column "nope": the header has 4 columns/);
+  assert.ok(await s.page.locator('[data-testid="run"]').isDisabled(), 'run is enabled without samples');
+  await s.page.fill('[data-testid="ortho-col-x"]', 'bx');
+  await s.page.click('[data-testid="ortho-reparse"]');
+  await s.page.waitForFunction(() => document.querySelector('[data-testid="error"]').hidden, null, { timeout: T });
+  // table 1 as a level turn: the core refuses it, the page says why
+  await s.page.setInputFiles('[data-testid="ortho-file"]', data('paper_table1.csv'));
+  await s.page.waitForFunction(() => document.querySelector('[data-testid="error"]').hidden, null, { timeout: T });
+  await s.page.setInputFiles('[data-testid="tilt-file"]', data('paper_table1.csv'));
+  await s.page.waitForFunction(() => /20 samples/.test(document.querySelector('[data-testid="tilt-source"]').textContent), null, { timeout: T });
+  await s.page.click('[data-testid="run"]');
+  assert.match(await waitError(s.page), /tilt step: the tilt run is not a rotation about Z/);
+  await s.close();
+});
+
+await test('the full model with a reference field: gains and offsets with their σ', async () => {
+  const s = await open();
+  await s.page.setInputFiles('[data-testid="ortho-file"]', data('paper_table1.csv'));
+  await s.page.waitForFunction(() => /20 samples/.test(document.querySelector('[data-testid="ortho-source"]').textContent), null, { timeout: T });
+  await s.page.selectOption('[data-testid="ortho-model"]', 'full');
+  await s.page.fill('[data-testid="ortho-ref"]', '49240');
+  await s.page.click('[data-testid="run"]');
+  await waitResults(s.page);
+  for (const id of ['kx', 'ky', 'kz', 'ox', 'oy', 'oz']) assert.match(await text(s.page, `result-${id}`), /^-?\d+\.\d+$/, id);
+  assert.match(await text(s.page, 'result-theta'), /^—$/);
+  assert.match(await text(s.page, 'warnings'), /strongly correlated/);
+  await s.close();
+});
+
+await test('paste and drag-and-drop of a file into the step boxes', async () => {
+  const s = await open();
+  const t1 = await readFile(data('paper_table1.csv'), 'utf8');
+  const t2 = await readFile(data('paper_table2.csv'), 'utf8');
+  await s.page.locator('[data-testid="ortho-drop"]').evaluate((zone, csv) => {
+    const dt = new DataTransfer();
+    dt.setData('text/plain', csv);
+    zone.focus();
+    zone.dispatchEvent(new ClipboardEvent('paste', { clipboardData: dt, bubbles: true, cancelable: true }));
+  }, t1);
+  await s.page.waitForFunction(() => /pasted text: 20 samples/.test(document.querySelector('[data-testid="ortho-source"]').textContent), null, { timeout: T });
+  await s.page.locator('[data-testid="tilt-drop"]').evaluate((zone, csv) => {
+    const dt = new DataTransfer();
+    dt.items.add(new File([csv], 'turn.csv', { type: 'text/csv' }));
+    zone.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, t2);
+  await s.page.waitForFunction(() => /turn\.csv: 30 samples/.test(document.querySelector('[data-testid="tilt-source"]').textContent), null, { timeout: T });
+  await s.page.click('[data-testid="run"]');
+  await waitResults(s.page);
+  assertPaper(await readFigures(s.page), 'paste/drop: ');
+  await s.close();
+});
+
+await test('a 200 000-line file: parsed and fitted in the worker while the page keeps running', async () => {
+  const rows = ['sample,bx,by,bz'];
+  for (let k = 0; k < 10000; k++) table1Rows.forEach(([x, y, z], i) => rows.push(`${k * 20 + i + 1},${x},${y},${z}`));
+  const file = path.join(art, 'big.csv');
+  await writeFile(file, rows.join('\n') + '\n');
+  const s = await open();
+  await s.page.evaluate(() => { window.__ticks = 0; window.__tick = setInterval(() => window.__ticks++, 20); });
+  await s.page.setInputFiles('[data-testid="ortho-file"]', file);
+  await s.page.waitForFunction(() => /200000 samples/.test(document.querySelector('[data-testid="ortho-source"]').textContent), null, { timeout: 60000 });
+  const t0 = Date.now();
+  const ticks0 = await s.page.evaluate(() => window.__ticks);
+  await s.page.click('[data-testid="run"]');
+  await s.page.waitForFunction(() => /\d/.test(document.querySelector('[data-testid="result-alpha"]')?.textContent || ''), null, { timeout: 60000 });
+  const dt = Date.now() - t0;
+  const ticks = (await s.page.evaluate(() => window.__ticks)) - ticks0;
+  assert.ok(Math.abs(Number(await text(s.page, 'result-alpha')) - PAPER.alpha) <= TOL);
+  console.log(`     200 000 samples: fit in ${dt} ms; the page's 20 ms timer ran ${ticks} times meanwhile`);
+  if (dt > 500) assert.ok(ticks > dt / 20 / 2, `the page froze during the fit (${ticks} ticks in ${dt} ms)`);
+  await s.close();
+});
+
+await test('file contents never reach innerHTML', async () => {
+  const src = await Promise.all((await readdir(path.join(root, 'www'))).filter((f) => f.endsWith('.js')).map((f) => readFile(path.join(root, 'www', f), 'utf8')));
+  for (const s of src) assert.doesNotMatch(s, /innerHTML|outerHTML|insertAdjacentHTML|document\.write/);
+  const s = await open();
+  const evil = path.join(art, 'evil.csv');
+  await writeFile(evil, '<img src=x onerror="window.__pwned=1">,<b>y</b>,z\n1,2,3\n<script>window.__pwned=2</script>,5,6\n');
+  await s.page.setInputFiles('[data-testid="ortho-file"]', evil);
+  await s.page.waitForTimeout(500);
+  assert.equal(await s.page.evaluate(() => window.__pwned), undefined);
+  assert.equal(await s.page.locator('main img, main b, main script').count(), 0);
+  await s.close();
+});
+
+const fakeSerial = ({ lines, chunkSizes }) => {
+  const text = lines.map((l) => `${l}\n`).join('');
+  const bytes = new TextEncoder().encode(text);
+  window.__fakeSerial = { opened: [], requested: 0 };
+  const makePort = () => {
+    let readable = null;
+    return {
+      async open(opts) { window.__fakeSerial.opened.push(opts); readable = makeStream(); },
+      get readable() { return readable; },
+      writable: null,
+      async close() { readable = null; },
+      getInfo() { return { usbVendorId: 0x1234, usbProductId: 0x5678 }; },
+      addEventListener() {}, removeEventListener() {},
+    };
+  };
+  function makeStream() {
+    let pos = 0, k = 0;
+    return new ReadableStream({
+      async pull(ctrl) {
+        if (pos >= bytes.length) { ctrl.close(); return; }
+        await new Promise((r) => setTimeout(r, 4));
+        const n = chunkSizes[k++ % chunkSizes.length];
+        ctrl.enqueue(bytes.slice(pos, pos + n));
+        pos += n;
+      },
+    });
+  }
+  const serial = {
+    async requestPort() { window.__fakeSerial.requested++; return makePort(); },
+    async getPorts() { return []; },
+    addEventListener() {}, removeEventListener() {},
+  };
+  Object.defineProperty(navigator, 'serial', { value: serial, configurable: true });
+};
+
+await test('Web Serial: a fake port streams Table 1 in uneven chunks; capture, fit, reload, reconnect', async () => {
+  const lines = table1Rows.map((r) => r.join(','));
+  // a boot banner first, as real sensors send: rejected, in plain words, and not counted
+  const s = await open(server.url, { init: fakeSerial, initArg: { lines: ['fluxgate v1.2 ready', ...lines], chunkSizes: [1, 7, 13, 3, 29, 2, 50, 5] } });
+  await s.page.selectOption('#serial-baud', '9600');
+  await s.page.click('[data-testid="serial-connect"]');
+  await s.page.waitForFunction(() => document.querySelector('[data-testid="serial-count"]').textContent === '20'
+    && document.querySelector('[data-testid="serial-status"]').dataset.state === 'disconnected', null, { timeout: T });
+  assert.equal(await text(s.page, 'serial-detected'), 'delimited');
+  assert.match(await s.page.locator('#serial-rejected').textContent(), /line 1: not a recognised record: "fluxgate v1\.2 ready"/);
+  const opened = await s.page.evaluate(() => window.__fakeSerial.opened[0]);
+  assert.equal(opened.baudRate, 9600);
+  assert.equal(opened.dataBits, 8);
+  assert.equal(opened.parity, 'none');
+  assert.equal(opened.stopBits, 1);
+  assert.ok(await s.page.locator('[data-testid="chart-live"] canvas').count() > 0, 'no live chart');
+  await shot(s.page, '05-serial-captured.png', false);
+  // the raw capture as CSV
+  const raw = await downloadText(s.page, 'serial-download');
+  const rows = raw.text.split('\n').filter((l) => /^\d/.test(l));
+  assert.equal(rows.length, 20);
+  assert.equal(rows[0], `1,${lines[0]}`);
+  assert.equal(rows[19], `20,${lines[19]}`);
+  // use it for step 1, a file for step 2, fit
+  await s.page.click('[data-testid="serial-use-ortho"]');
+  await s.page.setInputFiles('[data-testid="tilt-file"]', data('paper_table2.csv'));
+  await s.page.waitForFunction(() => /30 samples/.test(document.querySelector('[data-testid="tilt-source"]').textContent), null, { timeout: T });
+  await s.page.click('[data-testid="run"]');
+  await waitResults(s.page);
+  assertPaper(await readFigures(s.page), 'serial: ');
+  // a reload keeps the capture (IndexedDB)
+  await s.page.reload();
+  await s.page.waitForSelector('body[data-ready="true"]', { timeout: T });
+  await s.page.waitForFunction(() => document.querySelector('[data-testid="serial-count"]').textContent === '20', null, { timeout: T });
+  assert.match(await text(s.page, 'serial-status'), /restored the capture/);
+  await s.page.click('[data-testid="serial-use-ortho"]');
+  await s.page.setInputFiles('[data-testid="tilt-file"]', data('paper_table2.csv'));
+  await s.page.waitForFunction(() => /30 samples/.test(document.querySelector('[data-testid="tilt-source"]').textContent), null, { timeout: T });
+  await s.page.click('[data-testid="run"]');
+  await waitResults(s.page);
+  assertPaper(await readFigures(s.page), 'serial after reload: ');
+  // reconnecting continues the same capture
+  await s.page.click('[data-testid="serial-connect"]');
+  await s.page.waitForFunction(() => document.querySelector('[data-testid="serial-count"]').textContent === '40', null, { timeout: T });
+  await shot(s.page, '05-serial-after-reload-reconnect.png');
+  await s.close();
+});
+
+await test('Web Serial missing: the page says so and points to files', async () => {
+  const s = await open(server.url, { init: () => { delete Navigator.prototype.serial; } });
+  const note = s.page.locator('#serial-unsupported');
+  assert.ok(await note.isVisible());
+  assert.match(await note.textContent(), /no Web Serial.*file/);
+  assert.ok(await s.page.locator('[data-testid="serial-connect"]').isDisabled());
+  await s.close();
+});
+
+await test('output: JSON document, corrected CSV, C header; a saved calibration applied to new data', async () => {
+  const s = await open();
+  await s.page.click('[data-testid="load-example"]');
+  await waitResults(s.page);
+  const json = await downloadText(s.page, 'export-json');
+  const doc = JSON.parse(json.text);
+  assert.equal(doc.format, 'fluxcal/1');
+  assert.ok(Math.abs(doc.orthogonality.alpha_deg - PAPER.alpha) <= TOL);
+  assert.ok(Math.abs(doc.tilt.theta_deg - PAPER.theta) <= TOL);
+  const csv = await downloadText(s.page, 'export-csv-tilt');
+  const rows = csv.text.split('\n').filter((l) => /^\d/.test(l));
+  assert.equal(rows.length, 30);
+  assert.match(csv.text, /^sample,line,x_nt,y_nt,z_nt,total_nt$/m);
+  const h = await downloadText(s.page, 'export-header');
+  assert.match(h.text, /FLUXCAL_MATRIX\[3\]\[3\]/);
+  assert.match(h.text, /#ifndef FLUXCAL_CALIBRATION_H/);
+  // apply the saved document to new data in a fresh page
+  const t = await open();
+  await t.page.setInputFiles('[data-testid="load-calibration"]', json.file);
+  await t.page.waitForFunction(() => /Loaded .*θ 0\.312/.test(document.querySelector('[data-testid="apply-status"]').textContent), null, { timeout: T });
+  await t.page.setInputFiles('[data-testid="apply-file"]', data('paper_table2.csv'));
+  await t.page.waitForFunction(() => /30 samples corrected/.test(document.querySelector('[data-testid="apply-status"]').textContent), null, { timeout: T });
+  const applied = await downloadText(t.page, 'apply-download');
+  const arows = applied.text.split('\n').filter((l) => /^\d/.test(l));
+  assert.equal(arows.length, 30);
+  assert.deepEqual(arows.map((r) => r.split(',').slice(2)), rows.map((r) => r.split(',').slice(2)), 'the loaded calibration corrects as the fitted one');
+  // a file that is not a calibration is refused in plain words
+  await t.page.setInputFiles('[data-testid="load-calibration"]', data('paper_table1.csv'));
+  assert.match(await waitError(t.page), /^Calibration paper_table1\.csv: /);
+  await t.close();
+  await s.close();
+});
+
+await test('single file: dist/fluxcal.html works from file:// with no request off the page', async () => {
+  const out = execFileSync(process.execPath, [path.join(root, 'scripts', 'build-single.mjs')], { cwd: root, encoding: 'utf8' });
+  assert.match(out, /wrote .*fluxcal\.html/);
+  const url = pathToFileURL(path.join(root, 'dist', 'fluxcal.html')).href;
+  const s = await open(url);
+  const mode = await s.page.locator('[data-testid="engine"]').getAttribute('data-mode');
+  await s.page.click('[data-testid="load-example"]');
+  await waitResults(s.page);
+  assertPaper(await readFigures(s.page), 'single file: ');
+  await s.page.setInputFiles('[data-testid="ortho-file"]', data('paper_table1.csv'));
+  await s.page.waitForFunction(() => /paper_table1\.csv: 20 samples/.test(document.querySelector('[data-testid="ortho-source"]').textContent), null, { timeout: T });
+  const json = await downloadText(s.page, 'export-json');
+  assert.equal(JSON.parse(json.text).format, 'fluxcal/1');
+  assert.ok(s.requests.every((u) => u.startsWith('file:') || u.startsWith('blob:') || u.startsWith('data:')), s.requests.join('\n'));
+  await shot(s.page, '06-single-file.png', false);
+  console.log(`     single file: fits ${mode === 'worker' ? 'in a Web Worker (classic, blob:)' : 'inline'}`);
+  await s.close();
+});
+
+await test('timing: calibrate() on Table 1 + Table 2 in Chromium, median of 50', async () => {
+  const s = await open();
+  const r = await s.page.evaluate(async () => {
+    const m = await import(new URL('/pkg/fluxcal.js', location.href).href);
+    const t = m.paperTables();
+    const run = () => m.calibrate(t.table1.x, t.table1.y, t.table1.z, t.table2.x, t.table2.y, t.table2.z, undefined);
+    for (let i = 0; i < 5; i++) run();
+    const ms = [];
+    for (let i = 0; i < 50; i++) { const t0 = performance.now(); run(); ms.push(performance.now() - t0); }
+    ms.sort((a, b) => a - b);
+    return { median: (ms[24] + ms[25]) / 2, min: ms[0], max: ms[49], alpha: run().orthogonality.alphaDeg };
+  });
+  assert.ok(Math.abs(r.alpha - PAPER.alpha) <= TOL);
+  console.log(`     calibrate(Table 1, Table 2) in Chromium: median ${r.median.toFixed(2)} ms (min ${r.min.toFixed(2)}, max ${r.max.toFixed(2)}) over 50 runs`);
+  await s.close();
+});
+
+await browser.close();
+server.proc.kill();
+console.log(`screenshots: ${path.relative(root, art)}/`);
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
