@@ -255,9 +255,11 @@ pub(crate) fn pass<M: SpreadModel>(
             }
         }
     }
-    for a in 0..p {
-        for b in 0..a {
-            jtj[a][b] = jtj[b][a];
+    // Mirror the upper triangle.
+    for a in 1..p {
+        let (upper, lower) = jtj.split_at_mut(a);
+        for (b, row) in upper.iter().enumerate() {
+            lower[0][b] = row[a];
         }
     }
     let count = samples.len().max(1) as f64;
@@ -398,6 +400,15 @@ pub(crate) fn diverged(
     }
 }
 
+/// Where [`lm`] stopped: the solver vector, the pass there, accepted steps, why, and the trace.
+struct LmOutcome {
+    x: Vec<f64>,
+    last: Pass,
+    iterations: usize,
+    termination: Termination,
+    trace: Vec<(f64, Vec<f64>)>,
+}
+
 /// Levenberg–Marquardt on the normal equations from the pass at `x`: each iteration is one
 /// pass over the samples, accumulating `JᵀJ` and `Jᵀr` (Marquardt's scaling, Nielsen's
 /// damping update). The first step from the start, with λ ≈ 0, is the linearised
@@ -409,7 +420,7 @@ fn lm<M: SpreadModel>(
     mut x: Vec<f64>,
     mut current: Pass,
     settings: &LmSettings,
-) -> Result<(Vec<f64>, Pass, usize, Termination, Vec<(f64, Vec<f64>)>), FitError> {
+) -> Result<LmOutcome, FitError> {
     let n = model.n_params();
     let mut trace = vec![(current.variance, x[..n].to_vec())];
     let mut lambda = 1e-9;
@@ -475,7 +486,13 @@ fn lm<M: SpreadModel>(
             }
         }
     };
-    Ok((x, current, iterations, termination, trace))
+    Ok(LmOutcome {
+        x,
+        last: current,
+        iterations,
+        termination,
+        trace,
+    })
 }
 
 /// Which optimiser to run, with its settings.
@@ -519,8 +536,13 @@ pub(crate) fn run_method<M: SpreadModel>(
     }
     match solver.method {
         Method::Lm => {
-            let (x, last, iterations, termination, trace) =
-                lm(model, samples, level, x0, first, solver.lm)?;
+            let LmOutcome {
+                x,
+                last,
+                iterations,
+                termination,
+                trace,
+            } = lm(model, samples, level, x0, first, solver.lm)?;
             if x.iter().any(|v| !v.is_finite()) {
                 return Err(diverged("lm", iterations, "the parameters are not finite"));
             }
