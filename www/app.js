@@ -1,0 +1,648 @@
+// The fluxcal field page: DOM wiring. Parsing and fitting are the wasm API's (pkg/fluxcal.js);
+// fits and file parses run in a Web Worker (engine.js). File contents only ever reach the DOM
+// through textContent.
+import init, * as wasm from '../pkg/fluxcal.js';
+import { Engine } from './engine.js';
+import * as charts from './charts.js';
+import { readFileText, wireDropZone, CaptureStore, SerialCapture, serialSupported } from './sources.js';
+import { download, samplesCsv } from './exports.js';
+
+const $ = (id) => document.getElementById(id);
+const el = (tag, props = {}, ...children) => {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(props)) {
+    if (k === 'text') e.textContent = v;
+    else if (k === 'class') e.className = v;
+    else if (k.startsWith('data-') || k === 'for' || k === 'list' || k === 'aria-label') e.setAttribute(k, v);
+    else e[k] = v;
+  }
+  for (const c of children) if (c != null) e.append(c);
+  return e;
+};
+
+// dist/fluxcal.html sets this: the wasm as base64 and the worker as a blob: URL.
+const single = globalThis.__FLUXCAL_SINGLE || null;
+
+function base64Bytes(s) {
+  const bin = atob(s);
+  const out = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
+  return out;
+}
+
+// ------------------------------------------------------------------ errors and status
+
+function showError(msg) {
+  const box = $('error');
+  box.textContent = msg;
+  box.hidden = false;
+  $('error-box').hidden = false;
+}
+function clearError() {
+  const box = $('error');
+  box.textContent = '';
+  box.hidden = true;
+  $('error-box').hidden = true;
+}
+const message = (e) => (e && e.message ? e.message : String(e));
+
+// ------------------------------------------------------------------ formatting (display only)
+
+const fixed = (v, d) => (Number.isFinite(v) ? v.toFixed(d) : '—');
+const sig = (v, p = 3) => (Number.isFinite(v) ? (v === 0 ? '0' : v.toPrecision(p)) : '—');
+
+// ------------------------------------------------------------------ state
+
+const STEP = {
+  ortho: { key: 'ortho', label: 'Step 1 (orthogonality)', source: null, fit: null },
+  tilt: { key: 'tilt', label: 'Step 2 (tilt)', source: null, fit: null },
+};
+let result = null;     // { doc, ortho, tilt, orthoOther, tiltOther }
+let loadedDoc = null;  // a calibration loaded from a file
+let applied = null;    // { name, data } corrected new data
+let engine = null;
+let capture = null;
+let busy = false;
+
+// ------------------------------------------------------------------ step sources
+
+function setProgress(step, frac, text) {
+  const box = $(`${step.key}-progress`);
+  if (frac === null) { box.hidden = true; return; }
+  box.hidden = false;
+  box.querySelector('progress').value = frac;
+  box.querySelector('span').textContent = text;
+}
+
+async function loadFile(step, file) {
+  clearError();
+  setProgress(step, 0, `reading ${file.name}…`);
+  try {
+    const text = await readFileText(file, (f) => setProgress(step, f, `reading ${file.name}… ${Math.round(f * 100)} %`));
+    await loadText(step, file.name, text, {});
+  } catch (e) {
+    setProgress(step, null);
+    showError(`${step.label}, ${file.name}: ${message(e)}`);
+  }
+}
+
+async function loadText(step, name, text, options) {
+  setProgress(step, 1, `parsing ${name}…`);
+  let parsed;
+  try {
+    parsed = await engine.call('parseTable', text, options);
+  } catch (e) {
+    setProgress(step, null);
+    setSource(step, null);
+    const label = $(`${step.key}-source`);
+    label.textContent = `${name}: not read — ${message(e)}`;
+    label.className = 'source failed';
+    showError(`${step.label}, ${name}: ${message(e)}`);
+    return false;
+  }
+  setProgress(step, null);
+  setSource(step, { kind: 'file', name, text, options, parsed, x: parsed.x, y: parsed.y, z: parsed.z, rejectedLines: parsed.rejectedLines });
+  return true;
+}
+
+function setSource(step, src) {
+  step.source = src;
+  step.fit = null;
+  const label = $(`${step.key}-source`);
+  if (!src) {
+    label.textContent = 'no samples yet';
+    label.className = 'source';
+    $(`${step.key}-preview`).hidden = true;
+  } else {
+    label.textContent = `${src.name}: ${src.x.length} samples${src.rejectedLines.length ? `, ${src.rejectedLines.length} lines rejected` : ''}`;
+    label.className = 'source ready';
+    renderPreview(step);
+  }
+  drawCoverage(step);
+  updateButtons();
+}
+
+function renderPreview(step) {
+  const box = $(`${step.key}-preview`);
+  box.textContent = '';
+  const src = step.source;
+  if (!src || !src.parsed) {
+    if (src && src.kind === 'serial') {
+      box.append(el('p', { class: 'muted', text: `From the serial capture (format ${src.detected || 'auto'}), nT.` }));
+      box.hidden = false;
+    } else box.hidden = true;
+    return;
+  }
+  const p = src.parsed;
+  box.hidden = false;
+  box.append(el('p', {
+    'data-testid': `${step.key}-detected`,
+    text: `Columns x, y, z: ${p.columns.join(', ')} · units ${p.units} · ${String(p.delimiter).toLowerCase()} separated · ${p.hasHeader ? 'with' : 'no'} header`,
+  }));
+
+  // column and unit selectors -> re-parse with parseTable
+  const listId = `${step.key}-colnames`;
+  const dl = el('datalist', { id: listId });
+  for (const c of p.columns) dl.append(el('option', { value: c }));
+  for (let i = 1; i <= 8; i++) dl.append(el('option', { value: String(i) }));
+  const inputs = ['x', 'y', 'z'].map((axisName, i) => el('input', {
+    type: 'text', value: p.columns[i], list: listId, 'aria-label': `${axisName} column`, 'data-testid': `${step.key}-col-${axisName}`,
+  }));
+  const units = el('select', { 'data-testid': `${step.key}-units`, 'aria-label': 'units' });
+  for (const [v, t] of [['auto', 'from header'], ['nT', 'nT'], ['uT', 'µT'], ['mG', 'mG'], ['G', 'G']]) {
+    units.append(el('option', { value: v, text: t }));
+  }
+  units.value = src.options.units || 'auto';
+  const reparse = async () => {
+    clearError();
+    const opts = {};
+    const cols = inputs.map((inp) => inp.value.trim());
+    if (cols.some((c, i) => c !== p.columns[i]) || src.options.columns) {
+      opts.columns = cols.map((c) => (/^\d+$/.test(c) ? Number(c) : c));
+    }
+    if (units.value !== 'auto') opts.units = units.value;
+    const ok = await loadText(step, src.name, src.text, opts);
+    if (!ok) {
+      // keep the file so that other columns can be tried
+      step.source = { ...src, x: new Float64Array(0), y: new Float64Array(0), z: new Float64Array(0), failed: true };
+      renderPreview(step);
+      updateButtons();
+    }
+  };
+  units.addEventListener('change', reparse);
+  const apply = el('button', { type: 'button', text: 'Re-read with these columns', 'data-testid': `${step.key}-reparse` });
+  apply.addEventListener('click', reparse);
+  box.append(dl, el('div', { class: 'fields' },
+    el('label', {}, 'x column', inputs[0]), el('label', {}, 'y column', inputs[1]), el('label', {}, 'z column', inputs[2]),
+    el('label', {}, 'units', units), apply));
+
+  if (src.failed) return;
+  // the first lines of the file as text, then the first samples as read (nT)
+  const head = src.text.slice(0, 4096).split('\n').slice(0, 6).join('\n');
+  box.append(el('pre', { text: head, 'aria-label': 'first lines of the file' }));
+  const table = el('table', { 'data-testid': `${step.key}-preview-table` });
+  table.append(el('tr', {}, el('th', { text: 'line' }), el('th', { text: 'x, nT' }), el('th', { text: 'y, nT' }), el('th', { text: 'z, nT' })));
+  for (let i = 0; i < Math.min(5, p.x.length); i++) {
+    table.append(el('tr', {}, el('td', { text: String(p.lines[i]) }), el('td', { text: String(p.x[i]) }), el('td', { text: String(p.y[i]) }), el('td', { text: String(p.z[i]) })));
+  }
+  box.append(table);
+  if (p.rejectedLines.length) {
+    const det = el('details', { open: p.rejectedLines.length <= 5 });
+    det.append(el('summary', { text: `${p.rejectedLines.length} lines rejected` }));
+    const ul = el('ul', { class: 'rejected', 'data-testid': `${step.key}-rejected` });
+    for (const r of p.rejectedLines.slice(0, 200)) ul.append(el('li', { text: `line ${r.line}: ${r.reason}` }));
+    if (p.rejectedLines.length > 200) ul.append(el('li', { text: `… and ${p.rejectedLines.length - 200} more` }));
+    det.append(ul);
+    box.append(det);
+  }
+}
+
+function drawCoverage(step) {
+  const src = step.source;
+  const x = src ? src.x : [], y = src ? src.y : [], z = src ? src.z : [];
+  if (step.key === 'ortho') {
+    const c = charts.sphereCoverage($('ortho-coverage'), x, y, z);
+    $('ortho-coverage-text').textContent = src
+      ? `${c.filled} of ${c.cells} cells (30° of azimuth × 30° of elevation) hold a sample. Turn the sensor through more directions to fill more.`
+      : 'Directions covered appear here (azimuth across, elevation down); a filled cell holds a sample.';
+  } else {
+    const az = step.fit ? step.fit.azimuthDeg : null;
+    const c = charts.azimuthCoverage($('tilt-coverage'), x, y, az);
+    $('tilt-coverage-text').textContent = !src
+      ? 'The horizontal direction of each sample appears here; after a fit, the 30° sectors of azimuth covered are filled.'
+      : az ? `${c.filled} of ${c.sectors} sectors of 30° of azimuth covered (after the orthogonality correction).`
+        : `${x.length} horizontal directions (raw). Fit to see the azimuth sectors covered.`;
+  }
+}
+
+function updateButtons() {
+  const o = STEP.ortho.source, t = STEP.tilt.source;
+  const has = (s) => s && s.x.length > 0;
+  $('run').disabled = busy || !(has(o) || has(t));
+  $('run').textContent = has(o) && has(t) ? 'Fit both steps' : has(o) ? 'Fit step 1' : has(t) ? 'Fit step 2' : 'Fit';
+  const doc = result && result.doc;
+  $('export-json').disabled = !doc;
+  $('export-header').disabled = !doc;
+  $('export-csv-ortho').disabled = !(doc && has(o));
+  $('export-csv-tilt').disabled = !(doc && has(t));
+  $('apply-download').disabled = !applied;
+  const n = capture ? capture.count : 0;
+  $('serial-use-ortho').disabled = n === 0;
+  $('serial-use-tilt').disabled = n === 0;
+  $('serial-download').disabled = n === 0;
+  $('serial-discard').disabled = !(capture && (capture.meta || capture.connected));
+}
+
+// ------------------------------------------------------------------ fitting
+
+const BULK = ['trace', 'magnitudeBeforeNt', 'magnitudeAfterNt', 'correctedX', 'correctedY', 'correctedZ', 'azimuthDeg', 'bzBeforeNt', 'bzAfterNt'];
+function section(fit) {
+  const s = {};
+  for (const [k, v] of Object.entries(fit)) if (!BULK.includes(k)) s[k] = v;
+  return s;
+}
+const orthoParams = (o) => ({ model: o.model, alphaDeg: o.alphaDeg, betaDeg: o.betaDeg, gammaDeg: o.gammaDeg, gains: o.gains, offsetsNt: o.offsetsNt });
+const otherMethod = (m) => (m === 'lm' ? 'paper-cg' : 'lm');
+const methodName = (m) => (m === 'lm' ? 'Levenberg–Marquardt' : "paper's gradient search");
+
+function orthoOptions() {
+  const o = { model: $('ortho-model').value, method: $('ortho-method').value };
+  const ref = $('ortho-ref').value.trim();
+  if (ref !== '') o.referenceFieldNt = Number(ref);
+  const src = STEP.ortho.source;
+  if (src && src.rejectedLines) o.rejectedLines = src.rejectedLines;
+  return o;
+}
+function tiltOptions() {
+  const t = { method: $('tilt-method').value };
+  const src = STEP.tilt.source;
+  if (src && src.rejectedLines) t.rejectedLines = src.rejectedLines;
+  return t;
+}
+
+async function run() {
+  if (busy) return;
+  clearError();
+  const o = STEP.ortho.source && STEP.ortho.source.x.length ? STEP.ortho.source : null;
+  const t = STEP.tilt.source && STEP.tilt.source.x.length ? STEP.tilt.source : null;
+  if (!o && !t) { showError('Load samples for step 1 and/or step 2 first (a file, the serial capture, or the example).'); return; }
+  busy = true;
+  updateButtons();
+  $('run-status').textContent = engine.mode === 'worker' ? 'fitting in the background worker…' : 'fitting…';
+  const started = performance.now();
+  try {
+    const oo = orthoOptions(), to = tiltOptions();
+    let res;
+    if (o && t) {
+      const r = await engine.call('calibrate', o.x, o.y, o.z, t.x, t.y, t.z, { orthogonality: oo, tilt: to });
+      res = { doc: r.document, ortho: r.orthogonality, tilt: r.tilt };
+    } else if (o) {
+      const r = await engine.call('fitOrthogonality', o.x, o.y, o.z, oo);
+      res = { doc: { format: 'fluxcal/1', orthogonality: section(r), tilt: null }, ortho: r, tilt: null };
+    } else {
+      const r = await engine.call('fitTilt', t.x, t.y, t.z, to);
+      res = { doc: { format: 'fluxcal/1', orthogonality: null, tilt: section(r) }, ortho: null, tilt: r };
+    }
+    const notes = [];
+    if ($('compare-methods').checked) {
+      if (res.ortho) {
+        try { res.orthoOther = await engine.call('fitOrthogonality', o.x, o.y, o.z, { ...oo, method: otherMethod(oo.method) }); } catch (e) { notes.push(`step 1 with ${methodName(otherMethod(oo.method))}: ${message(e)}`); }
+      }
+      if (res.tilt) {
+        try {
+          res.tiltOther = await engine.call('fitTilt', t.x, t.y, t.z, { ...to, method: otherMethod(to.method), orthogonality: res.ortho ? orthoParams(res.ortho) : null });
+        } catch (e) { notes.push(`step 2 with ${methodName(otherMethod(to.method))}: ${message(e)}`); }
+      }
+    }
+    result = res;
+    STEP.ortho.fit = res.ortho;
+    STEP.tilt.fit = res.tilt;
+    renderResults(res, notes);
+    drawCoverage(STEP.tilt);
+    $('run-status').textContent = `done in ${Math.round(performance.now() - started)} ms (${engine.mode === 'worker' ? 'in a Web Worker' : 'inline'})`;
+  } catch (e) {
+    result = null;
+    $('run-status').textContent = '';
+    showError(message(e));
+    $('results').hidden = true;
+    $('charts').hidden = true;
+  } finally {
+    busy = false;
+    updateButtons();
+  }
+}
+
+function paramRow(name, testid, value, sd, unit, digits) {
+  const v = el('td', { class: 'value', text: fixed(value, digits) });
+  if (testid) v.setAttribute('data-testid', testid);
+  const s = el('td', { text: sig(sd) });
+  if (testid) s.setAttribute('data-testid', `${testid}-sd`);
+  return el('tr', {}, el('td', { text: name }), v, s, el('td', { text: unit }));
+}
+
+function renderResults(res, notes) {
+  const body = $('params-body');
+  body.textContent = '';
+  const o = res.ortho, t = res.tilt;
+  if (o) {
+    body.append(paramRow('α (alpha): X axis out of the XY plane', 'result-alpha', o.alphaDeg, o.stdErr.alphaDeg, '°', 5));
+    body.append(paramRow('β (beta): Y axis out of the XY plane', 'result-beta', o.betaDeg, o.stdErr.betaDeg, '°', 5));
+    body.append(paramRow('γ (gamma): Y axis towards X', 'result-gamma', o.gammaDeg, o.stdErr.gammaDeg, '°', 5));
+    if (o.model === 'full') {
+      ['x', 'y', 'z'].forEach((a, i) => body.append(paramRow(`gain k${a}`, `result-k${a}`, o.gains[i], o.stdErr.gains[i], '', 6)));
+      ['x', 'y', 'z'].forEach((a, i) => body.append(paramRow(`offset o${a}`, `result-o${a}`, o.offsetsNt[i], o.stdErr.offsetsNt[i], 'nT', 1)));
+    }
+    body.append(paramRow('total field |B| after correction', 'result-field', o.fieldNt, NaN, 'nT', 1));
+  } else {
+    for (const id of ['alpha', 'beta', 'gamma']) body.append(paramRow(id, `result-${id}`, NaN, NaN, '°', 5));
+  }
+  if (t) {
+    body.append(paramRow('θ (theta): X axis from level', 'result-theta', t.thetaDeg, t.stdErr.thetaDeg, '°', 5));
+    body.append(paramRow('φ (phi): Y axis from level', 'result-phi', t.phiDeg, t.stdErr.phiDeg, '°', 5));
+    body.append(paramRow('vertical field after correction', 'result-vertical', t.verticalNt, NaN, 'nT', 1));
+  } else {
+    for (const id of ['theta', 'phi']) body.append(paramRow(id, `result-${id}`, NaN, NaN, '°', 5));
+  }
+
+  const sp = $('spreads-body');
+  sp.textContent = '';
+  const spreadRow = (label, s, testid) => el('tr', { 'data-testid': testid },
+    el('td', { text: label }), el('td', { text: `${fixed(s.before.stdNt, 1)} nT` }), el('td', { text: `${fixed(s.after.stdNt, 1)} nT` }),
+    el('td', { text: `${fixed(s.before.ptpNt, 1)} nT` }), el('td', { text: `${fixed(s.after.ptpNt, 1)} nT` }));
+  if (o) sp.append(spreadRow('step 1: |B|', o, 'spread-ortho'));
+  if (t) sp.append(spreadRow('step 2: Bz', t, 'spread-tilt'));
+
+  const info = [];
+  const describe = (label, f) => `${label}: ${methodName(f.method)}, ${f.samples} samples, ${f.iterations} iterations, ${f.termination}, condition number ${sig(f.conditionNumber)}`;
+  if (o) info.push(describe('step 1', o));
+  if (t) info.push(describe('step 2', t));
+  $('fit-info').textContent = info.join(' · ');
+
+  const w = $('warnings');
+  w.textContent = '';
+  const warn = (text) => w.append(el('div', { class: 'warning', text }));
+  if (o) for (const s of o.warnings) warn(`Step 1: ${s}`);
+  if (t) for (const s of t.warnings) warn(`Step 2: ${s}`);
+  if (o && o.termination === 'max-iterations') warn('Step 1: the search stopped at its iteration limit without converging; the figures may be off.');
+  if (t && t.termination === 'max-iterations') warn('Step 2: the search stopped at its iteration limit without converging; the figures may be off.');
+  if (!o) warn('Step 2 was fitted without an orthogonality correction (no step 1 samples).');
+  for (const n of notes) warn(`For the trace chart only — ${n}`);
+  renderMatrix(res.doc);
+  $('results').hidden = false;
+  $('charts').hidden = false;
+  renderCharts();
+}
+
+function renderMatrix(doc) {
+  const box = $('matrix-box');
+  box.textContent = '';
+  let m;
+  try { m = wasm.correctionMatrix(doc); } catch (e) { box.append(el('p', { class: 'muted', text: `No firmware matrix: ${message(e)}` })); return; }
+  box.append(el('p', { class: 'small', text: 'For firmware, both corrections in one: B = M · (B_raw − o). The C header holds the same numbers in full precision.' }));
+  const t = el('table', { class: 'matrix-table' });
+  m.matrix.forEach((row, i) => {
+    const tr = el('tr', {}, el('th', { text: i === 1 ? 'M =' : '' }));
+    for (const v of row) tr.append(el('td', { text: fixed(v, 8) }));
+    tr.append(el('th', { text: i === 1 ? 'o =' : '' }), el('td', { text: `${fixed(m.offsetsNt[i], 2)} nT` }));
+    t.append(tr);
+  });
+  box.append(t);
+}
+
+function renderCharts() {
+  if (!result) return;
+  const { ortho: o, tilt: t } = result;
+  const fig = (id, show) => { $(id).closest('figure').hidden = !show; };
+  fig('chart-magnitude', !!o);
+  fig('chart-histogram', !!o);
+  fig('chart-bz', !!t);
+  if (o) {
+    charts.magnitudeChart($('chart-magnitude'), o.magnitudeBeforeNt, o.magnitudeAfterNt);
+    charts.histogramChart($('chart-histogram'), o.magnitudeBeforeNt, o.magnitudeAfterNt);
+  }
+  if (t) charts.bzChart($('chart-bz'), t.azimuthDeg, t.bzBeforeNt, t.bzAfterNt);
+  renderTrace();
+  renderComponents();
+}
+
+function renderTrace() {
+  const sel = $('trace-step');
+  let which = sel.value;
+  if (which === 'ortho' && !result.ortho) which = 'tilt';
+  if (which === 'tilt' && !result.tilt) which = 'ortho';
+  sel.value = which;
+  const main = which === 'ortho' ? result.ortho : result.tilt;
+  const other = which === 'ortho' ? result.orthoOther : result.tiltOther;
+  const traces = [{ label: methodName(main.method), trace: main.trace }];
+  if (other) traces.push({ label: methodName(other.method), trace: other.trace });
+  charts.traceChart($('chart-trace'), traces);
+  const names = main.correlation.parameters.filter((p) => p.endsWith('_deg')).map((p) => p.replace(/_deg$/, ''));
+  charts.paramsChart($('chart-params'), traces, names);
+}
+
+function renderComponents() {
+  const sel = $('components-step');
+  let which = sel.value;
+  if (which === 'tilt' && !result.tilt) which = 'ortho';
+  if (which === 'ortho' && !result.ortho) which = 'tilt';
+  sel.value = which;
+  const f = which === 'tilt' ? result.tilt : result.ortho;
+  charts.componentsChart($('chart-components'), f.correctedX, f.correctedY, f.correctedZ);
+}
+
+// ------------------------------------------------------------------ output
+
+function exportCorrected(step) {
+  const src = step.source;
+  try {
+    const a = wasm.applyCalibration(result.doc, src.x, src.y, src.z);
+    const lines = src.parsed ? src.parsed.lines : null;
+    const text = samplesCsv({ ...a, lines }, `${step.label} samples from ${src.name}, corrected with the fitted calibration (fluxcal ${wasm.version()}), nT`);
+    download(`fluxcal-corrected-${step.key === 'ortho' ? 'step1' : 'step2'}.csv`, text, 'text/csv');
+  } catch (e) {
+    showError(`Corrected CSV: ${message(e)}`);
+  }
+}
+
+async function loadCalibrationFile(file) {
+  clearError();
+  try {
+    const text = await readFileText(file);
+    loadedDoc = wasm.parseCalibration(text);
+    const parts = [];
+    if (loadedDoc.orthogonality) parts.push(`α ${fixed(loadedDoc.orthogonality.alphaDeg, 5)}°, β ${fixed(loadedDoc.orthogonality.betaDeg, 5)}°, γ ${fixed(loadedDoc.orthogonality.gammaDeg, 5)}°`);
+    if (loadedDoc.tilt) parts.push(`θ ${fixed(loadedDoc.tilt.thetaDeg, 5)}°, φ ${fixed(loadedDoc.tilt.phiDeg, 5)}°`);
+    $('apply-status').textContent = `Loaded ${file.name}: ${parts.join('; ') || 'no corrections'}. Now choose data to correct.`;
+  } catch (e) {
+    loadedDoc = null;
+    showError(`Calibration ${file.name}: ${message(e)}`);
+  }
+}
+
+async function applyToFile(file) {
+  clearError();
+  applied = null;
+  updateButtons();
+  const doc = loadedDoc || (result && result.doc);
+  if (!doc) { showError('Load a calibration file (or fit one above) before choosing data to correct.'); return; }
+  try {
+    const text = await readFileText(file);
+    const parsed = await engine.call('parseTable', text, {});
+    const a = await engine.call('applyCalibration', doc, parsed.x, parsed.y, parsed.z);
+    applied = { name: file.name, csv: samplesCsv({ ...a, lines: parsed.lines }, `${file.name} corrected with ${loadedDoc ? 'a loaded' : 'the fitted'} calibration (fluxcal ${wasm.version()}), nT`) };
+    $('apply-status').textContent = `${file.name}: ${a.x.length} samples corrected${parsed.rejectedLines.length ? `, ${parsed.rejectedLines.length} lines rejected` : ''}. Download below.`;
+  } catch (e) {
+    showError(`Apply to ${file.name}: ${message(e)}`);
+  }
+  updateButtons();
+}
+
+// ------------------------------------------------------------------ serial
+
+let liveChart = null;
+let uiQueued = false;
+function queueSerialUi() {
+  if (uiQueued) return;
+  uiQueued = true;
+  setTimeout(() => { uiQueued = false; renderSerialUi(); }, 150);
+}
+
+function renderSerialUi() {
+  $('serial-count').textContent = String(capture.count);
+  $('serial-rate').textContent = capture.rate().toFixed(1);
+  $('serial-detected').textContent = capture.meta ? capture.meta.format : '–';
+  $('chart-live-empty').hidden = capture.count > 0;
+  $('serial-coverage-box').hidden = capture.count === 0;
+  if (capture.count) {
+    liveChart.update(capture.x, capture.y, capture.z);
+    const c = charts.sphereCoverage($('serial-coverage'), capture.x, capture.y, capture.z);
+    $('serial-coverage-text').textContent = `${c.filled} of ${c.cells} direction cells (30° × 30°) covered`;
+  }
+  const rej = capture.rejected;
+  $('serial-rejected-box').hidden = rej.length === 0;
+  $('serial-rejected-count').textContent = String(rej.length);
+  const ul = $('serial-rejected');
+  ul.textContent = '';
+  for (const r of rej.slice(-50)) ul.append(el('li', { text: `line ${r.line}: ${r.reason}` }));
+  const on = capture.connected;
+  $('serial-connect').disabled = on || !serialSupported();
+  $('serial-connect').textContent = capture.meta && capture.count ? 'Connect and continue…' : 'Connect…';
+  $('serial-pause').disabled = !on;
+  $('serial-pause').textContent = capture.paused ? 'Resume' : 'Pause';
+  $('serial-stop').disabled = !on;
+  updateButtons();
+}
+
+function serialSettings() {
+  return {
+    baudRate: Number($('serial-baud').value),
+    dataBits: Number($('serial-databits').value),
+    parity: $('serial-parity').value,
+    stopBits: Number($('serial-stopbits').value),
+    format: $('serial-format').value,
+    units: $('serial-units').value,
+  };
+}
+
+function useCapture(step) {
+  clearError();
+  const cols = capture.columns();
+  setSource(step, {
+    kind: 'serial', name: `serial capture (${cols.x.length} samples)`, x: cols.x, y: cols.y, z: cols.z,
+    rejectedLines: capture.rejected.slice(), detected: capture.meta && capture.meta.format,
+  });
+}
+
+async function setupSerial() {
+  let store = null;
+  try { store = await CaptureStore.open(); } catch { store = null; }
+  capture = new SerialCapture({
+    parseSerial: wasm.parseSerial,
+    store,
+    onUpdate: queueSerialUi,
+    onStatus: (state, text) => { $('serial-status').textContent = text; $('serial-status').dataset.state = state; renderSerialUi(); },
+  });
+  liveChart = new charts.LiveChart($('chart-live'));
+  if (!serialSupported()) {
+    const n = $('serial-unsupported');
+    n.hidden = false;
+    n.textContent = 'This browser has no Web Serial (navigator.serial is missing): Chrome or Edge on a desktop have it, on https:// or http://127.0.0.1. Record the sensor\'s lines to a file instead and load it in step 1 or step 2 below.';
+    $('serial-connect').disabled = true;
+  }
+  if (!store) $('serial-status').textContent = 'not connected (this browser cannot store captures: a reload will lose them)';
+  try {
+    if (await capture.restore()) {
+      const when = new Date(capture.meta.updatedAt).toLocaleString();
+      $('serial-status').textContent = `restored the capture of ${when}: ${capture.count} samples; connect to continue it`;
+    }
+  } catch (e) {
+    $('serial-status').textContent = `could not read the stored capture: ${message(e)}`;
+  }
+  renderSerialUi();
+  setInterval(() => { if (capture.connected) renderSerialUi(); }, 1000);
+  addEventListener('pagehide', () => { capture.flush(); });
+
+  $('serial-connect').addEventListener('click', async () => {
+    clearError();
+    try {
+      await capture.connect(serialSettings());
+    } catch (e) {
+      if (e && e.name === 'NotFoundError') $('serial-status').textContent = 'no port chosen';
+      else showError(`Serial: ${message(e)}`);
+    }
+    renderSerialUi();
+  });
+  $('serial-pause').addEventListener('click', () => { capture.setPaused(!capture.paused); renderSerialUi(); });
+  $('serial-stop').addEventListener('click', async () => { await capture.stop(); renderSerialUi(); });
+  $('serial-discard').addEventListener('click', async () => {
+    await capture.discard();
+    $('serial-status').textContent = 'not connected; the next connection starts a new capture';
+    liveChart.update([], [], []);
+    charts.sphereCoverage($('serial-coverage'), [], [], []);
+    $('serial-coverage-text').textContent = '';
+    renderSerialUi();
+  });
+  $('serial-use-ortho').addEventListener('click', () => useCapture(STEP.ortho));
+  $('serial-use-tilt').addEventListener('click', () => useCapture(STEP.tilt));
+  $('serial-download').addEventListener('click', () => {
+    const c = capture.columns();
+    const hasT = c.t.some((v) => Number.isFinite(v));
+    download('fluxcal-serial-capture.csv', samplesCsv({ x: c.x, y: c.y, z: c.z, t: hasT ? c.t : null },
+      `raw serial capture ${capture.meta ? capture.meta.id : ''}, format ${capture.meta ? capture.meta.format : ''}, uncalibrated, nT`), 'text/csv');
+  });
+}
+
+// ------------------------------------------------------------------ example
+
+async function loadExample() {
+  clearError();
+  const t = wasm.paperTables();
+  const ok1 = await loadText(STEP.ortho, "the paper's Table 1 (example)", t.table1Csv, {});
+  const ok2 = await loadText(STEP.tilt, "the paper's Table 2 (example)", t.table2Csv, {});
+  if (ok1 && ok2) await run();
+}
+
+// ------------------------------------------------------------------ start
+
+async function main() {
+  const wasmBytes = single ? base64Bytes(single.wasmBase64) : null;
+  await init(wasmBytes ? { module_or_path: wasmBytes } : undefined);
+  engine = new Engine(wasm);
+  const workerUrl = single ? single.workerUrl : new URL('./worker.js', import.meta.url);
+  const mode = await engine.start(workerUrl, wasmBytes, single ? single.workerType : 'module');
+  $('engine').textContent = `fluxcal ${wasm.version()} · fits ${mode === 'worker' ? 'in a Web Worker' : 'inline (no worker)'}`;
+  $('engine').dataset.mode = mode;
+  $('version-line').textContent = `fluxcal ${wasm.version()} (wasm), uPlot charts. ${single ? 'Single-file build.' : ''}`;
+
+  for (const step of [STEP.ortho, STEP.tilt]) {
+    wireDropZone($(`${step.key}-drop`), $(`${step.key}-file`), {
+      onFile: (f) => loadFile(step, f),
+      onText: (name, text) => { clearError(); loadText(step, name, text, {}); },
+    });
+    drawCoverage(step);
+  }
+  $('run').addEventListener('click', run);
+  $('error-close').addEventListener('click', clearError);
+  $('load-example').addEventListener('click', loadExample);
+  $('trace-step').addEventListener('change', () => result && renderTrace());
+  $('components-step').addEventListener('change', () => result && renderComponents());
+  $('export-json').addEventListener('click', () => {
+    try { download('fluxcal-calibration.json', wasm.serializeCalibration(result.doc), 'application/json'); } catch (e) { showError(`Calibration document: ${message(e)}`); }
+  });
+  $('export-header').addEventListener('click', () => {
+    try { download('fluxcal_calibration.h', wasm.calibrationCHeader(result.doc), 'text/x-c'); } catch (e) { showError(`C header: ${message(e)}`); }
+  });
+  $('export-csv-ortho').addEventListener('click', () => exportCorrected(STEP.ortho));
+  $('export-csv-tilt').addEventListener('click', () => exportCorrected(STEP.tilt));
+  $('load-calibration').addEventListener('change', (ev) => { const f = ev.target.files[0]; ev.target.value = ''; if (f) loadCalibrationFile(f); });
+  $('apply-file').addEventListener('change', (ev) => { const f = ev.target.files[0]; ev.target.value = ''; if (f) applyToFile(f); });
+  $('apply-download').addEventListener('click', () => applied && download(`${applied.name.replace(/\.[^.]*$/, '')}-corrected.csv`, applied.csv, 'text/csv'));
+  await setupSerial();
+  updateButtons();
+  document.body.dataset.ready = 'true';
+}
+
+main().catch((e) => {
+  showError(`The page could not start: ${message(e)}`);
+  $('engine').textContent = 'not started';
+});
