@@ -43,8 +43,10 @@ export interface SerialChunk extends Components {
     /** The unfinished last line: pass it back with the next chunk. */
     remainder: string;
     rejectedLines: RejectedLine[];
-    /** The format used (never "auto" once a line was recognised). */
+    /** The format used (never "auto" once a line was recognised): pass it back as `format`. */
     detected: LineFormat;
+    /** The line number the next chunk starts at: pass it back as `firstLineNumber`. */
+    nextLineNumber: number;
 }
 
 export type Method = "lm" | "paper-cg";
@@ -101,7 +103,7 @@ export interface Spread { stdNt: number; ptpNt: number; }
 export interface Correlation { parameters: string[]; matrix: number[][]; }
 export interface TraceStep { iteration: number; objectiveNt2: number; params: number[]; }
 export type Termination =
-| "converged-ftol" | "converged-xtol" | "converged-ftol-xtol" | "converged-gradient"
+| "converged-ftol" | "converged-xtol" | "converged-gradient"
 | "residuals-zero" | "machine-precision" | "max-iterations";
 
 /** The orthogonality part of a fluxcal/1 document, camelCase. */
@@ -148,6 +150,8 @@ export interface OrthogonalityResult extends OrthogonalitySection {
     trace: TraceStep[];
     magnitudeBeforeNt: Float64Array;
     magnitudeAfterNt: Float64Array;
+    /** |B| after the correction minus fieldNt, nT. */
+    residualNt: Float64Array;
     correctedX: Float64Array; correctedY: Float64Array; correctedZ: Float64Array;
 }
 
@@ -157,6 +161,8 @@ export interface TiltResult extends TiltSection {
     azimuthDeg: Float64Array;
     bzBeforeNt: Float64Array;
     bzAfterNt: Float64Array;
+    /** Bz after both corrections minus verticalNt, nT. */
+    residualNt: Float64Array;
     correctedX: Float64Array; correctedY: Float64Array; correctedZ: Float64Array;
 }
 
@@ -230,6 +236,14 @@ export function calibrationCHeader(doc: CalibrationDocument | string): string;
  * A document of the wrong or a newer format, or parameters that cannot be inverted.
  */
 export function correctionMatrix(doc: CalibrationDocument | string): { matrix: number[][]; offsetsNt: number[] };
+
+/**
+ * The direction of each sample, for coverage views: `{ azimuthDeg (0..360), elevationDeg (−90..90) }`.
+ *
+ * # Errors
+ * Columns of different lengths.
+ */
+export function directions(x: Float64Array | number[], y: Float64Array | number[], z: Float64Array | number[]): { azimuthDeg: Float64Array; elevationDeg: Float64Array };
 
 /**
  * Fit the orthogonality correction to samples (nT) at arbitrary attitudes.
@@ -323,6 +337,7 @@ export interface InitOutput {
     readonly calibrate: (a: number, b: number, c: number, d: number, e: number, f: number, g: number, h: number, i: number, j: number, k: number, l: number, m: any) => [number, number, number];
     readonly calibrationCHeader: (a: any) => [number, number, number, number];
     readonly correctionMatrix: (a: any) => [number, number, number];
+    readonly directions: (a: number, b: number, c: number, d: number, e: number, f: number) => [number, number, number];
     readonly fitOrthogonality: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];
     readonly fitTilt: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];
     readonly leaveOneOut: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];
@@ -334,12 +349,14 @@ export interface InitOutput {
     readonly simulate: (a: any) => [number, number, number];
     readonly start: () => void;
     readonly version: () => [number, number];
+    readonly wasm_bindgen_7d4884b0003f6066___convert__closures_____invoke___wasm_bindgen_7d4884b0003f6066___JsValue__wasm_bindgen_7d4884b0003f6066___JsValue__wasm_bindgen_7d4884b0003f6066___JsValue__true_: (a: number, b: number, c: any, d: any) => any;
     readonly __wbindgen_malloc: (a: number, b: number) => number;
     readonly __wbindgen_realloc: (a: number, b: number, c: number, d: number) => number;
     readonly __wbindgen_free: (a: number, b: number, c: number) => void;
     readonly __wbindgen_exn_store: (a: number) => void;
     readonly __externref_table_alloc: () => number;
     readonly __wbindgen_externrefs: WebAssembly.Table;
+    readonly __wbindgen_destroy_closure: (a: number, b: number) => void;
     readonly __externref_table_dealloc: (a: number) => void;
     readonly __wbindgen_start: () => void;
 }

@@ -61,8 +61,9 @@ pub use error::{DocumentError, FitError};
 pub use fit::{Correlation, FitReport, LmSettings, Method, Termination, TraceStep};
 pub use nalgebra::Vector3;
 pub use orthogonality::{
-    fit_orthogonality, leave_one_out, HeldOut, OrthogonalityFit, OrthogonalityModel,
-    OrthogonalityModelKind, OrthogonalityOptions, OrthogonalitySeries, OrthogonalityStdErr,
+    directions_deg, fit_orthogonality, leave_one_out, HeldOut, OrthogonalityFit,
+    OrthogonalityModel, OrthogonalityModelKind, OrthogonalityOptions, OrthogonalitySeries,
+    OrthogonalityStdErr,
 };
 pub use paper_cg::PaperCgOptions;
 pub use simulate::{simulate, RunKind, SimulationOptions};

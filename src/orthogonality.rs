@@ -697,21 +697,49 @@ pub struct OrthogonalitySeries {
     pub magnitude_before_nt: Vec<f64>,
     /// |B| after the correction, nT.
     pub magnitude_after_nt: Vec<f64>,
+    /// The fit's residuals, |B| after the correction minus the fitted (or reference) field, nT.
+    pub residual_nt: Vec<f64>,
     /// The corrected components, nT.
     pub corrected: Vec<Vector3<f64>>,
 }
 
 impl OrthogonalityModel {
-    /// The corrected samples and |B| before and after, for charts.
+    /// The corrected samples, |B| before and after and the residuals about `field_nt` (the
+    /// fit's [`OrthogonalityFit::field_nt`]), for charts.
     ///
     /// # Errors
     /// As [`OrthogonalityModel::correction_matrix`].
-    pub fn series(&self, raw: &[Vector3<f64>]) -> Result<OrthogonalitySeries, FitError> {
+    pub fn series(
+        &self,
+        raw: &[Vector3<f64>],
+        field_nt: f64,
+    ) -> Result<OrthogonalitySeries, FitError> {
         let corrected = self.correct(raw)?;
+        let magnitude_after_nt: Vec<f64> = corrected.iter().map(|b| b.norm()).collect();
         Ok(OrthogonalitySeries {
             magnitude_before_nt: raw.iter().map(|b| b.norm()).collect(),
-            magnitude_after_nt: corrected.iter().map(|b| b.norm()).collect(),
+            residual_nt: magnitude_after_nt.iter().map(|m| m - field_nt).collect(),
+            magnitude_after_nt,
             corrected,
         })
     }
+}
+
+/// The direction of each sample as (azimuth, elevation) in degrees: azimuth `atan2(y, x)`
+/// in 0..360, elevation `asin(z/|B|)` in −90..90 (0 for a zero vector). For coverage views.
+#[must_use]
+pub fn directions_deg(b: &[Vector3<f64>]) -> (Vec<f64>, Vec<f64>) {
+    let azimuth = crate::tilt::azimuths_deg(b);
+    let elevation = b
+        .iter()
+        .map(|v| {
+            let n = v.norm();
+            if n > 0.0 {
+                (v.z / n).clamp(-1.0, 1.0).asin().to_degrees()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    (azimuth, elevation)
 }

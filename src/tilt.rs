@@ -379,12 +379,15 @@ pub struct TiltSeries {
     pub bz_before_nt: Vec<f64>,
     /// Bz after both corrections, nT.
     pub bz_after_nt: Vec<f64>,
+    /// The fit's residuals, Bz after both corrections minus the fitted vertical field, nT.
+    pub residual_nt: Vec<f64>,
     /// The fully corrected components, nT.
     pub corrected: Vec<Vector3<f64>>,
 }
 
 impl TiltAngles {
-    /// Azimuths, Bz before and after and the corrected samples, for charts. `raw` are raw
+    /// Azimuths, Bz before and after, the residuals about `vertical_nt` (the fit's
+    /// [`TiltFit::vertical_nt`]) and the corrected samples, for charts. `raw` are raw
     /// readings; `orthogonality` is applied first when given.
     ///
     /// # Errors
@@ -393,16 +396,19 @@ impl TiltAngles {
         &self,
         orthogonality: Option<&OrthogonalityModel>,
         raw: &[Vector3<f64>],
+        vertical_nt: f64,
     ) -> Result<TiltSeries, FitError> {
         let b = match orthogonality {
             Some(m) => m.correct(raw)?,
             None => raw.to_vec(),
         };
         let corrected = self.correct(&b);
+        let bz_after_nt: Vec<f64> = corrected.iter().map(|v| v.z).collect();
         Ok(TiltSeries {
             azimuth_deg: azimuths_deg(&b),
             bz_before_nt: b.iter().map(|v| v.z).collect(),
-            bz_after_nt: corrected.iter().map(|v| v.z).collect(),
+            residual_nt: bz_after_nt.iter().map(|z| z - vertical_nt).collect(),
+            bz_after_nt,
             corrected,
         })
     }

@@ -249,6 +249,7 @@ pub fn parse_serial_js(
         "remainder": out.remainder,
         "rejected_lines": out.rejected_lines,
         "detected": out.detected,
+        "next_line_number": out.next_line_number,
     }))?;
     set(&obj, "x", &f64_array(&out.x_nt))?;
     set(&obj, "y", &f64_array(&out.y_nt))?;
@@ -406,7 +407,7 @@ fn orthogonality_result(
     let mut json = serde_json::to_value(&section).map_err(err)?;
     json["trace"] = serde_json::to_value(&fit.report.trace).map_err(err)?;
     let obj = to_js(&json)?;
-    let series = fit.model.series(raw).map_err(err)?;
+    let series = fit.model.series(raw, fit.field_nt).map_err(err)?;
     set(
         &obj,
         "magnitudeBeforeNt",
@@ -417,6 +418,7 @@ fn orthogonality_result(
         "magnitudeAfterNt",
         &f64_array(&series.magnitude_after_nt),
     )?;
+    set(&obj, "residualNt", &f64_array(&series.residual_nt))?;
     set_columns(&obj, "corrected", &series.corrected)?;
     Ok(obj)
 }
@@ -431,10 +433,14 @@ fn tilt_result(
     let mut json = serde_json::to_value(&section).map_err(err)?;
     json["trace"] = serde_json::to_value(&fit.report.trace).map_err(err)?;
     let obj = to_js(&json)?;
-    let series = fit.angles.series(orthogonality, raw).map_err(err)?;
+    let series = fit
+        .angles
+        .series(orthogonality, raw, fit.vertical_nt)
+        .map_err(err)?;
     set(&obj, "azimuthDeg", &f64_array(&series.azimuth_deg))?;
     set(&obj, "bzBeforeNt", &f64_array(&series.bz_before_nt))?;
     set(&obj, "bzAfterNt", &f64_array(&series.bz_after_nt))?;
+    set(&obj, "residualNt", &f64_array(&series.residual_nt))?;
     set_columns(&obj, "corrected", &series.corrected)?;
     Ok(obj)
 }
@@ -551,13 +557,38 @@ pub fn leave_one_out(
 
 // ---------------------------------------------------------------- documents
 
+/// A document from its JSON text, or from a camelCase object. The object's sections may be
+/// fit results: their typed-array series are dropped (a `JSON.stringify` replacer) before the
+/// document is read, so `{ format, orthogonality: fitOrthogonality(…), tilt: null }` works.
 fn document_from_js(doc: JsValue) -> Result<CalibrationDocument, JsError> {
     if let Some(text) = doc.as_string() {
         return CalibrationDocument::from_json(&text).map_err(err);
     }
-    let json: Value = serde_wasm_bindgen::from_value(doc).map_err(err)?;
-    let text = rename_keys(json, &snake).to_string();
-    CalibrationDocument::from_json(&text).map_err(err)
+    let drop_series =
+        Closure::<dyn Fn(JsValue, JsValue) -> JsValue>::new(|_key: JsValue, value: JsValue| {
+            if js_sys::ArrayBuffer::is_view(&value) {
+                JsValue::UNDEFINED
+            } else {
+                value
+            }
+        });
+    let text = js_sys::JSON::stringify_with_replacer(&doc, drop_series.as_ref().unchecked_ref())
+        .map_err(|_| JsError::new("the calibration document cannot be read as JSON"))?;
+    let json: Value = serde_json::from_str(&String::from(text)).map_err(err)?;
+    CalibrationDocument::from_json(&rename_keys(json, &snake).to_string()).map_err(err)
+}
+
+/// The direction of each sample, for coverage views: `{ azimuthDeg (0..360), elevationDeg (−90..90) }`.
+///
+/// # Errors
+/// Columns of different lengths.
+#[wasm_bindgen(js_name = directions, unchecked_return_type = "{ azimuthDeg: Float64Array; elevationDeg: Float64Array }")]
+pub fn directions(x: &[f64], y: &[f64], z: &[f64]) -> Result<Object, JsError> {
+    let (azimuth, elevation) = crate::directions_deg(&samples(x, y, z)?);
+    let obj = Object::new();
+    set(&obj, "azimuthDeg", &f64_array(&azimuth))?;
+    set(&obj, "elevationDeg", &f64_array(&elevation))?;
+    Ok(obj)
 }
 
 /// Apply a calibration document (an object as `parseCalibration` returns, or its JSON text)

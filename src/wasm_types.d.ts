@@ -41,8 +41,10 @@ export interface SerialChunk extends Components {
   /** The unfinished last line: pass it back with the next chunk. */
   remainder: string;
   rejectedLines: RejectedLine[];
-  /** The format used (never "auto" once a line was recognised). */
+  /** The format used (never "auto" once a line was recognised): pass it back as `format`. */
   detected: LineFormat;
+  /** The line number the next chunk starts at: pass it back as `firstLineNumber`. */
+  nextLineNumber: number;
 }
 
 export type Method = "lm" | "paper-cg";
@@ -99,7 +101,7 @@ export interface Spread { stdNt: number; ptpNt: number; }
 export interface Correlation { parameters: string[]; matrix: number[][]; }
 export interface TraceStep { iteration: number; objectiveNt2: number; params: number[]; }
 export type Termination =
-  | "converged-ftol" | "converged-xtol" | "converged-ftol-xtol" | "converged-gradient"
+  | "converged-ftol" | "converged-xtol" | "converged-gradient"
   | "residuals-zero" | "machine-precision" | "max-iterations";
 
 /** The orthogonality part of a fluxcal/1 document, camelCase. */
@@ -146,6 +148,8 @@ export interface OrthogonalityResult extends OrthogonalitySection {
   trace: TraceStep[];
   magnitudeBeforeNt: Float64Array;
   magnitudeAfterNt: Float64Array;
+  /** |B| after the correction minus fieldNt, nT. */
+  residualNt: Float64Array;
   correctedX: Float64Array; correctedY: Float64Array; correctedZ: Float64Array;
 }
 
@@ -155,6 +159,8 @@ export interface TiltResult extends TiltSection {
   azimuthDeg: Float64Array;
   bzBeforeNt: Float64Array;
   bzAfterNt: Float64Array;
+  /** Bz after both corrections minus verticalNt, nT. */
+  residualNt: Float64Array;
   correctedX: Float64Array; correctedY: Float64Array; correctedZ: Float64Array;
 }
 

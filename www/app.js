@@ -201,13 +201,13 @@ function drawCoverage(step) {
   const src = step.source;
   const x = src ? src.x : [], y = src ? src.y : [], z = src ? src.z : [];
   if (step.key === 'ortho') {
-    const c = charts.sphereCoverage($('ortho-coverage'), x, y, z);
+    const c = charts.sphereCoverage($('ortho-coverage'), wasm.directions(x, y, z));
     $('ortho-coverage-text').textContent = src
       ? `${c.filled} of ${c.cells} cells (30° of azimuth × 30° of elevation) hold a sample. Turn the sensor through more directions to fill more.`
       : 'Directions covered appear here (azimuth across, elevation down); a filled cell holds a sample.';
   } else {
     const az = step.fit ? step.fit.azimuthDeg : null;
-    const c = charts.azimuthCoverage($('tilt-coverage'), x, y, az);
+    const c = charts.azimuthCoverage($('tilt-coverage'), wasm.directions(x, y, z).azimuthDeg, az);
     $('tilt-coverage-text').textContent = !src
       ? 'The horizontal direction of each sample appears here; after a fit, the 30° sectors of azimuth covered are filled.'
       : az ? `${c.filled} of ${c.sectors} sectors of 30° of azimuth covered (after the orthogonality correction).`
@@ -235,12 +235,6 @@ function updateButtons() {
 
 // ------------------------------------------------------------------ fitting
 
-const BULK = ['trace', 'magnitudeBeforeNt', 'magnitudeAfterNt', 'correctedX', 'correctedY', 'correctedZ', 'azimuthDeg', 'bzBeforeNt', 'bzAfterNt'];
-function section(fit) {
-  const s = {};
-  for (const [k, v] of Object.entries(fit)) if (!BULK.includes(k)) s[k] = v;
-  return s;
-}
 const orthoParams = (o) => ({ model: o.model, alphaDeg: o.alphaDeg, betaDeg: o.betaDeg, gammaDeg: o.gammaDeg, gains: o.gains, offsetsNt: o.offsetsNt });
 const otherMethod = (m) => (m === 'lm' ? 'paper-cg' : 'lm');
 const methodName = (m) => (m === 'lm' ? 'Levenberg–Marquardt' : "paper's gradient search");
@@ -278,10 +272,10 @@ async function run() {
       res = { doc: r.document, ortho: r.orthogonality, tilt: r.tilt };
     } else if (o) {
       const r = await engine.call('fitOrthogonality', o.x, o.y, o.z, oo);
-      res = { doc: { format: 'fluxcal/1', orthogonality: section(r), tilt: null }, ortho: r, tilt: null };
+      res = { doc: { format: 'fluxcal/1', orthogonality: r, tilt: null }, ortho: r, tilt: null };
     } else {
       const r = await engine.call('fitTilt', t.x, t.y, t.z, to);
-      res = { doc: { format: 'fluxcal/1', orthogonality: null, tilt: section(r) }, ortho: null, tilt: r };
+      res = { doc: { format: 'fluxcal/1', orthogonality: null, tilt: r }, ortho: null, tilt: r };
     }
     const notes = [];
     if ($('compare-methods').checked) {
@@ -398,7 +392,7 @@ function renderCharts() {
   fig('chart-bz', !!t);
   if (o) {
     charts.magnitudeChart($('chart-magnitude'), o.magnitudeBeforeNt, o.magnitudeAfterNt);
-    charts.histogramChart($('chart-histogram'), o.magnitudeBeforeNt, o.magnitudeAfterNt);
+    charts.histogramChart($('chart-histogram'), o.residualNt, t ? t.residualNt : []);
   }
   if (t) charts.bzChart($('chart-bz'), t.azimuthDeg, t.bzBeforeNt, t.bzAfterNt);
   renderTrace();
@@ -495,7 +489,7 @@ function renderSerialUi() {
   $('serial-coverage-box').hidden = capture.count === 0;
   if (capture.count) {
     liveChart.update(capture.x, capture.y, capture.z);
-    const c = charts.sphereCoverage($('serial-coverage'), capture.x, capture.y, capture.z);
+    const c = charts.sphereCoverage($('serial-coverage'), wasm.directions(capture.x, capture.y, capture.z));
     $('serial-coverage-text').textContent = `${c.filled} of ${c.cells} direction cells (30° × 30°) covered`;
   }
   const rej = capture.rejected;
@@ -578,7 +572,7 @@ async function setupSerial() {
     await capture.discard();
     $('serial-status').textContent = 'not connected; the next connection starts a new capture';
     liveChart.update([], [], []);
-    charts.sphereCoverage($('serial-coverage'), [], [], []);
+    charts.sphereCoverage($('serial-coverage'), { azimuthDeg: [], elevationDeg: [] });
     $('serial-coverage-text').textContent = '';
     renderSerialUi();
   });

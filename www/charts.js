@@ -145,7 +145,7 @@ export function componentsChart(el, x, y, z) {
   }, [seq(x.length), x, y, z]);
 }
 
-/** Histogram (20 bins over the combined range) of two series of values. */
+/** Histogram (20 bins over the combined range) of the residuals after step 1 (|B| − F) and step 2 (Bz − mean Bz). */
 export function histogramChart(el, before, after, unit = 'nT') {
   let lo = Infinity, hi = -Infinity;
   for (const a of [before, after]) for (const v of a) { if (v < lo) lo = v; if (v > hi) hi = v; }
@@ -161,11 +161,11 @@ export function histogramChart(el, before, after, unit = 'nT') {
   const bars = uPlot.paths.bars;
   render(el, {
     scales: { x: { time: false, range: [lo - width * 0.1, hi + width * 0.1] }, y: { range: (u, min, max) => [0, Math.max(1, max) * 1.1] } },
-    axes: [axis(`|B|, ${unit}`), axis('samples', { size: 48, incrs: countIncrs })],
+    axes: [axis(`residual, ${unit}`), axis('samples', { size: 48, incrs: countIncrs })],
     series: [
-      { label: '|B| bin centre' },
-      { label: 'before', stroke: C.before, fill: 'rgba(211,84,0,0.35)', paths: bars({ size: [0.9, 60] }), points: { show: false } },
-      { label: 'after', stroke: C.after, fill: 'rgba(31,95,191,0.45)', paths: bars({ size: [0.5, 40] }), points: { show: false } },
+      { label: 'residual bin centre' },
+      { label: 'step 1: |B| − F', stroke: C.before, fill: 'rgba(211,84,0,0.35)', paths: bars({ size: [0.9, 60] }), points: { show: false } },
+      { label: 'step 2: Bz − mean', stroke: C.after, fill: 'rgba(31,95,191,0.45)', paths: bars({ size: [0.5, 40] }), points: { show: false } },
     ],
   }, [centres, count(before), count(after)]);
 }
@@ -189,19 +189,16 @@ function prepCanvas(canvas) {
  * The directions of the samples on an azimuth/elevation map (30° cells, 12 × 6).
  * Returns { filled, cells }.
  */
-export function sphereCoverage(canvas, x, y, z) {
+export function sphereCoverage(canvas, { azimuthDeg, elevationDeg }) {
   const { ctx, w, h } = prepCanvas(canvas);
   const cols = 12, rows = 6;
   const left = 30, top = 6, right = 6, bottom = 18;
   const cw = (w - left - right) / cols, ch = (h - top - bottom) / rows;
   const hit = new Uint32Array(cols * rows);
-  const n = x.length;
+  const n = azimuthDeg.length;
   const pts = [];
   for (let i = 0; i < n; i++) {
-    const r = Math.hypot(x[i], y[i], z[i]);
-    if (!(r > 0)) continue;
-    const az = (Math.atan2(y[i], x[i]) * 180 / Math.PI + 360) % 360;
-    const el = Math.asin(Math.max(-1, Math.min(1, z[i] / r))) * 180 / Math.PI;
+    const az = azimuthDeg[i], el = elevationDeg[i];
     const c = Math.min(cols - 1, Math.floor(az / 30));
     const rr = Math.min(rows - 1, Math.floor((90 - el) / 30));
     hit[rr * cols + c]++;
@@ -228,7 +225,7 @@ export function sphereCoverage(canvas, x, y, z) {
  * A polar view of the samples' horizontal directions (dots on a ring); with azimuthDeg from a
  * tilt fit, the 30° sectors covered are filled. Returns { sectors, filled } (after a fit).
  */
-export function azimuthCoverage(canvas, x, y, azimuthDeg = null) {
+export function azimuthCoverage(canvas, rawAzimuthDeg, azimuthDeg = null) {
   const { ctx, w, h } = prepCanvas(canvas);
   const cx = h / 2 + 4, cy = h / 2, R = h / 2 - 14;
   let filled = 0;
@@ -256,11 +253,10 @@ export function azimuthCoverage(canvas, x, y, azimuthDeg = null) {
   ctx.textAlign = 'left'; ctx.textBaseline = 'middle';
   ctx.fillText('+Y', cx + R + 2, cy);
   ctx.fillStyle = '#111';
-  for (let i = 0; i < x.length; i++) {
-    const hr = Math.hypot(x[i], y[i]);
-    if (!(hr > 0)) continue;
+  for (const a of rawAzimuthDeg) {
     // +X up, +Y right: the same sense as the sectors above
-    const px = cx + (y[i] / hr) * R, py = cy - (x[i] / hr) * R;
+    const t = a * Math.PI / 180;
+    const px = cx + Math.sin(t) * R, py = cy - Math.cos(t) * R;
     ctx.beginPath(); ctx.arc(px, py, 2.2, 0, 2 * Math.PI); ctx.fill();
   }
   return { sectors, filled };

@@ -114,11 +114,6 @@ export class CaptureStore {
 
 export const serialSupported = () => typeof navigator !== 'undefined' && 'serial' in navigator && !!navigator.serial;
 
-function countNewlines(s) {
-  let n = 0;
-  for (let i = s.indexOf('\n'); i !== -1; i = s.indexOf('\n', i + 1)) n++;
-  return n;
-}
 
 /**
  * A serial capture: reads the port, hands text to parseSerial, keeps the samples and stores
@@ -234,7 +229,7 @@ export class SerialCapture {
   #handleText(text) {
     const m = this.meta;
     const out = this.parseSerial(m.remainder, text, { format: m.format, units: m.settings.units }, m.nextLine);
-    m.nextLine += countNewlines(text);
+    m.nextLine = out.nextLineNumber;
     m.remainder = out.remainder;
     if (m.format === 'auto' && out.detected && out.detected !== 'auto') m.format = out.detected;
     if (out.rejectedLines.length) {
