@@ -4,8 +4,10 @@
 //
 //   node scripts/serve.mjs [--port N]      (default 8080; --port 0 picks a free port)
 //
-// Prints "fluxcal page: http://127.0.0.1:N/" once listening.
+// Builds pkg/ first if it is missing. Prints "fluxcal page: http://127.0.0.1:N/" once listening.
 import http from 'node:http';
+import { spawnSync } from 'node:child_process';
+import { existsSync } from 'node:fs';
 import { readFile, stat } from 'node:fs/promises';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -120,6 +122,16 @@ server.on('error', (e) => {
   console.error(`cannot listen on 127.0.0.1:${port}: ${e.message}`);
   process.exit(1);
 });
+// pkg/ is committed; build it only where it is missing (a clone that dropped it, a fresh edit).
+if (!existsSync(path.join(root, 'pkg', 'fluxcal_bg.wasm'))) {
+  console.log('pkg/ is missing: building it with scripts/build-wasm.sh (needs scripts/setup.sh once)…');
+  const built = spawnSync('bash', [path.join(root, 'scripts', 'build-wasm.sh')], { stdio: 'inherit' });
+  if (built.status !== 0) {
+    console.error('could not build pkg/: run `bash scripts/setup.sh`, then try again');
+    process.exit(1);
+  }
+}
+
 server.listen(port, '127.0.0.1', () => {
   console.log(`fluxcal page: http://127.0.0.1:${server.address().port}/`);
 });
