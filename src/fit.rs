@@ -232,43 +232,78 @@ pub(crate) fn pass<M: SpreadModel>(
     x: &[f64],
 ) -> Result<Pass, FitError> {
     let n = model.n_params();
-    let (p, c) = match level {
-        Level::Free => (n + 1, x[n]),
-        Level::Fixed(c) => (n, c),
+    let p = n + usize::from(level == Level::Free);
+    // The width as a constant, so that the inner loops unroll and lose their bounds checks.
+    match p {
+        1 => pass_p::<M, 1>(model, samples, level, x),
+        2 => pass_p::<M, 2>(model, samples, level, x),
+        3 => pass_p::<M, 3>(model, samples, level, x),
+        4 => pass_p::<M, 4>(model, samples, level, x),
+        5 => pass_p::<M, 5>(model, samples, level, x),
+        6 => pass_p::<M, 6>(model, samples, level, x),
+        7 => pass_p::<M, 7>(model, samples, level, x),
+        8 => pass_p::<M, 8>(model, samples, level, x),
+        9 => pass_p::<M, 9>(model, samples, level, x),
+        10 => pass_p::<M, 10>(model, samples, level, x),
+        _ => Err(FitError::BadOption(format!(
+            "{p} parameters are more than the solver takes"
+        ))),
+    }
+}
+
+fn pass_p<M: SpreadModel, const P: usize>(
+    model: &M,
+    samples: &[Vector3<f64>],
+    level: Level,
+    x: &[f64],
+) -> Result<Pass, FitError> {
+    let n = model.n_params();
+    let c = match level {
+        Level::Free => x[n],
+        Level::Fixed(c) => c,
     };
     let at = model.at(&x[..n])?;
-    let mut jtj = [[0.0; MAX_PARAMS]; MAX_PARAMS];
-    let mut jtr = [0.0; MAX_PARAMS];
-    let mut g = [0.0; MAX_PARAMS];
-    g[n] = -1.0;
+    let mut jtj = [[0.0; P]; P];
+    let mut jtr = [0.0; P];
+    let mut g = [0.0; P];
+    if n < P {
+        g[n] = -1.0;
+    }
     let (mut ssr, mut sum_r) = (0.0, 0.0);
     for s in samples {
         let r = model.eval(&at, s, Some(&mut g[..n])) - c;
         ssr += r * r;
         sum_r += r;
-        for a in 0..p {
+        for a in 0..P {
             let ga = g[a];
             jtr[a] += ga * r;
-            let row = &mut jtj[a];
-            for b in a..p {
-                row[b] += ga * g[b];
+            for b in a..P {
+                jtj[a][b] += ga * g[b];
             }
         }
     }
-    // Mirror the upper triangle.
-    for a in 1..p {
-        let (upper, lower) = jtj.split_at_mut(a);
-        for (b, row) in upper.iter().enumerate() {
-            lower[0][b] = row[a];
+    let mut out = Pass {
+        p: P,
+        jtj: [[0.0; MAX_PARAMS]; MAX_PARAMS],
+        jtr: [0.0; MAX_PARAMS],
+        ssr,
+        variance: 0.0,
+    };
+    out.jtr[..P].copy_from_slice(&jtr);
+    for (a, row) in jtj.iter().enumerate() {
+        for (b, &v) in row.iter().enumerate().skip(a) {
+            out.jtj[a][b] = v;
+            out.jtj[b][a] = v;
         }
     }
     let count = samples.len().max(1) as f64;
     let mean_r = sum_r / count;
-    let variance = (ssr / count - mean_r * mean_r).max(0.0);
+    out.variance = (ssr / count - mean_r * mean_r).max(0.0);
     let finite = ssr.is_finite()
-        && jtr
+        && out
+            .jtr
             .iter()
-            .chain(jtj.iter().flatten())
+            .chain(out.jtj.iter().flatten())
             .all(|v| v.is_finite());
     if !finite {
         return Err(diverged(
@@ -277,13 +312,7 @@ pub(crate) fn pass<M: SpreadModel>(
             "the residuals or their derivatives are not finite",
         ));
     }
-    Ok(Pass {
-        p,
-        jtj,
-        jtr,
-        ssr,
-        variance,
-    })
+    Ok(out)
 }
 
 impl Pass {

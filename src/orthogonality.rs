@@ -233,6 +233,7 @@ impl OrthoParam {
 }
 
 /// The orthogonality model with some of its parameters free, as a [`SpreadModel`] of |B|.
+/// The free parameters are always α, β, γ, then the free gains, then the offsets (`for_kind`).
 #[derive(Clone, Debug)]
 pub(crate) struct MagnitudeModel {
     /// The free parameters, in the solver's order.
@@ -306,11 +307,20 @@ impl MagnitudeModel {
 
 /// Precomputed matrices of [`MagnitudeModel`] at one parameter vector.
 pub(crate) struct MagnitudeAt {
+    /// `M⁻¹ = (K·A)⁻¹`.
     inv: Matrix3<f64>,
+    /// `M⁻ᵀ`.
     inv_t: Matrix3<f64>,
+    /// `A`.
+    a: Matrix3<f64>,
     offsets: Vector3<f64>,
-    /// dM/dp for each free matrix parameter, `None` for offsets (their index instead).
-    d_m: Vec<Result<Matrix3<f64>, usize>>,
+    gains: [f64; 3],
+    /// The one non-zero row of dA/dα (row 0), dA/dβ and dA/dγ (row 1).
+    d_rows: [nalgebra::RowVector3<f64>; 3],
+    /// How many gains are free (0, kx ky, or all three), after the three angles.
+    free_gains: usize,
+    /// Whether the three offsets are free, after the gains.
+    free_offsets: bool,
 }
 
 impl SpreadModel for MagnitudeModel {
@@ -327,28 +337,24 @@ impl SpreadModel for MagnitudeModel {
             m.beta_deg.to_radians(),
             m.gamma_deg.to_radians(),
         )?;
-        let k = Matrix3::from_diagonal(&Vector3::from(m.gains));
         let inv = m.correction_matrix()?;
-        let d_m = self
-            .free
-            .iter()
-            .map(|p| match *p {
-                OrthoParam::Alpha => Ok(k * d_a[0]),
-                OrthoParam::Beta => Ok(k * d_a[1]),
-                OrthoParam::Gamma => Ok(k * d_a[2]),
-                OrthoParam::Gain(i) => {
-                    let mut e = Matrix3::zeros();
-                    e[(i, i)] = 1.0;
-                    Ok(e * a)
-                }
-                OrthoParam::Offset(i) => Err(i),
-            })
-            .collect();
         Ok(MagnitudeAt {
             inv,
             inv_t: inv.transpose(),
+            a,
             offsets: Vector3::from(m.offsets_nt),
-            d_m,
+            gains: m.gains,
+            d_rows: [
+                d_a[0].row(0).into(),
+                d_a[1].row(1).into(),
+                d_a[2].row(1).into(),
+            ],
+            free_gains: self
+                .free
+                .iter()
+                .filter(|p| matches!(p, OrthoParam::Gain(_)))
+                .count(),
+            free_offsets: self.free.contains(&OrthoParam::Offset(0)),
         })
     }
 
@@ -356,13 +362,26 @@ impl SpreadModel for MagnitudeModel {
         let b = at.inv * (raw - at.offsets);
         let n = b.norm();
         if let Some(grad) = grad {
-            // d|B|/dp = −wᵀ (dM/dp) B for matrix parameters, −w_j for offset j, w = M⁻ᵀ B/|B|.
+            // d|B|/dp = −wᵀ·(dM/dp)·B for the matrix parameters and −w_j for offset j, with
+            // w = M⁻ᵀ·B/|B|. dM/dα = K·dA/dα has one non-zero row (0), dM/dβ and dM/dγ one
+            // (row 1), and dM/dk_i = e_i·e_iᵀ·A, so each derivative is a dot product or less.
+            // The layout is `for_kind`'s: α, β, γ, then the free gains, then the offsets.
             let w = at.inv_t * (b / n);
-            for (g, d) in grad.iter_mut().zip(&at.d_m) {
-                *g = match d {
-                    Ok(dm) => -w.dot(&(dm * b)),
-                    Err(j) => -w[*j],
-                };
+            let bt = b.transpose();
+            grad[0] = -w[0] * at.gains[0] * at.d_rows[0].dot(&bt);
+            grad[1] = -w[1] * at.gains[1] * at.d_rows[1].dot(&bt);
+            grad[2] = -w[1] * at.gains[1] * at.d_rows[2].dot(&bt);
+            if at.free_gains > 0 {
+                let ab = at.a * b;
+                for i in 0..at.free_gains {
+                    grad[3 + i] = -w[i] * ab[i];
+                }
+            }
+            if at.free_offsets {
+                let k = 3 + at.free_gains;
+                grad[k] = -w[0];
+                grad[k + 1] = -w[1];
+                grad[k + 2] = -w[2];
             }
         }
         n

@@ -20,26 +20,28 @@ impl Spread {
             ptp_nt: peak_to_peak(values),
         }
     }
-}
-
-impl Spread {
-    /// The spread of a series given as an iterator (two passes over a clone of it, no storage).
+    /// The spread of a series given as an iterator, in one pass without storing it
+    /// (Welford's running mean and sum of squares).
     #[must_use]
-    pub fn of_iter<I: Iterator<Item = f64> + Clone>(values: I) -> Spread {
-        let (count, sum, lo, hi) = values.clone().fold(
-            (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY),
-            |(c, s, lo, hi), v| (c + 1, s + v, lo.min(v), hi.max(v)),
-        );
+    pub fn of_iter<I: Iterator<Item = f64>>(values: I) -> Spread {
+        let (mut count, mut mean, mut m2) = (0usize, 0.0, 0.0);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for v in values {
+            count += 1;
+            let d = v - mean;
+            mean += d / count as f64;
+            m2 += d * (v - mean);
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
         if count == 0 {
             return Spread {
                 std_nt: 0.0,
                 ptp_nt: 0.0,
             };
         }
-        let m = sum / count as f64;
-        let var = values.map(|v| (v - m) * (v - m)).sum::<f64>() / count as f64;
         Spread {
-            std_nt: var.sqrt(),
+            std_nt: (m2 / count as f64).max(0.0).sqrt(),
             ptp_nt: hi - lo,
         }
     }
@@ -108,7 +110,8 @@ mod tests {
         assert!((s.std_nt - 1.25f64.sqrt()).abs() < 1e-15);
         assert_eq!(s.ptp_nt, 3.0);
         assert_eq!(Spread::of(&[]).ptp_nt, 0.0);
-        assert_eq!(Spread::of_iter([1.0, 2.0, 3.0, 4.0].into_iter()), s);
+        let t = Spread::of_iter([1.0, 2.0, 3.0, 4.0].into_iter());
+        assert!((t.std_nt - s.std_nt).abs() < 1e-15 && t.ptp_nt == s.ptp_nt);
         assert!((sample_std(&[1.0, 2.0, 3.0, 4.0]) - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
         assert!((rms(&[3.0, 4.0]) - 12.5f64.sqrt()).abs() < 1e-15);
     }
