@@ -24,6 +24,16 @@ pub enum FitError {
         /// The offending value.
         value: f64,
     },
+    /// A sample with a component no magnetometer reads (beyond `table::MAX_PLAUSIBLE_NT`).
+    #[error("sample {index} has a component of {value:e} nT, not a plausible field (limit {limit:e} nT); check the units")]
+    ImplausibleValue {
+        /// 1-based index of the sample.
+        index: usize,
+        /// The offending value, nT.
+        value: f64,
+        /// The largest magnitude accepted, nT.
+        limit: f64,
+    },
     /// The orthogonality problem is ill-conditioned: the attitudes do not span enough directions.
     #[error("the attitudes cover too little of the sphere (condition number {condition:.1e}, limit {limit:.1e}); turn the sensor through more directions, including upside down")]
     PoorCoverage {

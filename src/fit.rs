@@ -64,6 +64,10 @@ impl Method {
     /// The method's name as the CLI spells it.
     #[must_use]
     pub fn name(self) -> &'static str {
+        self.solver_name()
+    }
+
+    const fn solver_name(self) -> &'static str {
         match self {
             Method::Lm => "lm",
             Method::PaperCg => "paper-cg",
@@ -563,7 +567,7 @@ pub(crate) fn run_method<M: SpreadModel>(
             limit: solver.max_condition,
         });
     }
-    match solver.method {
+    let fit = match solver.method {
         Method::Lm => {
             let LmOutcome {
                 x,
@@ -580,7 +584,7 @@ pub(crate) fn run_method<M: SpreadModel>(
                 Level::Free => x[n],
                 Level::Fixed(c) => c,
             };
-            Ok(SpreadFit {
+            SpreadFit {
                 params: x[..n].to_vec(),
                 level: level_value,
                 std_err,
@@ -589,7 +593,7 @@ pub(crate) fn run_method<M: SpreadModel>(
                 termination,
                 trace,
                 condition,
-            })
+            }
         }
         Method::PaperCg => {
             let cg = crate::paper_cg::minimise(model, samples, start, solver.cg, to_reported)?;
@@ -604,7 +608,7 @@ pub(crate) fn run_method<M: SpreadModel>(
                 &solver_vector(&cg.params, level, level_value),
             )?;
             let (std_err, correlation) = at_end.covariance(n, at_end.ssr, samples.len());
-            Ok(SpreadFit {
+            SpreadFit {
                 params: cg.params,
                 level: level_value,
                 std_err,
@@ -613,9 +617,37 @@ pub(crate) fn run_method<M: SpreadModel>(
                 termination: cg.termination,
                 trace: cg.trace,
                 condition,
-            })
+            }
+        }
+    };
+    check_result(&fit, solver.method, to_reported)?;
+    Ok(fit)
+}
+
+/// A result is returned only if every number in it is finite and every angle (a parameter
+/// reported in degrees) lies in (−90°, 90°), the domain of the paper's models.
+fn check_result(fit: &SpreadFit, method: Method, to_reported: &[f64]) -> Result<(), FitError> {
+    for (v, s) in fit.params.iter().zip(to_reported) {
+        let reported = v * s;
+        if !reported.is_finite() || (*s != 1.0 && reported.abs() >= 90.0) {
+            return Err(diverged(
+                method.solver_name(),
+                fit.iterations,
+                format!("a parameter reached {reported:.3e}, outside its domain"),
+            ));
         }
     }
+    let finite = fit.level.is_finite()
+        && fit.std_err.iter().all(|v| v.is_finite())
+        && fit.correlation.iter().flatten().all(|v| v.is_finite());
+    if !finite {
+        return Err(diverged(
+            method.solver_name(),
+            fit.iterations,
+            "the standard errors are not finite: the data do not determine the parameters",
+        ));
+    }
+    Ok(())
 }
 
 /// What every fit reports besides its parameters.
@@ -643,17 +675,25 @@ pub struct FitReport {
 
 use crate::stats::Spread;
 
-/// Refuse non-finite samples and too few of them.
+/// Refuse non-finite and implausible samples, and too few of them.
 pub(crate) fn check_samples(
     samples: &[Vector3<f64>],
     model: &'static str,
     params: usize,
 ) -> Result<(), FitError> {
+    let limit = crate::table::MAX_PLAUSIBLE_NT;
     for (i, s) in samples.iter().enumerate() {
         if let Some(&value) = s.iter().find(|v| !v.is_finite()) {
             return Err(FitError::NonFinite {
                 index: i + 1,
                 value,
+            });
+        }
+        if let Some(&value) = s.iter().find(|v| v.abs() > limit) {
+            return Err(FitError::ImplausibleValue {
+                index: i + 1,
+                value,
+                limit,
             });
         }
     }

@@ -149,7 +149,7 @@ impl SerialLineParser {
 
     /// Number of lines seen so far (blank and rejected ones included).
     pub fn lines_seen(&self) -> usize {
-        self.state.next_line - 1
+        self.state.next_line.saturating_sub(1)
     }
 
     /// The format in use: the one asked for, or the detected one (`Auto` until a line is recognised).
@@ -251,7 +251,9 @@ struct Sample {
 
 fn read_line(line: &str, state: &mut State, options: &SerialOptions, out: &mut SerialChunk) {
     let number = state.next_line;
-    state.next_line += 1;
+    // Saturating: `first_line_number` comes from the caller (a JS u32, which is
+    // `usize::MAX` on wasm32), and counting past the top must not panic or wrap to 0.
+    state.next_line = state.next_line.saturating_add(1);
     let mut reject = |reason: String| {
         out.rejected_lines.push(RejectedLine {
             line: number,
@@ -951,5 +953,25 @@ mod tests {
             let _ = parse_serial_text(&text, &text, &SerialOptions::default(), 1);
         }
         let _ = p.finish();
+    }
+
+    #[test]
+    fn line_numbers_near_the_top_saturate() {
+        // Found by `cargo fuzz run serial`: `first_line_number = usize::MAX` (what a JS
+        // u32 of 4294967295 becomes on wasm32) overflowed the line counter: a panic in
+        // debug builds, a wrap to line 0 in release.
+        let c = parse_serial_text(
+            "",
+            "1,2,3\nx\n4,5,6\n",
+            &SerialOptions::default(),
+            usize::MAX,
+        );
+        assert_eq!(c.x_nt, vec![1.0, 4.0]);
+        assert_eq!(rejected(&c).len(), 1);
+        assert_eq!(c.rejected_lines[0].line, usize::MAX);
+        assert_eq!(c.next_line_number, usize::MAX);
+        let c = parse_serial_text("", "x\n", &SerialOptions::default(), usize::MAX - 1);
+        assert_eq!(c.rejected_lines[0].line, usize::MAX - 1);
+        assert_eq!(c.next_line_number, usize::MAX);
     }
 }

@@ -319,6 +319,13 @@ fn no_data_message(rejected: usize, first: Option<&RejectedLine>) -> String {
 /// [`TableError::NotText`] for a UTF-16 byte-order mark, NUL bytes or invalid
 /// UTF-8; otherwise as [`parse_table`].
 pub fn parse_table_bytes(bytes: &[u8], options: &TableOptions) -> Result<Table, TableError> {
+    // Valid UTF-8 goes through exactly the checks of `parse_table`, so that the
+    // two entry points give the same answer (a UTF-8-encoded U+FFFE followed by
+    // a NUL byte was "a NUL byte" here but "a UTF-16 byte-order mark" there).
+    let e = match std::str::from_utf8(bytes) {
+        Ok(text) => return parse_table(text, options),
+        Err(e) => e,
+    };
     if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
         return Err(TableError::NotText {
             evidence: "it starts with a UTF-16 byte-order mark".to_string(),
@@ -329,12 +336,9 @@ pub fn parse_table_bytes(bytes: &[u8], options: &TableOptions) -> Result<Table, 
             evidence: format!("a NUL byte at byte {}", pos + 1),
         });
     }
-    match std::str::from_utf8(bytes) {
-        Ok(text) => parse_table(text, options),
-        Err(e) => Err(TableError::NotText {
-            evidence: format!("invalid UTF-8 at byte {}", e.valid_up_to() + 1),
-        }),
-    }
+    Err(TableError::NotText {
+        evidence: format!("invalid UTF-8 at byte {}", e.valid_up_to() + 1),
+    })
 }
 
 /// Parse the text of a tabular sample file into x, y, z in nT.
@@ -1588,5 +1592,21 @@ mod tests {
             let _ = parse_table(&text, &TableOptions::default());
             let _ = parse_table_bytes(text.as_bytes(), &TableOptions::default());
         }
+    }
+
+    #[test]
+    fn bytes_and_text_agree_on_non_text() {
+        // Found by `cargo fuzz run table`: U+FFFE (UTF-8 EF BF BE) then a NUL byte.
+        let bytes = b"\xef\xbf\xbe,\x13,3\x01\0\0\0\0\0\0\0\n1\n";
+        let text = std::str::from_utf8(bytes).unwrap();
+        let from_bytes = parse_table_bytes(bytes, &TableOptions::default()).unwrap_err();
+        assert_eq!(
+            from_bytes,
+            parse_table(text, &TableOptions::default()).unwrap_err()
+        );
+        assert_eq!(
+            from_bytes.to_string(),
+            "the file looks like UTF-16 / binary, not text (it starts with a UTF-16 byte-order mark); save it as UTF-8 CSV"
+        );
     }
 }
