@@ -7,7 +7,8 @@
 #                                              the tree at another path with another
 #                                              SOURCE_DATE_EPOCH) and compare sha256
 #
-# Steps: cargo build (release, wasm32, --lib --no-default-features --features wasm)
+# Steps: cargo build (profile wasm-release: release with opt-level "s"; wasm32, --lib
+# --no-default-features --features wasm)
 # by the route scripts/wasm-env.sh picks; wasm-bindgen --target web; the pinned
 # wasm-opt if present; pkg/package.json from scripts/pkg-package.json.
 #
@@ -76,10 +77,10 @@ build_pkg() {
   echo "build-wasm: route=$WASM_ROUTE rustc=$("$WASM_RUSTC" --version | awk '{print $2}') src=$src"
   ( cd "$src" && unset RUSTFLAGS && \
     CARGO_ENCODED_RUSTFLAGS="$enc" CARGO_TARGET_DIR="$tdir" \
-    wasm_cargo build --locked --release --target "$WASM_TARGET" --lib \
+    wasm_cargo build --locked --profile wasm-release --target "$WASM_TARGET" --lib \
       --no-default-features --features wasm )
 
-  local wasm="$tdir/$WASM_TARGET/release/fluxcal.wasm"
+  local wasm="$tdir/$WASM_TARGET/wasm-release/fluxcal.wasm"
   [[ -f "$wasm" ]] || die "cargo produced no $wasm"
   rm -rf "$out"; mkdir -p "$out"
   wasm-bindgen --target web --out-dir "$out" --out-name fluxcal "$wasm"

@@ -76,18 +76,30 @@ pub fn azimuths_deg(b: &[Vector3<f64>]) -> Vec<f64> {
 }
 
 /// The largest gap between consecutive azimuths around the circle: (gap, from, to), degrees.
+///
+/// Exact, in linear time: the azimuths fall into 720 half-degree bins that keep their
+/// smallest and largest member, and the largest gap lies between the largest member of
+/// one occupied bin and the smallest of the next.
 #[must_use]
 pub fn largest_azimuth_gap_deg(azimuths: &[f64]) -> (f64, f64, f64) {
-    let mut a: Vec<f64> = azimuths.iter().copied().filter(|v| v.is_finite()).collect();
-    if a.is_empty() {
-        return (360.0, 0.0, 360.0);
+    const BINS: usize = 720;
+    let mut lo = [f64::INFINITY; BINS];
+    let mut hi = [f64::NEG_INFINITY; BINS];
+    for &a in azimuths.iter().filter(|v| v.is_finite()) {
+        let a = a.rem_euclid(360.0);
+        let k = ((a / 360.0 * BINS as f64) as usize).min(BINS - 1);
+        lo[k] = lo[k].min(a);
+        hi[k] = hi[k].max(a);
     }
-    a.sort_by(f64::total_cmp);
-    let mut best = (a[0] + 360.0 - a[a.len() - 1], a[a.len() - 1], a[0]);
-    for w in a.windows(2) {
-        let gap = w[1] - w[0];
+    let occupied: Vec<usize> = (0..BINS).filter(|&k| lo[k] <= hi[k]).collect();
+    let (Some(&first), Some(&last)) = (occupied.first(), occupied.last()) else {
+        return (360.0, 0.0, 360.0);
+    };
+    let mut best = (lo[first] + 360.0 - hi[last], hi[last], lo[first]);
+    for w in occupied.windows(2) {
+        let gap = lo[w[1]] - hi[w[0]];
         if gap > best.0 {
-            best = (gap, w[0], w[1]);
+            best = (gap, hi[w[0]], lo[w[1]]);
         }
     }
     best
@@ -184,7 +196,7 @@ use crate::fit::{
 };
 use crate::orthogonality::OrthogonalityModel;
 use crate::paper_cg::PaperCgOptions;
-use crate::stats::{mean, peak_to_peak, Spread};
+use crate::stats::Spread;
 
 /// Settings of [`fit_tilt`]; every threshold has a documented default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -251,20 +263,20 @@ pub struct TiltFit {
 
 /// Refuse a run that is not one level turn about Z.
 fn check_turn(b: &[Vector3<f64>], options: &TiltOptions) -> Result<(), FitError> {
-    let horizontal: Vec<f64> = b.iter().map(|v| v.x.hypot(v.y)).collect();
-    let h = mean(&horizontal);
-    let total = mean(&b.iter().map(|v| v.norm()).collect::<Vec<_>>());
+    let horizontal = Spread::of_iter(b.iter().map(|v| v.x.hypot(v.y)));
+    let h = b.iter().map(|v| v.x.hypot(v.y)).sum::<f64>() / b.len() as f64;
+    let total = b.iter().map(|v| v.norm()).sum::<f64>() / b.len() as f64;
     if h.is_nan() || h <= 0.02 * total {
         return Err(FitError::WeakHorizontalField { horizontal_nt: h });
     }
-    let h_var = 100.0 * peak_to_peak(&horizontal) / h;
+    let h_var = 100.0 * horizontal.ptp_nt / h;
     if h_var > options.max_horizontal_variation_percent {
         return Err(FitError::HorizontalFieldVaries {
             spread_percent: h_var,
             limit_percent: options.max_horizontal_variation_percent,
         });
     }
-    let bz_ptp = peak_to_peak(&b.iter().map(|v| v.z).collect::<Vec<_>>());
+    let bz_ptp = Spread::of_iter(b.iter().map(|v| v.z)).ptp_nt;
     let implied = (bz_ptp / (2.0 * h)).min(1.0).asin().to_degrees();
     if implied > options.max_tilt_deg {
         return Err(FitError::NotAZRotation {
@@ -316,8 +328,9 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
         theta_deg: fit.params[0].to_degrees(),
         phi_deg: fit.params[1].to_degrees(),
     };
-    let before = Spread::of(&b.iter().map(|v| v.z).collect::<Vec<_>>());
-    let after = Spread::of(&angles.correct(&b).iter().map(|v| v.z).collect::<Vec<_>>());
+    let before = Spread::of_iter(b.iter().map(|v| v.z));
+    let bz_row = angles.correction_matrix().row(2).into_owned();
+    let after = Spread::of_iter(b.iter().map(|v| (bz_row * v)[0]));
     let mut warnings = Vec::new();
     if !fit.termination.was_successful() {
         warnings.push(format!(
