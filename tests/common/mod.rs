@@ -286,7 +286,9 @@ fn check_spread(what: &str, estimates: &[f64], reported: &[f64]) {
     let spread = stats::sample_std(estimates);
     let mean_se = stats::mean(reported);
     let ratio = mean_se / spread;
-    println!("{what}: reported se {mean_se:.3e}, Monte Carlo spread {spread:.3e}, ratio {ratio:.3}");
+    println!(
+        "{what}: reported se {mean_se:.3e}, Monte Carlo spread {spread:.3e}, ratio {ratio:.3}"
+    );
     assert!(
         (0.7..=1.3).contains(&ratio),
         "{what}: reported se {mean_se:.3e} vs Monte Carlo spread {spread:.3e} (ratio {ratio:.3})"
