@@ -163,6 +163,7 @@ pub struct RejectedLine {
 
 /// The field separator of a table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Delimiter {
     /// `,`
     Comma,
@@ -208,6 +209,8 @@ pub struct Table {
     pub delimiter: Delimiter,
     /// Whether the first non-comment line was a header.
     pub has_header: bool,
+    /// The header's field names (empty without a header), to offer as column choices.
+    pub header_fields: Vec<String>,
     /// Data lines that could not be used, in file order.
     pub rejected_lines: Vec<RejectedLine>,
 }
@@ -511,6 +514,7 @@ pub fn parse_table(text: &str, options: &TableOptions) -> Result<Table, TableErr
         units_source,
         delimiter,
         has_header,
+        header_fields: header.clone().unwrap_or_default(),
         rejected_lines: Vec::new(),
     };
 

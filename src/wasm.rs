@@ -195,6 +195,8 @@ pub fn parse_table_js(
         "units": table.units,
         "delimiter": table.delimiter,
         "has_header": table.has_header,
+        "header_fields": table.header_fields,
+        "column_numbers": table.column_numbers,
         "rejected_lines": table.rejected_lines,
     }))?;
     set(&obj, "x", &f64_array(&table.x_nt))?;

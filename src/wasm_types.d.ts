@@ -19,6 +19,10 @@ export interface ParsedTable extends Components {
   units: Units;
   delimiter: "comma" | "semicolon" | "tab" | "whitespace";
   hasHeader: boolean;
+  /** The header's field names (empty without a header). */
+  headerFields: string[];
+  /** The 1-based column numbers read as x, y, z. */
+  columnNumbers: [number, number, number];
   /** 1-based file line of each sample. */
   lines: Float64Array;
   rejectedLines: RejectedLine[];

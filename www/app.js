@@ -1,11 +1,12 @@
 // The fluxcal field page: DOM wiring. Parsing and fitting are the wasm API's (pkg/fluxcal.js);
-// fits and file parses run in a Web Worker (engine.js). File contents only ever reach the DOM
-// through textContent.
+// files are read in slices, parsed and fitted in a Web Worker (engine.js, worker.js), where their
+// samples stay; the page gets the results (moved, not copied) and charts them decimated. File
+// contents only ever reach the DOM through textContent.
 import init, * as wasm from '../pkg/fluxcal.js';
-import { Engine } from './engine.js';
+import { Engine, MAX_FILE_BYTES, tooBigMessage } from './engine.js';
 import * as charts from './charts.js';
 import { readFileText, wireDropZone, CaptureStore, SerialCapture, serialSupported } from './sources.js';
-import { download, samplesCsv } from './exports.js';
+import { download, samplesCsvBlob } from './exports.js';
 
 const $ = (id) => document.getElementById(id);
 const el = (tag, props = {}, ...children) => {
@@ -74,38 +75,74 @@ function setProgress(step, frac, text) {
   box.querySelector('span').textContent = text;
 }
 
-async function loadFile(step, file) {
-  clearError();
-  setProgress(step, 0, `reading ${file.name}…`);
-  try {
-    const text = await readFileText(file, (f) => setProgress(step, f, `reading ${file.name}… ${Math.round(f * 100)} %`));
-    await loadText(step, file.name, text, {});
-  } catch (e) {
-    setProgress(step, null);
-    showError(`${step.label}, ${file.name}: ${message(e)}`);
-  }
+const nextTask = () => new Promise((r) => setTimeout(r, 0));
+const has = (s) => !!(s && s.count > 0);
+const srcRef = (src, field) => engine.ref(src.source, field);
+
+/** Read a file (or pasted text as a File) into a step, in the worker, with progress. */
+function loadFile(step, file, options = {}) {
+  const p = loadFileNow(step, file, options);
+  step.loading = p;
+  p.finally(() => { if (step.loading === p) step.loading = null; });
+  return p;
 }
 
-async function loadText(step, name, text, options) {
-  setProgress(step, 1, `parsing ${name}…`);
-  let parsed;
-  try {
-    parsed = await engine.call('parseTable', text, options);
-  } catch (e) {
+async function loadFileNow(step, file, options) {
+  clearError();
+  const token = (step.token = (step.token || 0) + 1);
+  const name = file.name;
+  const fail = (msg) => {
     setProgress(step, null);
-    setSource(step, null);
     const label = $(`${step.key}-source`);
-    label.textContent = `${name}: not read — ${message(e)}`;
+    label.textContent = `${name}: not read — ${msg}`;
     label.className = 'source failed';
-    showError(`${step.label}, ${name}: ${message(e)}`);
+    showError(`${step.label}, ${name}: ${msg}`);
     return false;
+  };
+  if (file.size > MAX_FILE_BYTES) { setSource(step, null); return fail(tooBigMessage(file.size)); }
+  setProgress(step, 0, `reading ${name}… 0 %`);
+  let got;
+  try {
+    got = await engine.load(file, options, (f) => {
+      if (step.token === token) setProgress(step, f, `reading ${name}… ${Math.floor(f * 100)} %`);
+    });
+  } catch (e) {
+    if (step.token !== token) return false;
+    if (options && Object.keys(options).length && step.source && step.source.file === file) {
+      // another column or unit choice failed: keep the file so that others can be tried
+      const src = step.source;
+      engine.release(src.source);
+      step.source = { ...src, source: null, count: 0, failed: true };
+      step.fit = null;
+      renderPreview(step);
+      drawCoverage(step);
+      updateButtons();
+      return fail(message(e));
+    }
+    setSource(step, null);
+    return fail(message(e));
   }
+  if (step.token !== token) { engine.release(got.source); return false; }
+  setProgress(step, 1, `${name}: ${got.count} samples read, drawing…`);
+  await nextTask();
   setProgress(step, null);
-  setSource(step, { kind: 'file', name, text, options, parsed, x: parsed.x, y: parsed.y, z: parsed.z, rejectedLines: parsed.rejectedLines });
+  setSource(step, {
+    kind: 'file', name, file, options, parsed: got, source: got.source, count: got.count,
+    rejectedLines: got.rejectedLines, rejectedCount: got.rejectedCount,
+    ...coverage(got),
+  });
   return true;
 }
 
+/** The coverage views' bins: made by the worker, or here from the directions (inline engine). */
+const coverage = (got) => (got.grid
+  ? { grid: charts.DirectionGrid.of(got.grid, got.count), azimuthDegrees: got.azimuthDegrees }
+  : { grid: new charts.DirectionGrid().add(got), azimuthDegrees: charts.azimuthDegrees(got.azimuthDeg) });
+
+const textFile = (name, text) => new File([text], name, { type: 'text/plain' });
+
 function setSource(step, src) {
+  if (step.source && step.source.source != null && (!src || src.source !== step.source.source)) engine.release(step.source.source);
   step.source = src;
   step.fit = null;
   const label = $(`${step.key}-source`);
@@ -114,7 +151,7 @@ function setSource(step, src) {
     label.className = 'source';
     $(`${step.key}-preview`).hidden = true;
   } else {
-    label.textContent = `${src.name}: ${src.x.length} samples${src.rejectedLines.length ? `, ${src.rejectedLines.length} lines rejected` : ''}`;
+    label.textContent = `${src.name}: ${src.count} samples${src.rejectedCount ? `, ${src.rejectedCount} lines rejected` : ''}`;
     label.className = 'source ready';
     renderPreview(step);
   }
@@ -161,13 +198,7 @@ function renderPreview(step) {
       opts.columns = cols.map((c) => (/^\d+$/.test(c) ? Number(c) : c));
     }
     if (units.value !== 'auto') opts.units = units.value;
-    const ok = await loadText(step, src.name, src.text, opts);
-    if (!ok) {
-      // keep the file so that other columns can be tried
-      step.source = { ...src, x: new Float64Array(0), y: new Float64Array(0), z: new Float64Array(0), failed: true };
-      renderPreview(step);
-      updateButtons();
-    }
+    await loadFile(step, src.file, opts);
   };
   units.addEventListener('change', reparse);
   const apply = el('button', { type: 'button', text: 'Re-read with these columns', 'data-testid': `${step.key}-reparse` });
@@ -178,46 +209,45 @@ function renderPreview(step) {
 
   if (src.failed) return;
   // the first lines of the file as text, then the first samples as read (nT)
-  const head = src.text.slice(0, 4096).split('\n').slice(0, 6).join('\n');
+  const head = p.head.split('\n').slice(0, 6).join('\n');
   box.append(el('pre', { text: head, 'aria-label': 'first lines of the file' }));
   const table = el('table', { 'data-testid': `${step.key}-preview-table` });
   table.append(el('tr', {}, el('th', { text: 'line' }), el('th', { text: 'x, nT' }), el('th', { text: 'y, nT' }), el('th', { text: 'z, nT' })));
-  for (let i = 0; i < Math.min(5, p.x.length); i++) {
-    table.append(el('tr', {}, el('td', { text: String(p.lines[i]) }), el('td', { text: String(p.x[i]) }), el('td', { text: String(p.y[i]) }), el('td', { text: String(p.z[i]) })));
+  const f = p.first;
+  for (let i = 0; i < f.x.length; i++) {
+    table.append(el('tr', {}, el('td', { text: String(f.lines[i]) }), el('td', { text: String(f.x[i]) }), el('td', { text: String(f.y[i]) }), el('td', { text: String(f.z[i]) })));
   }
   box.append(table);
-  if (p.rejectedLines.length) {
-    const det = el('details', { open: p.rejectedLines.length <= 5 });
-    det.append(el('summary', { text: `${p.rejectedLines.length} lines rejected` }));
+  if (p.rejectedCount) {
+    const det = el('details', { open: p.rejectedCount <= 5 });
+    det.append(el('summary', { text: `${p.rejectedCount} lines rejected` }));
     const ul = el('ul', { class: 'rejected', 'data-testid': `${step.key}-rejected` });
     for (const r of p.rejectedLines.slice(0, 200)) ul.append(el('li', { text: `line ${r.line}: ${r.reason}` }));
-    if (p.rejectedLines.length > 200) ul.append(el('li', { text: `… and ${p.rejectedLines.length - 200} more` }));
+    if (p.rejectedCount > 200) ul.append(el('li', { text: `… and ${p.rejectedCount - 200} more` }));
     det.append(ul);
     box.append(det);
   }
 }
 
 function drawCoverage(step) {
-  const src = step.source;
-  const x = src ? src.x : [], y = src ? src.y : [], z = src ? src.z : [];
+  const src = step.source && step.source.count ? step.source : null;
   if (step.key === 'ortho') {
-    const c = charts.sphereCoverage($('ortho-coverage'), wasm.directions(x, y, z));
+    const c = charts.sphereCoverage($('ortho-coverage'), src ? src.grid : new charts.DirectionGrid());
     $('ortho-coverage-text').textContent = src
       ? `${c.filled} of ${c.cells} cells (30° of azimuth × 30° of elevation) hold a sample. Turn the sensor through more directions to fill more.`
       : 'Directions covered appear here (azimuth across, elevation down); a filled cell holds a sample.';
   } else {
     const az = step.fit ? step.fit.azimuthDeg : null;
-    const c = charts.azimuthCoverage($('tilt-coverage'), wasm.directions(x, y, z).azimuthDeg, az);
+    const c = charts.azimuthCoverage($('tilt-coverage'), src ? src.azimuthDegrees : new Uint8Array(360), az);
     $('tilt-coverage-text').textContent = !src
       ? 'The horizontal direction of each sample appears here; after a fit, the 30° sectors of azimuth covered are filled.'
       : az ? `${c.filled} of ${c.sectors} sectors of 30° of azimuth covered (after the orthogonality correction).`
-        : `${x.length} horizontal directions (raw). Fit to see the azimuth sectors covered.`;
+        : `${src.count} horizontal directions (raw). Fit to see the azimuth sectors covered.`;
   }
 }
 
 function updateButtons() {
   const o = STEP.ortho.source, t = STEP.tilt.source;
-  const has = (s) => s && s.x.length > 0;
   $('run').disabled = busy || !(has(o) || has(t));
   $('run').textContent = has(o) && has(t) ? 'Fit both steps' : has(o) ? 'Fit step 1' : has(t) ? 'Fit step 2' : 'Fit';
   const doc = result && result.doc;
@@ -235,6 +265,8 @@ function updateButtons() {
 
 // ------------------------------------------------------------------ fitting
 
+/** A fit result as a document section: without its per-sample series and trace. */
+const section = (r) => Object.fromEntries(Object.entries(r).filter(([k, v]) => !ArrayBuffer.isView(v) && k !== 'trace'));
 const orthoParams = (o) => ({ model: o.model, alphaDeg: o.alphaDeg, betaDeg: o.betaDeg, gammaDeg: o.gammaDeg, gains: o.gains, offsetsNt: o.offsetsNt });
 const otherMethod = (m) => (m === 'lm' ? 'paper-cg' : 'lm');
 const methodName = (m) => (m === 'lm' ? 'Levenberg–Marquardt' : "paper's gradient search");
@@ -244,21 +276,23 @@ function orthoOptions() {
   const ref = $('ortho-ref').value.trim();
   if (ref !== '') o.referenceFieldNt = Number(ref);
   const src = STEP.ortho.source;
-  if (src && src.rejectedLines) o.rejectedLines = src.rejectedLines;
+  if (src && src.source != null) o.rejectedLines = srcRef(src, 'rejectedLines');
   return o;
 }
 function tiltOptions() {
   const t = { method: $('tilt-method').value };
   const src = STEP.tilt.source;
-  if (src && src.rejectedLines) t.rejectedLines = src.rejectedLines;
+  if (src && src.source != null) t.rejectedLines = srcRef(src, 'rejectedLines');
   return t;
 }
 
 async function run() {
   if (busy) return;
   clearError();
-  const o = STEP.ortho.source && STEP.ortho.source.x.length ? STEP.ortho.source : null;
-  const t = STEP.tilt.source && STEP.tilt.source.x.length ? STEP.tilt.source : null;
+  $('run-status').textContent = 'fitting…';
+  await Promise.all([STEP.ortho.loading, STEP.tilt.loading].map((p) => p && p.catch(() => {})));
+  const o = has(STEP.ortho.source) ? STEP.ortho.source : null;
+  const t = has(STEP.tilt.source) ? STEP.tilt.source : null;
   if (!o && !t) { showError('Load samples for step 1 and/or step 2 first (a file, the serial capture, or the example).'); return; }
   busy = true;
   updateButtons();
@@ -268,30 +302,31 @@ async function run() {
     const oo = orthoOptions(), to = tiltOptions();
     let res;
     if (o && t) {
-      const r = await engine.call('calibrate', o.x, o.y, o.z, t.x, t.y, t.z, { orthogonality: oo, tilt: to });
+      const r = await engine.call('calibrate', srcRef(o, 'x'), srcRef(o, 'y'), srcRef(o, 'z'), srcRef(t, 'x'), srcRef(t, 'y'), srcRef(t, 'z'), { orthogonality: oo, tilt: to });
       res = { doc: r.document, ortho: r.orthogonality, tilt: r.tilt };
     } else if (o) {
-      const r = await engine.call('fitOrthogonality', o.x, o.y, o.z, oo);
-      res = { doc: { format: 'fluxcal/1', orthogonality: r, tilt: null }, ortho: r, tilt: null };
+      const r = await engine.call('fitOrthogonality', srcRef(o, 'x'), srcRef(o, 'y'), srcRef(o, 'z'), oo);
+      res = { doc: { format: 'fluxcal/1', orthogonality: section(r), tilt: null }, ortho: r, tilt: null };
     } else {
-      const r = await engine.call('fitTilt', t.x, t.y, t.z, to);
-      res = { doc: { format: 'fluxcal/1', orthogonality: null, tilt: r }, ortho: null, tilt: r };
+      const r = await engine.call('fitTilt', srcRef(t, 'x'), srcRef(t, 'y'), srcRef(t, 'z'), to);
+      res = { doc: { format: 'fluxcal/1', orthogonality: null, tilt: section(r) }, ortho: null, tilt: r };
     }
     const notes = [];
     if ($('compare-methods').checked) {
       if (res.ortho) {
-        try { res.orthoOther = await engine.call('fitOrthogonality', o.x, o.y, o.z, { ...oo, method: otherMethod(oo.method) }); } catch (e) { notes.push(`step 1 with ${methodName(otherMethod(oo.method))}: ${message(e)}`); }
+        try { res.orthoOther = await engine.callSlim('fitOrthogonality', srcRef(o, 'x'), srcRef(o, 'y'), srcRef(o, 'z'), { ...oo, method: otherMethod(oo.method) }); } catch (e) { notes.push(`step 1 with ${methodName(otherMethod(oo.method))}: ${message(e)}`); }
       }
       if (res.tilt) {
         try {
-          res.tiltOther = await engine.call('fitTilt', t.x, t.y, t.z, { ...to, method: otherMethod(to.method), orthogonality: res.ortho ? orthoParams(res.ortho) : null });
+          res.tiltOther = await engine.callSlim('fitTilt', srcRef(t, 'x'), srcRef(t, 'y'), srcRef(t, 'z'), { ...to, method: otherMethod(to.method), orthogonality: res.ortho ? orthoParams(res.ortho) : null });
         } catch (e) { notes.push(`step 2 with ${methodName(otherMethod(to.method))}: ${message(e)}`); }
       }
     }
     result = res;
     STEP.ortho.fit = res.ortho;
     STEP.tilt.fit = res.tilt;
-    renderResults(res, notes);
+    await nextTask();
+    await renderResults(res, notes);
     drawCoverage(STEP.tilt);
     $('run-status').textContent = `done in ${Math.round(performance.now() - started)} ms (${engine.mode === 'worker' ? 'in a Web Worker' : 'inline'})`;
   } catch (e) {
@@ -314,7 +349,7 @@ function paramRow(name, testid, value, sd, unit, digits) {
   return el('tr', {}, el('td', { text: name }), v, s, el('td', { text: unit }));
 }
 
-function renderResults(res, notes) {
+async function renderResults(res, notes) {
   const body = $('params-body');
   body.textContent = '';
   const o = res.ortho, t = res.tilt;
@@ -364,7 +399,7 @@ function renderResults(res, notes) {
   renderMatrix(res.doc);
   $('results').hidden = false;
   $('charts').hidden = false;
-  renderCharts();
+  await renderCharts();
 }
 
 function renderMatrix(doc) {
@@ -383,20 +418,27 @@ function renderMatrix(doc) {
   box.append(t);
 }
 
-function renderCharts() {
+/** The charts, one per task (each decimates up to a million samples: a few ms apiece). */
+async function renderCharts() {
   if (!result) return;
-  const { ortho: o, tilt: t } = result;
+  const res = result;
+  const { ortho: o, tilt: t } = res;
   const fig = (id, show) => { $(id).closest('figure').hidden = !show; };
   fig('chart-magnitude', !!o);
   fig('chart-histogram', !!o);
   fig('chart-bz', !!t);
+  const steps = [];
   if (o) {
-    charts.magnitudeChart($('chart-magnitude'), o.magnitudeBeforeNt, o.magnitudeAfterNt);
-    charts.histogramChart($('chart-histogram'), o.residualNt, t ? t.residualNt : []);
+    steps.push(() => charts.magnitudeChart($('chart-magnitude'), o.magnitudeBeforeNt, o.magnitudeAfterNt));
+    steps.push(() => charts.histogramChart($('chart-histogram'), o.residualNt, t ? t.residualNt : []));
   }
-  if (t) charts.bzChart($('chart-bz'), t.azimuthDeg, t.bzBeforeNt, t.bzAfterNt);
-  renderTrace();
-  renderComponents();
+  if (t) steps.push(() => charts.bzChart($('chart-bz'), t.azimuthDeg, t.bzBeforeNt, t.bzAfterNt));
+  steps.push(renderTrace, renderComponents);
+  for (const f of steps) {
+    await nextTask();
+    if (result !== res) return;
+    f();
+  }
 }
 
 function renderTrace() {
@@ -426,13 +468,13 @@ function renderComponents() {
 
 // ------------------------------------------------------------------ output
 
-function exportCorrected(step) {
+async function exportCorrected(step) {
   const src = step.source;
   try {
-    const a = wasm.applyCalibration(result.doc, src.x, src.y, src.z);
-    const lines = src.parsed ? src.parsed.lines : null;
-    const text = samplesCsv({ ...a, lines }, `${step.label} samples from ${src.name}, corrected with the fitted calibration (fluxcal ${wasm.version()}), nT`);
-    download(`fluxcal-corrected-${step.key === 'ortho' ? 'step1' : 'step2'}.csv`, text, 'text/csv');
+    const a = await engine.call('applyCalibration', result.doc, srcRef(src, 'x'), srcRef(src, 'y'), srcRef(src, 'z'));
+    const { lines } = src.kind === 'file' ? await engine.columns(src.source, ['lines']) : { lines: null };
+    const blob = await samplesCsvBlob({ ...a, lines }, `${step.label} samples from ${src.name}, corrected with the fitted calibration (fluxcal ${wasm.version()}), nT`);
+    download(`fluxcal-corrected-${step.key === 'ortho' ? 'step1' : 'step2'}.csv`, blob, 'text/csv');
   } catch (e) {
     showError(`Corrected CSV: ${message(e)}`);
   }
@@ -459,26 +501,48 @@ async function applyToFile(file) {
   updateButtons();
   const doc = loadedDoc || (result && result.doc);
   if (!doc) { showError('Load a calibration file (or fit one above) before choosing data to correct.'); return; }
+  let got = null;
   try {
-    const text = await readFileText(file);
-    const parsed = await engine.call('parseTable', text, {});
-    const a = await engine.call('applyCalibration', doc, parsed.x, parsed.y, parsed.z);
-    applied = { name: file.name, csv: samplesCsv({ ...a, lines: parsed.lines }, `${file.name} corrected with ${loadedDoc ? 'a loaded' : 'the fitted'} calibration (fluxcal ${wasm.version()}), nT`) };
-    $('apply-status').textContent = `${file.name}: ${a.x.length} samples corrected${parsed.rejectedLines.length ? `, ${parsed.rejectedLines.length} lines rejected` : ''}. Download below.`;
+    if (file.size > MAX_FILE_BYTES) throw new Error(tooBigMessage(file.size));
+    $('apply-status').textContent = `reading ${file.name}…`;
+    got = await engine.load(file, {}, (f) => { $('apply-status').textContent = `reading ${file.name}… ${Math.floor(f * 100)} %`; });
+    const a = await engine.call('applyCalibration', doc, engine.ref(got.source, 'x'), engine.ref(got.source, 'y'), engine.ref(got.source, 'z'));
+    const { lines } = await engine.columns(got.source, ['lines']);
+    const blob = await samplesCsvBlob({ ...a, lines }, `${file.name} corrected with ${loadedDoc ? 'a loaded' : 'the fitted'} calibration (fluxcal ${wasm.version()}), nT`);
+    applied = { name: file.name, blob };
+    $('apply-status').textContent = `${file.name}: ${a.x.length} samples corrected${got.rejectedCount ? `, ${got.rejectedCount} lines rejected` : ''}. Download below.`;
   } catch (e) {
+    $('apply-status').textContent = `${file.name}: not corrected.`;
     showError(`Apply to ${file.name}: ${message(e)}`);
   }
+  if (got) engine.release(got.source);
   updateButtons();
 }
 
 // ------------------------------------------------------------------ serial
 
 let liveChart = null;
+let liveGrid = new charts.DirectionGrid();
+let gridCount = 0;
 let uiQueued = false;
+let lastUi = 0;
+/** Redraw the capture's view at most every 100 ms, however fast the lines come. */
 function queueSerialUi() {
   if (uiQueued) return;
   uiQueued = true;
-  setTimeout(() => { uiQueued = false; renderSerialUi(); }, 150);
+  setTimeout(() => { uiQueued = false; lastUi = performance.now(); renderSerialUi(); }, Math.max(0, 100 - (performance.now() - lastUi)));
+}
+
+/** Bin the directions of the samples not binned yet (at most 50 000 per redraw); true if more wait. */
+function advanceGrid() {
+  const n = capture.count;
+  if (n < gridCount) { liveGrid = new charts.DirectionGrid(); gridCount = 0; }
+  const to = Math.min(n, gridCount + 50000);
+  if (to > gridCount) {
+    liveGrid.add(wasm.directions(capture.x.subarray(gridCount, to), capture.y.subarray(gridCount, to), capture.z.subarray(gridCount, to)));
+    gridCount = to;
+  }
+  return to < n;
 }
 
 function renderSerialUi() {
@@ -489,7 +553,8 @@ function renderSerialUi() {
   $('serial-coverage-box').hidden = capture.count === 0;
   if (capture.count) {
     liveChart.update(capture.x, capture.y, capture.z);
-    const c = charts.sphereCoverage($('serial-coverage'), wasm.directions(capture.x, capture.y, capture.z));
+    if (advanceGrid()) queueSerialUi();
+    const c = charts.sphereCoverage($('serial-coverage'), liveGrid);
     $('serial-coverage-text').textContent = `${c.filled} of ${c.cells} direction cells (30° × 30°) covered`;
   }
   const rej = capture.rejected;
@@ -515,16 +580,38 @@ function serialSettings() {
     stopBits: Number($('serial-stopbits').value),
     format: $('serial-format').value,
     units: $('serial-units').value,
+    silenceS: Number($('serial-silence').value) || 5,
   };
 }
 
-function useCapture(step) {
+async function useCapture(step) {
   clearError();
   const cols = capture.columns();
-  setSource(step, {
-    kind: 'serial', name: `serial capture (${cols.x.length} samples)`, x: cols.x, y: cols.y, z: cols.z,
-    rejectedLines: capture.rejected.slice(), detected: capture.meta && capture.meta.format,
-  });
+  const rejectedLines = capture.rejected.slice();
+  const detected = capture.meta && capture.meta.format;
+  const p = engine.put({ x: cols.x, y: cols.y, z: cols.z, rejectedLines });
+  step.loading = p;
+  step.token = (step.token || 0) + 1;
+  const token = step.token;
+  try {
+    const got = await p;
+    if (step.token !== token) { engine.release(got.source); return; }
+    setSource(step, {
+      kind: 'serial', name: `serial capture (${got.count} samples)`, source: got.source, count: got.count,
+      rejectedLines, rejectedCount: rejectedLines.length, detected,
+      ...coverage(got),
+    });
+  } catch (e) {
+    showError(`Serial capture: ${message(e)}`);
+  } finally {
+    if (step.loading === p) step.loading = null;
+  }
+}
+
+function showNotice(kind, text) {
+  const n = $('serial-notice');
+  if (text) { n.textContent = text; n.dataset.kind = kind; n.hidden = false; }
+  else if (n.dataset.kind === kind) { n.textContent = ''; n.hidden = true; delete n.dataset.kind; }
 }
 
 async function setupSerial() {
@@ -535,6 +622,7 @@ async function setupSerial() {
     store,
     onUpdate: queueSerialUi,
     onStatus: (state, text) => { $('serial-status').textContent = text; $('serial-status').dataset.state = state; renderSerialUi(); },
+    onNotice: showNotice,
   });
   liveChart = new charts.LiveChart($('chart-live'));
   if (!serialSupported()) {
@@ -571,17 +659,19 @@ async function setupSerial() {
   $('serial-discard').addEventListener('click', async () => {
     await capture.discard();
     $('serial-status').textContent = 'not connected; the next connection starts a new capture';
-    liveChart.update([], [], []);
-    charts.sphereCoverage($('serial-coverage'), { azimuthDeg: [], elevationDeg: [] });
+    liveChart.update(new Float64Array(0), new Float64Array(0), new Float64Array(0));
+    liveGrid = new charts.DirectionGrid();
+    gridCount = 0;
+    charts.sphereCoverage($('serial-coverage'), liveGrid);
     $('serial-coverage-text').textContent = '';
     renderSerialUi();
   });
   $('serial-use-ortho').addEventListener('click', () => useCapture(STEP.ortho));
   $('serial-use-tilt').addEventListener('click', () => useCapture(STEP.tilt));
-  $('serial-download').addEventListener('click', () => {
+  $('serial-download').addEventListener('click', async () => {
     const c = capture.columns();
     const hasT = c.t.some((v) => Number.isFinite(v));
-    download('fluxcal-serial-capture.csv', samplesCsv({ x: c.x, y: c.y, z: c.z, t: hasT ? c.t : null },
+    download('fluxcal-serial-capture.csv', await samplesCsvBlob({ x: c.x, y: c.y, z: c.z, t: hasT ? c.t : null },
       `raw serial capture ${capture.meta ? capture.meta.id : ''}, format ${capture.meta ? capture.meta.format : ''}, uncalibrated, nT`), 'text/csv');
   });
 }
@@ -591,8 +681,8 @@ async function setupSerial() {
 async function loadExample() {
   clearError();
   const t = wasm.paperTables();
-  const ok1 = await loadText(STEP.ortho, "the paper's Table 1 (example)", t.table1Csv, {});
-  const ok2 = await loadText(STEP.tilt, "the paper's Table 2 (example)", t.table2Csv, {});
+  const ok1 = await loadFile(STEP.ortho, textFile("the paper's Table 1 (example)", t.table1Csv));
+  const ok2 = await loadFile(STEP.tilt, textFile("the paper's Table 2 (example)", t.table2Csv));
   if (ok1 && ok2) await run();
 }
 
@@ -611,7 +701,7 @@ async function main() {
   for (const step of [STEP.ortho, STEP.tilt]) {
     wireDropZone($(`${step.key}-drop`), $(`${step.key}-file`), {
       onFile: (f) => loadFile(step, f),
-      onText: (name, text) => { clearError(); loadText(step, name, text, {}); },
+      onText: (name, text) => loadFile(step, textFile(name, text)),
     });
     drawCoverage(step);
   }
@@ -630,7 +720,7 @@ async function main() {
   $('export-csv-tilt').addEventListener('click', () => exportCorrected(STEP.tilt));
   $('load-calibration').addEventListener('change', (ev) => { const f = ev.target.files[0]; ev.target.value = ''; if (f) loadCalibrationFile(f); });
   $('apply-file').addEventListener('change', (ev) => { const f = ev.target.files[0]; ev.target.value = ''; if (f) applyToFile(f); });
-  $('apply-download').addEventListener('click', () => applied && download(`${applied.name.replace(/\.[^.]*$/, '')}-corrected.csv`, applied.csv, 'text/csv'));
+  $('apply-download').addEventListener('click', () => applied && download(`${applied.name.replace(/\.[^.]*$/, '')}-corrected.csv`, applied.blob, 'text/csv'));
   await setupSerial();
   updateButtons();
   document.body.dataset.ready = 'true';

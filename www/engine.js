@@ -1,5 +1,21 @@
-// Runs the heavy wasm calls (parseTable, fits) in a module Web Worker; falls back to the page's
-// own wasm instance (run inline, after yielding to the UI) where a worker cannot start.
+// Runs the heavy wasm calls (reading and parsing files, directions, fits) in a module Web Worker;
+// falls back to the page's own wasm instance (run inline, after yielding to the UI) where a worker
+// cannot start. Samples stay in the worker as "sources"; a call names them with engine.ref(id, 'x').
+
+/** Files above this are refused before reading: see LIMITS in www/README.md. */
+export const MAX_FILE_BYTES = 150 * 1000 * 1000;
+/** Samples above this are refused while reading (short lines can pack more samples into the cap). */
+export const MAX_SAMPLES = 6000000;
+const SLICE_BYTES = 4 << 20;
+
+const mb = (n) => `${(n / 1e6).toFixed(n < 1e7 ? 1 : 0)} MB`;
+
+/** The plain-words refusal of a file over the cap. */
+export function tooBigMessage(size) {
+  return `the file is ${mb(size)}, more than this page reads (${mb(MAX_FILE_BYTES)}): its samples and the fit's series would not fit in the browser's memory for the fit. Split the file into parts of up to ${mb(MAX_FILE_BYTES)} and fit a part, or decimate it (keep every 10th line), or use the fluxcal command line, which has no such limit.`;
+}
+const tooManyMessage = `the file holds more than ${MAX_SAMPLES.toLocaleString('en')} samples, more than this page fits in the browser's memory: decimate it (keep every 10th line) or split it, or use the fluxcal command line.`;
+
 export class Engine {
   constructor(api) {
     this.api = api;          // the page's initialised wasm module (inline fallback)
@@ -7,6 +23,8 @@ export class Engine {
     this.mode = 'inline';
     this.pending = new Map();
     this.nextId = 1;
+    this.local = new Map();  // inline mode: the sources
+    this.nextLocal = 1;
   }
 
   /** Try to start the worker; resolves to 'worker' or 'inline'. */
@@ -42,23 +60,106 @@ export class Engine {
   #settle(msg) {
     const p = this.pending.get(msg.id);
     if (!p) return;
+    if ('progress' in msg) { if (p.onProgress) p.onProgress(msg.progress); return; }
     this.pending.delete(msg.id);
     if (msg.ok) p.resolve(msg.value); else p.reject(new Error(msg.message));
   }
 
-  /** Call a wasm API function by name; resolves with its result or rejects with its Error. */
-  call(fn, ...args) {
-    if (this.worker) {
-      const id = this.nextId++;
-      return new Promise((resolve, reject) => {
-        this.pending.set(id, { resolve, reject });
-        this.worker.postMessage({ id, fn, args });
-      });
-    }
+  #post(msg, transfer = [], onProgress = null) {
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.pending.set(id, { resolve, reject, onProgress });
+      this.worker.postMessage({ id, ...msg }, transfer);
+    });
+  }
+
+  #inline(fn) {
     return new Promise((resolve, reject) => {
       setTimeout(() => {
-        try { resolve(this.api[fn](...args)); } catch (e) { reject(e instanceof Error ? e : new Error(String(e))); }
+        try { resolve(fn()); } catch (e) { reject(e instanceof Error ? e : new Error(String(e))); }
       }, 0);
     });
+  }
+
+  /** A stored source's column, as an argument of call(). */
+  ref(source, field) { return { $source: source, field }; }
+
+  #resolve(v) {
+    if (Array.isArray(v)) return v.map((x) => this.#resolve(x));
+    if (v && typeof v === 'object' && !ArrayBuffer.isView(v)) {
+      if ('$source' in v) {
+        const s = this.local.get(v.$source);
+        if (!s) throw new Error('the samples of this source are gone (the file was replaced); load it again');
+        return s[v.field];
+      }
+      const o = {};
+      for (const [k, x] of Object.entries(v)) o[k] = this.#resolve(x);
+      return o;
+    }
+    return v;
+  }
+
+  /** Call a wasm API function by name; resolves with its result or rejects with its Error. */
+  call(fn, ...args) {
+    if (this.worker) return this.#post({ fn, args });
+    return this.#inline(() => this.api[fn](...this.#resolve(args)));
+  }
+
+  /** The same, without the result's per-sample series (a fit kept for its trace and figures). */
+  callSlim(fn, ...args) {
+    if (this.worker) return this.#post({ fn, args, slim: true });
+    return this.call(fn, ...args);
+  }
+
+  /**
+   * Read and parse a File (in slices, in the worker), keep its samples as a source.
+   * Resolves to { source, count, columns, units, delimiter, hasHeader, rejectedLines (the first
+   * 200), rejectedCount, head (the first 4 KB of text), first (5 samples), azimuthDeg, elevationDeg }.
+   */
+  load(file, options = {}, onProgress = () => {}) {
+    if (file.size > MAX_FILE_BYTES) return Promise.reject(new Error(tooBigMessage(file.size)));
+    const limits = { sliceBytes: SLICE_BYTES, maxBytes: MAX_FILE_BYTES, maxSamples: MAX_SAMPLES, tooBigMessage: tooBigMessage(file.size), tooManyMessage };
+    if (this.worker) return this.#post({ op: 'load', file, options, limits }, [], onProgress);
+    // inline: the whole file at once (no worker to read it in slices without pausing the page)
+    return file.text().then((text) => this.#inline(() => {
+      const p = this.api.parseTable(text, options);
+      if (p.x.length > MAX_SAMPLES) throw new Error(tooManyMessage);
+      const value = this.#putLocal({ x: p.x, y: p.y, z: p.z, lines: p.lines, t: null, rejectedLines: p.rejectedLines });
+      const k = Math.min(5, p.x.length);
+      return {
+        ...value, columns: p.columns, units: p.units, delimiter: p.delimiter, hasHeader: p.hasHeader,
+        rejectedCount: p.rejectedLines.length, rejectedLines: p.rejectedLines.slice(0, 200), head: text.slice(0, 4096),
+        first: { lines: p.lines.slice(0, k), x: p.x.slice(0, k), y: p.y.slice(0, k), z: p.z.slice(0, k) },
+      };
+    }));
+  }
+
+  #putLocal(s) {
+    const id = this.nextLocal++;
+    this.local.set(id, s);
+    const d = this.api.directions(s.x, s.y, s.z);
+    return { source: id, count: s.x.length, azimuthDeg: d.azimuthDeg, elevationDeg: d.elevationDeg };
+  }
+
+  /** Keep samples the page has (Float64Arrays, moved to the worker) as a source. */
+  put({ x, y, z, t = null, rejectedLines = [] }) {
+    if (this.worker) return this.#post({ op: 'put', x, y, z, t, rejectedLines }, [x.buffer, y.buffer, z.buffer, ...(t ? [t.buffer] : [])]);
+    return this.#inline(() => this.#putLocal({ x, y, z, t, lines: null, rejectedLines }));
+  }
+
+  /** Copies of a source's columns (e.g. ['lines']). */
+  columns(source, fields) {
+    if (this.worker) return this.#post({ op: 'columns', source, fields });
+    return this.#inline(() => {
+      const s = this.local.get(source);
+      if (!s) throw new Error('the samples of this source are gone; load it again');
+      return Object.fromEntries(fields.map((f) => [f, s[f] ?? null]));
+    });
+  }
+
+  release(source) {
+    if (source == null) return;
+    if (this.worker) this.worker.postMessage({ op: 'release', source });
+    else this.local.delete(source);
   }
 }

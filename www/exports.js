@@ -1,9 +1,9 @@
 // Downloads (the fluxcal/1 document, corrected data as CSV, the C header) and CSV writing.
 // Formatting only: every number is written as the wasm API gave it (String() round-trips f64).
 
-/** Offer text as a file download. */
+/** Offer text (a string, or a Blob) as a file download. */
 export function download(name, text, type = 'text/plain') {
-  const blob = new Blob([text], { type: `${type};charset=utf-8` });
+  const blob = text instanceof Blob ? text : new Blob([text], { type: `${type};charset=utf-8` });
   const url = URL.createObjectURL(blob);
   const a = document.createElement('a');
   a.href = url;
@@ -18,7 +18,7 @@ export function download(name, text, type = 'text/plain') {
 const num = (v) => (Number.isFinite(v) ? String(v) : '');
 
 /** CSV of samples: `sample,<line?>,x_nt,y_nt,z_nt[,total_nt]`. */
-export function samplesCsv({ x, y, z, total = null, t = null, lines = null }, comment = '') {
+export function samplesCsv({ x, y, z, total = null, t = null, lines = null }, comment = '', first = 1) {
   const head = ['sample'];
   if (lines) head.push('line');
   if (t) head.push('t');
@@ -28,7 +28,7 @@ export function samplesCsv({ x, y, z, total = null, t = null, lines = null }, co
   if (comment) for (const c of comment.split('\n')) out.push(`# ${c}`);
   out.push(head.join(','));
   for (let i = 0; i < x.length; i++) {
-    const row = [String(i + 1)];
+    const row = [String(i + first)];
     if (lines) row.push(num(lines[i]));
     if (t) row.push(num(t[i]));
     row.push(num(x[i]), num(y[i]), num(z[i]));
@@ -36,4 +36,27 @@ export function samplesCsv({ x, y, z, total = null, t = null, lines = null }, co
     out.push(row.join(','));
   }
   return out.join('\n') + '\n';
+}
+
+const nextTask = () => new Promise((r) => setTimeout(r, 0));
+
+/**
+ * The same CSV as samplesCsv, as a Blob built in parts of `rows` rows with a pause between them,
+ * so that a million rows never freeze the page. onProgress(fraction) after each part.
+ */
+export async function samplesCsvBlob(cols, comment = '', type = 'text/csv', { rows = 20000, onProgress = () => {} } = {}) {
+  const { x } = cols;
+  const parts = [];
+  const n = x.length;
+  for (let from = 0; from < n || from === 0; from += rows) {
+    const to = Math.min(n, from + rows);
+    const pick = (a) => (a ? a.subarray ? a.subarray(from, to) : a.slice(from, to) : null);
+    let text = samplesCsv({ x: pick(cols.x), y: pick(cols.y), z: pick(cols.z), total: pick(cols.total), t: pick(cols.t), lines: pick(cols.lines) }, from === 0 ? comment : '', from + 1);
+    if (from > 0) text = text.slice(text.indexOf('\n') + 1); // the header line once
+    parts.push(new Blob([text])); // encoded now, a part at a time, not all at the end
+    onProgress(to / Math.max(1, n));
+    if (to >= n) break;
+    await nextTask();
+  }
+  return new Blob(parts, { type: `${type};charset=utf-8` });
 }

@@ -115,9 +115,43 @@ export class CaptureStore {
 export const serialSupported = () => typeof navigator !== 'undefined' && 'serial' in navigator && !!navigator.serial;
 
 
+/** A growable Float64Array column: append() chunks, view() the samples so far (no copy). */
+export class Column {
+  constructor() { this.a = new Float64Array(4096); this.n = 0; }
+  get length() { return this.n; }
+  append(src) {
+    const k = src.length;
+    if (this.n + k > this.a.length) {
+      const b = new Float64Array(Math.max(this.n + k, this.a.length * 2));
+      b.set(this.a.subarray(0, this.n));
+      this.a = b;
+    }
+    if (ArrayBuffer.isView(src)) this.a.set(src, this.n);
+    else for (let i = 0; i < k; i++) this.a[this.n + i] = src[i];
+    this.n += k;
+  }
+  view() { return this.a.subarray(0, this.n); }
+  copy() { return this.a.slice(0, this.n); }
+  clear() { this.a = new Float64Array(4096); this.n = 0; }
+}
+
+// eslint-disable-next-line no-control-regex
+const printable = (t) => t.replace(/[\u0000-\u001f\u007f]/g, '\ufffd');
+const short = (t, n = 60) => printable(t.length > n ? `${t.slice(0, n)}…` : t);
+const concat = (parts, k) => {
+  let n = 0;
+  for (const p of parts) n += p[k].length;
+  const out = new Float64Array(n);
+  let o = 0;
+  for (const p of parts) { out.set(p[k], o); o += p[k].length; }
+  return out;
+};
+
 /**
  * A serial capture: reads the port, hands text to parseSerial, keeps the samples and stores
- * them in IndexedDB in batches. Reconnecting continues the same capture.
+ * them in IndexedDB in batches (one write at a time: every 250 ms, or sooner once 2000 samples
+ * wait). Reconnecting continues the same capture. Watches the line: no valid line yet (a wrong
+ * baud rate), no data for a while, a connection lost in the middle of a line.
  */
 export class SerialCapture {
   /**
@@ -126,23 +160,38 @@ export class SerialCapture {
    * @param {CaptureStore|null} o.store
    * @param {Function} o.onUpdate     called (throttled by the caller) after new samples
    * @param {Function} o.onStatus     called with (state, text)
+   * @param {Function} [o.onNotice]   called with (kind, text) to warn, (kind, null) to clear
    */
-  constructor({ parseSerial, store, onUpdate, onStatus }) {
-    Object.assign(this, { parseSerial, store, onUpdate, onStatus });
+  constructor({ parseSerial, store, onUpdate, onStatus, onNotice = () => {} }) {
+    Object.assign(this, { parseSerial, store, onUpdate, onStatus, onNotice });
     this.meta = null;
-    this.x = []; this.y = []; this.z = []; this.t = [];
+    this.cols = { x: new Column(), y: new Column(), z: new Column(), t: new Column() };
     this.rejected = [];
-    this.pending = null;
+    this.pending = [];
+    this.pendingCount = 0;
     this.flushTimer = null;
+    this.flushing = null;
+    this.again = false;
     this.port = null;
     this.reader = null;
     this.paused = false;
     this.stopping = false;
     this.arrivals = []; // [ms, samples] for the rate display
+    this.watch = null;
+    this.notices = new Set();
   }
 
-  get count() { return this.x.length; }
+  get count() { return this.cols.x.length; }
   get connected() { return !!this.port; }
+  get x() { return this.cols.x.view(); }
+  get y() { return this.cols.y.view(); }
+  get z() { return this.cols.z.view(); }
+  get t() { return this.cols.t.view(); }
+
+  #notice(kind, text) {
+    if (text) this.notices.add(kind); else if (!this.notices.delete(kind)) return;
+    this.onNotice(kind, text);
+  }
 
   /** Load the latest stored capture (after a reload or a crash). */
   async restore() {
@@ -150,11 +199,7 @@ export class SerialCapture {
     const got = await this.store.latest();
     if (!got) return false;
     this.meta = got.meta;
-    for (const b of got.batches) {
-      for (let i = 0; i < b.x.length; i++) {
-        this.x.push(b.x[i]); this.y.push(b.y[i]); this.z.push(b.z[i]); this.t.push(b.t[i]);
-      }
-    }
+    for (const b of got.batches) for (const k of ['x', 'y', 'z', 't']) this.cols[k].append(b[k]);
     this.rejected = got.meta.rejected || [];
     return true;
   }
@@ -187,8 +232,18 @@ export class SerialCapture {
     this.stopping = false;
     this.paused = false;
     this.connectedAt = performance.now();
+    this.lastDataAt = this.connectedAt;
+    this.session = { bytes: 0, samples: 0, rejected: 0 };
     this.arrivals = [];
+    for (const k of [...this.notices]) this.#notice(k, null);
     this.onStatus('connected', `connected at ${settings.baudRate} baud`);
+    const silenceMs = Math.max(1, Number(settings.silenceS) || 5) * 1000;
+    this.watch = setInterval(() => {
+      const quiet = performance.now() - this.lastDataAt;
+      if (this.port && quiet >= silenceMs) {
+        this.#notice('silence', `no data for ${Math.floor(quiet / 1000)} s — the port is still open. Check that the sensor is powered, connected and sending; the capture goes on when data comes.`);
+      }
+    }, 250);
     this.#readLoop(port);
   }
 
@@ -204,64 +259,94 @@ export class SerialCapture {
         for (;;) {
           const { value, done: isDone } = await reader.read();
           if (isDone) { ended = true; break; }
-          if (value && value.length) this.#handleText(decoder.decode(value, { stream: true }));
+          if (value && value.length) this.#handleText(decoder.decode(value, { stream: true }), value.length);
         }
       } catch (e) {
-        reason = `connection lost: ${e && e.message ? e.message : e}`;
+        const name = e && e.name && e.name !== 'Error' ? `${e.name}: ` : '';
+        reason = `connection lost (${name}${e && e.message ? e.message : e})`;
       } finally {
         try { reader.releaseLock(); } catch { /* already released */ }
       }
       // A non-fatal error (framing, parity, overrun) gives the port a new readable: go on.
-      if (ended || port.readable === readable) break;
+      if (ended || port.readable === readable || !port.readable) break;
+      this.#notice('line-error', `${reason.replace(/^connection lost /, 'a line error ')} — the capture goes on; frequent errors mean the baud rate or line settings are wrong.`);
+      reason = 'the port closed';
     }
     this.reader = null;
-    await this.flush();
-    if (this.stopping) {
-      try { await port.close(); } catch { /* already closed */ }
-    } else {
-      try { await port.close(); } catch { /* lost */ }
+    clearInterval(this.watch);
+    this.watch = null;
+    this.#notice('silence', null);
+    // an unfinished line is never half-read as a sample: it is reported and dropped
+    let cut = '';
+    const rest = this.meta && this.meta.remainder ? this.meta.remainder.replace(/\r$/, '') : '';
+    if (rest) {
+      this.rejected.push({ line: this.meta.nextLine, reason: `cut off when the ${this.stopping ? 'capture stopped' : 'connection was lost'}, not used: "${short(rest)}"` });
+      cut = `; the unfinished line ${this.meta.nextLine} ("${short(rest, 30)}") was dropped`;
+      this.meta.remainder = '';
+      this.meta.nextLine += 1; // new data starts a new line
     }
+    await this.flush();
+    try { await port.close(); } catch { /* already closed or lost */ }
     this.port = null;
-    this.onStatus('disconnected', this.stopping ? `stopped; ${this.count} samples kept` : `${reason}; ${this.count} samples kept — connect again to continue this capture`);
+    const none = this.session && this.session.samples === 0 && this.session.rejected > 0
+      ? ` No valid line arrived (${this.session.rejected} rejected): check the baud rate.` : '';
+    this.onStatus('disconnected', this.stopping
+      ? `stopped${cut}; ${this.count} samples kept`
+      : `${reason}${cut}; ${this.count} samples kept — connect again to continue this capture.${none}`);
     this.onUpdate();
   }
 
-  #handleText(text) {
+  #handleText(text, bytes) {
     const m = this.meta;
+    this.lastDataAt = performance.now();
+    this.#notice('silence', null);
     const out = this.parseSerial(m.remainder, text, { format: m.format, units: m.settings.units }, m.nextLine);
     m.nextLine = out.nextLineNumber;
     m.remainder = out.remainder;
     if (m.format === 'auto' && out.detected && out.detected !== 'auto') m.format = out.detected;
+    const s = this.session;
+    s.bytes += bytes;
+    s.rejected += out.rejectedLines.length;
+    s.samples += out.x.length;
     if (out.rejectedLines.length) {
       for (const r of out.rejectedLines) this.rejected.push(r);
       if (this.rejected.length > 200) this.rejected.splice(0, this.rejected.length - 200);
     }
+    if (s.samples === 0 && (s.rejected >= 3 || s.bytes >= 2048)) {
+      this.#notice('no-valid', `no valid line has arrived yet (${s.rejected} lines rejected, ${s.bytes} bytes received). Text like this usually means the wrong baud rate: check that the sensor sends at ${m.settings.baudRate} baud, and the data bits, parity and stop bits.`);
+    } else if (s.samples > 0) this.#notice('no-valid', null);
     if (this.paused || out.x.length === 0) { this.onUpdate(); return; }
-    if (!this.pending) this.pending = { x: [], y: [], z: [], t: [] };
-    for (let i = 0; i < out.x.length; i++) {
-      this.x.push(out.x[i]); this.y.push(out.y[i]); this.z.push(out.z[i]); this.t.push(out.t[i]);
-      this.pending.x.push(out.x[i]); this.pending.y.push(out.y[i]); this.pending.z.push(out.z[i]); this.pending.t.push(out.t[i]);
-    }
+    const chunk = { x: out.x, y: out.y, z: out.z, t: out.t };
+    for (const k of ['x', 'y', 'z', 't']) this.cols[k].append(chunk[k]);
+    this.pending.push(chunk);
+    this.pendingCount += out.x.length;
     this.arrivals.push([performance.now(), out.x.length]);
-    if (this.pending.x.length >= 500) this.flush();
+    if (this.pendingCount >= 2000) this.flush();
     else if (!this.flushTimer) this.flushTimer = setTimeout(() => this.flush(), 250);
     this.onUpdate();
   }
 
-  /** Write the samples not yet stored. */
+  /** Write the samples not yet stored (one write at a time; a call during a write waits for the next). */
   async flush() {
     clearTimeout(this.flushTimer);
     this.flushTimer = null;
+    if (this.flushing) { this.again = true; return this.flushing; }
+    this.flushing = (async () => {
+      do { this.again = false; await this.#write(); } while (this.again);
+    })();
+    try { await this.flushing; } finally { this.flushing = null; }
+  }
+
+  async #write() {
     if (!this.meta) return;
-    const p = this.pending;
-    this.pending = null;
+    const parts = this.pending;
+    this.pending = [];
+    this.pendingCount = 0;
     this.meta.count = this.count;
     this.meta.updatedAt = Date.now();
     this.meta.rejected = this.rejected.slice(-200);
     if (!this.store) return;
-    const batch = p ? {
-      x: Float64Array.from(p.x), y: Float64Array.from(p.y), z: Float64Array.from(p.z), t: Float64Array.from(p.t),
-    } : null;
+    const batch = parts.length ? { x: concat(parts, 'x'), y: concat(parts, 'y'), z: concat(parts, 'z'), t: concat(parts, 't') } : null;
     try {
       await this.store.append(this.meta, batch);
     } catch (e) {
@@ -272,7 +357,9 @@ export class SerialCapture {
   /** Samples per second over the last few seconds. */
   rate(windowMs = 3000) {
     const now = performance.now();
-    while (this.arrivals.length && now - this.arrivals[0][0] > windowMs) this.arrivals.shift();
+    let drop = 0;
+    while (drop < this.arrivals.length && now - this.arrivals[drop][0] > windowMs) drop++;
+    if (drop) this.arrivals.splice(0, drop);
     if (!this.connected || !this.arrivals.length) return 0;
     const span = Math.max(1000, Math.min(windowMs, now - (this.connectedAt ?? now)));
     let n = 0;
@@ -292,12 +379,14 @@ export class SerialCapture {
     await this.stop();
     if (this.meta && this.store) await this.store.remove(this.meta.id);
     this.meta = null;
-    this.x = []; this.y = []; this.z = []; this.t = [];
+    for (const c of Object.values(this.cols)) c.clear();
     this.rejected = [];
-    this.pending = null;
+    this.pending = [];
+    this.pendingCount = 0;
   }
 
+  /** Copies of the samples so far. */
   columns() {
-    return { x: Float64Array.from(this.x), y: Float64Array.from(this.y), z: Float64Array.from(this.z), t: Float64Array.from(this.t) };
+    return { x: this.cols.x.copy(), y: this.cols.y.copy(), z: this.cols.z.copy(), t: this.cols.t.copy() };
   }
 }

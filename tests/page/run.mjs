@@ -5,7 +5,13 @@
 // Starts scripts/serve.mjs on a free port, drives www/ and dist/fluxcal.html, and fails a test on
 // any console.error, pageerror or request that leaves the page. Screenshots go to
 // target/page-artifacts/. Prints "N passed, N failed" last; exits 1 on any failure.
-// CHROMIUM=/path/to/chromium overrides /usr/bin/chromium.
+// CHROMIUM=/path/to/chromium overrides /usr/bin/chromium. `node tests/page/run.mjs WORD…` runs only
+// the tests whose names contain one of the words.
+//
+// Besides the tests below, it runs tests/page/large.mjs (a 10⁶-sample file, a file over the size
+// cap), tests/page/serial.mjs (a fake port at 10 000 lines/s and its faults) and
+// tests/page/bad-inputs.mjs (tests/corpus/bad/cases.tsv through the file inputs), each given the
+// helpers here.
 import { chromium } from 'playwright-core';
 import { spawn, execFileSync } from 'node:child_process';
 import { readFile, writeFile, mkdir, readdir } from 'node:fs/promises';
@@ -67,9 +73,10 @@ const browser = await chromium.launch({
 const localUrl = (u) => u.startsWith(origin + '/') || u.startsWith('file:') || u.startsWith('data:') || u.startsWith('blob:');
 
 /** A fresh context and page that record every problem the tests must fail on. */
-async function open(url = server.url, { viewport = { width: 1366, height: 768 }, init = null, initArg = undefined } = {}) {
+async function open(url = server.url, { viewport = { width: 1366, height: 768 }, init = null, initArg = undefined, longtasks = false } = {}) {
   const context = await browser.newContext({ viewport, acceptDownloads: true });
   if (init) await context.addInitScript(init, initArg);
+  if (longtasks) await context.addInitScript(watchMainThread);
   const page = await context.newPage();
   const problems = [];
   const requests = [];
@@ -91,13 +98,30 @@ async function open(url = server.url, { viewport = { width: 1366, height: 768 },
   };
 }
 
+/**
+ * Init script: records main-thread long tasks (PerformanceObserver 'longtask', tasks over 50 ms)
+ * and the longest gap of a 10 ms interval timer (an upper bound on every task, long or not).
+ * window.__main.reset() starts a new measurement; window.__main.report() returns it.
+ */
+function watchMainThread() {
+  const m = { longtasks: [], maxGap: 0, last: performance.now() };
+  m.reset = () => { m.longtasks = []; m.maxGap = 0; m.last = performance.now(); };
+  m.report = () => ({ longest: Math.max(0, ...m.longtasks), count: m.longtasks.length, maxGap: m.maxGap });
+  window.__main = m;
+  try {
+    new PerformanceObserver((list) => { for (const e of list.getEntries()) m.longtasks.push(e.duration); }).observe({ type: 'longtask', buffered: true });
+  } catch { /* no longtask timing: the timer gap still tells */ }
+  setInterval(() => { const now = performance.now(); m.maxGap = Math.max(m.maxGap, now - m.last - 10); m.last = now; }, 10);
+}
+
 const text = (page, testid) => page.locator(`[data-testid="${testid}"]`).first().textContent();
 
 async function waitResults(page) {
   await page.waitForFunction(() => {
     const a = document.querySelector('[data-testid="result-alpha"]');
     const e = document.querySelector('[data-testid="error"]');
-    return (a && /\d/.test(a.textContent)) || (e && !e.hidden);
+    const done = /^done in/.test(document.querySelector('[data-testid="run-status"]').textContent); // charts drawn
+    return (a && /\d/.test(a.textContent) && done) || (e && !e.hidden);
   }, null, { timeout: T });
   const err = await page.locator('[data-testid="error"]').evaluate((e) => (e.hidden ? '' : e.textContent));
   assert.equal(err, '', 'an error was shown');
@@ -493,6 +517,16 @@ await test('timing: calibrate() on Table 1 + Table 2 in Chromium, median of 50',
   console.log(`     calibrate(Table 1, Table 2) in Chromium: median ${r.median.toFixed(2)} ms (min ${r.min.toFixed(2)}, max ${r.max.toFixed(2)}) over 50 runs`);
   await s.close();
 });
+
+const helpers = { test, open, server, root, art, data, T, TOL, PAPER, text, waitResults, waitError, readFigures, assertPaper, shot, downloadText, table1Rows };
+for (const f of ['large.mjs', 'serial.mjs', 'bad-inputs.mjs']) {
+  try {
+    await (await import(new URL(`./${f}`, import.meta.url))).default(helpers);
+  } catch (e) {
+    failed++;
+    console.log(`FAIL tests/page/${f} did not run: ${String(e && e.stack || e).split('\n').slice(0, 4).join('\n     ')}`);
+  }
+}
 
 await browser.close();
 server.proc.kill();

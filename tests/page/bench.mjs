@@ -1,0 +1,152 @@
+// The wasm benchmarks in headless Chromium (playwright-core, no bundled browser).
+//
+//   node tests/page/bench.mjs DATA_DIR [--max-n N] [--runs K]      (scripts/bench.sh runs it)
+//
+// Starts scripts/serve.mjs on a free port and opens www/bench.html, which times the JS API of
+// pkg/ on the page's MAIN THREAD (parseTable, fitOrthogonality, fitTilt, applyCalibration,
+// paper-cg) over the CSV files of DATA_DIR. The files reach the page by fetch('/bench-data/F'),
+// answered by a Playwright route from DATA_DIR (serve.mjs itself never serves them).
+// Prints one JSON line per case: {case, n, label, seconds (median of K batches), …}, then a
+// {case: "memory"} line for the largest attitudes file, parsed and fitted (full model) in a
+// fresh page: the JS heap (performance.memory, precise), the wasm linear memory (it only
+// grows, so its last size is its peak) and the renderer process's peak RSS (VmHWM) growth.
+// CHROMIUM=/path/to/chromium overrides /usr/bin/chromium. Exits 1 if anything cannot run.
+import { chromium } from 'playwright-core';
+import { spawn } from 'node:child_process';
+import { readFile } from 'node:fs/promises';
+import { existsSync, readFileSync, readdirSync } from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+const argv = process.argv.slice(2);
+const opt = (name, dflt) => {
+  const i = argv.indexOf(name);
+  return i >= 0 ? argv[i + 1] : dflt;
+};
+const dataDir = path.resolve(argv.find((a, i) => !a.startsWith('--') && !(i > 0 && argv[i - 1].startsWith('--'))) ?? path.join(root, 'target', 'bench', 'data'));
+const maxN = Number(opt('--max-n', 1e6));
+const fixedRuns = Number(opt('--runs', 0));
+const T = 600000;
+
+function startServer() {
+  return new Promise((resolve, reject) => {
+    const proc = spawn(process.execPath, [path.join(root, 'scripts', 'serve.mjs'), '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '';
+    const timer = setTimeout(() => reject(new Error(`serve.mjs printed no URL: ${out}`)), 10000);
+    proc.stdout.on('data', (d) => {
+      out += d;
+      const m = /fluxcal page: (http:\/\/127\.0\.0\.1:\d+\/)/.exec(out);
+      if (m) { clearTimeout(timer); resolve({ proc, url: m[1] }); }
+    });
+    proc.stderr.on('data', (d) => { out += d; });
+    proc.on('exit', (code) => reject(new Error(`serve.mjs exited with ${code}: ${out}`)));
+  });
+}
+
+/** Peak RSS (VmHWM, bytes) of each renderer process under the browser. */
+function renderers(browserPid) {
+  const all = {};
+  for (const d of readdirSync('/proc')) {
+    if (!/^\d+$/.test(d)) continue;
+    try {
+      const stat = readFileSync(`/proc/${d}/stat`, 'utf8');
+      const ppid = Number(stat.slice(stat.lastIndexOf(')') + 2).split(' ')[1]);
+      all[d] = { ppid, cmd: readFileSync(`/proc/${d}/cmdline`, 'utf8') };
+    } catch { /* gone */ }
+  }
+  const under = (pid) => {
+    for (let p = pid, k = 0; p && k < 10; p = all[p]?.ppid, k++) if (Number(p) === browserPid) return true;
+    return false;
+  };
+  const out = {};
+  for (const [pid, { cmd }] of Object.entries(all)) {
+    if (!cmd.includes('--type=renderer') || !under(pid)) continue;
+    try {
+      const m = /VmHWM:\s+(\d+) kB/.exec(readFileSync(`/proc/${pid}/status`, 'utf8'));
+      if (m) out[pid] = Number(m[1]) * 1024;
+    } catch { /* gone */ }
+  }
+  return out;
+}
+
+
+const sizes = [['paper', 'paper_table1.csv', 'paper_table2.csv']];
+for (const n of [1000, 100000, 1000000]) if (n <= maxN) sizes.push([String(n), `attitudes-${n}.csv`, `level-turn-${n}.csv`]);
+
+const server = await startServer();
+const origin = new URL(server.url).origin;
+let browser;
+let status = 0;
+try {
+  browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+      '--no-first-run', '--disable-sync', '--disable-dev-shm-usage', '--enable-precise-memory-info'],
+  });
+  const browserPid = process.pid; // Chromium is a child of this process, its renderers grandchildren
+  console.log(JSON.stringify({ case: 'browser', version: browser.version() }));
+
+  const open = async () => {
+    const context = await browser.newContext();
+    await context.route(`${origin}/bench-data/**`, async (route) => {
+      const name = decodeURIComponent(new URL(route.request().url()).pathname.slice('/bench-data/'.length));
+      const file = path.join(dataDir, path.basename(name));
+      if (!existsSync(file)) return route.fulfill({ status: 404, body: `no ${name}\n` });
+      return route.fulfill({ status: 200, contentType: 'text/csv; charset=utf-8', body: await readFile(file) });
+    });
+    const page = await context.newPage();
+    const problems = [];
+    page.on('console', (m) => { if (m.type() === 'error') problems.push(m.text()); });
+    page.on('pageerror', (e) => problems.push(e.message));
+    await page.goto(`${origin}/bench.html`);
+    await page.waitForSelector('body[data-ready="true"]', { timeout: 30000 });
+    return { context, page, problems };
+  };
+
+  // Memory first, in a fresh page: the largest attitudes file, parse + full fit.
+  const largest = [...sizes].reverse().find(([label, fa]) => label !== 'paper' && existsSync(path.join(dataDir, fa)));
+  if (largest) {
+    const before = renderers(browserPid);
+    const { context, page, problems } = await open();
+    const base = renderers(browserPid);
+    const m = await page.evaluate((a) => window.fluxcalBench.memory(a), { fa: largest[1] });
+    const after = renderers(browserPid);
+    let growth = 0, rss = 0;
+    for (const [pid, hwm] of Object.entries(after)) {
+      const g = hwm - (base[pid] ?? before[pid] ?? 0);
+      if (g > growth) { growth = g; rss = hwm; }
+    }
+    const heapPeak = Math.max(...m.points.map((p) => p.heap));
+    const wasmPeak = Math.max(...m.points.map((p) => p.wasm));
+    console.log(JSON.stringify({
+      case: 'memory', n: m.n, label: largest[0], parseSeconds: m.parseSeconds, fitSeconds: m.fitSeconds,
+      jsHeapPeakBytes: heapPeak, jsHeapStartBytes: m.points[0].heap, wasmMemoryBytes: wasmPeak,
+      rendererPeakRssBytes: rss, rendererPeakRssGrowthBytes: growth, points: m.points,
+    }));
+    await context.close();
+    if (problems.length) throw new Error(`page errors: ${problems.join('; ')}`);
+  }
+
+  for (const [label, fa, ft] of sizes) {
+    if (!existsSync(path.join(dataDir, fa)) || !existsSync(path.join(dataDir, ft))) {
+      console.error(`bench.mjs: skipping ${label}: ${fa} or ${ft} missing in ${dataDir}`);
+      continue;
+    }
+    const n = label === 'paper' ? 20 : Number(label);
+    const runs = fixedRuns || (n >= 1e6 ? 5 : n >= 1e5 ? 7 : 15);
+    const { context, page, problems } = await open();
+    page.setDefaultTimeout(T);
+    const rows = await page.evaluate((a) => window.fluxcalBench.size(a), { label, fa, ft, runs });
+    for (const r of rows) console.log(JSON.stringify(r));
+    await context.close();
+    if (problems.length) throw new Error(`page errors: ${problems.join('; ')}`);
+  }
+} catch (e) {
+  console.error(`bench.mjs: ${e.stack || e}`);
+  status = 1;
+} finally {
+  if (browser) await browser.close();
+  server.proc.kill();
+}
+process.exit(status);

@@ -1,0 +1,114 @@
+// The wasm benchmarks, on the page's main thread, over the JS API of pkg/ (what www/ calls).
+// tests/page/bench.mjs serves the datasets under /bench-data/ (a Playwright route) and calls
+// window.fluxcalBench.size(...) and .memory(...); each returns plain data.
+import init, { parseTable, fitOrthogonality, fitTilt, applyCalibration, serializeCalibration } from '../pkg/fluxcal.js';
+
+const wasm = await init();
+const out = document.getElementById('out');
+
+/** Median of an array of numbers. */
+const median = (a) => {
+  const s = [...a].sort((p, q) => p - q);
+  const m = s.length >> 1;
+  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
+};
+
+/**
+ * Seconds per call of fn (after a warm-up), the median of `runs` batches. A batch repeats fn until it has run at
+ * least `minBatchMs` (performance.now() is coarsened to 0.1 ms outside cross-origin isolation).
+ */
+function time(fn, runs, minBatchMs = 20) {
+  // Warm up (wasm tiers up from Liftoff to TurboFan): at least 2 calls and 100 ms.
+  let result;
+  let calls = 0;
+  const w = performance.now();
+  while (calls < 2 || (performance.now() - w < 100 && calls < 1000)) {
+    result = fn();
+    calls++;
+  }
+  const one = Math.max((performance.now() - w) / calls, 0.001);
+  const reps = Math.max(1, Math.ceil(minBatchMs / one));
+  const per = [];
+  for (let r = 0; r < runs; r++) {
+    const s = performance.now();
+    for (let i = 0; i < reps; i++) result = fn();
+    per.push((performance.now() - s) / reps / 1000);
+  }
+  return { seconds: median(per), runs, reps, result };
+}
+
+async function text(file) {
+  const r = await fetch(`/bench-data/${file}`);
+  if (!r.ok) throw new Error(`/bench-data/${file}: HTTP ${r.status}`);
+  return r.text();
+}
+
+/** The parameters of an orthogonality result, as a small object (what fitTilt reads). */
+const orthoParams = (o) => ({
+  model: o.model, alphaDeg: o.alphaDeg, betaDeg: o.betaDeg, gammaDeg: o.gammaDeg, gains: o.gains, offsetsNt: o.offsetsNt,
+});
+const noSeries = (_k, v) => (ArrayBuffer.isView(v) ? undefined : v);
+const section = (r) => {
+  const s = JSON.parse(JSON.stringify(r, noSeries));
+  delete s.trace;
+  return s;
+};
+const orthoReport = (r) => [r.alphaDeg, r.betaDeg, r.gammaDeg, ...(r.model === 'full' ? [r.gains[0], r.gains[1], ...r.offsetsNt] : [])];
+
+/** Every case on one size: the attitudes file `fa`, the level-turn file `ft`. */
+async function size({ label, fa, ft, runs }) {
+  const ta = await text(fa);
+  const tt = await text(ft);
+  const rows = [];
+  const row = (c, n, t, extra = {}) => rows.push({ case: c, n, label, seconds: t.seconds, runs: t.runs, reps: t.reps, ...extra });
+
+  const p = time(() => parseTable(ta), runs);
+  const a = p.result;
+  const n = a.x.length;
+  row('parse', n, p);
+  const turn = parseTable(tt);
+  const nt = turn.x.length;
+
+  const fit = (name, opts) => {
+    const t = time(() => fitOrthogonality(a.x, a.y, a.z, opts), runs);
+    row(name, n, t, { iterations: t.result.iterations, termination: t.result.termination, params: orthoReport(t.result) });
+    return t.result;
+  };
+  fit('ortho_angles_cmp', { model: 'angles' });
+  const full = fit('ortho_full', { model: 'full' });
+  fit('cg_angles_cmp', { model: 'angles', method: 'paper-cg' });
+
+  const fitT = (name, opts) => {
+    const t = time(() => fitTilt(turn.x, turn.y, turn.z, opts), runs);
+    row(name, nt, t, { iterations: t.result.iterations, termination: t.result.termination, params: [t.result.thetaDeg, t.result.phiDeg] });
+    return t.result;
+  };
+  const tilt = fitT('tilt', { orthogonality: orthoParams(full) });
+  fitT('cg_tilt', { orthogonality: orthoParams(full), method: 'paper-cg' });
+
+  const doc = serializeCalibration({ format: 'fluxcal/1', orthogonality: section(full), tilt: section(tilt) });
+  row('apply', n, time(() => applyCalibration(doc, a.x, a.y, a.z), runs));
+  out.textContent += `${label}: ${rows.length} cases\n`;
+  return rows;
+}
+
+/** Memory of parse + full fit of one file, in a fresh page: JS heap and wasm linear memory, bytes. */
+async function memory({ fa }) {
+  const heap = () => performance.memory?.usedJSHeapSize ?? NaN;
+  const wasmBytes = () => wasm.memory.buffer.byteLength;
+  const points = [{ at: 'start', heap: heap(), wasm: wasmBytes() }];
+  const ta = await text(fa);
+  points.push({ at: 'text', heap: heap(), wasm: wasmBytes() });
+  const t0 = performance.now();
+  const a = parseTable(ta);
+  const t1 = performance.now();
+  points.push({ at: 'parse', heap: heap(), wasm: wasmBytes() });
+  const r = fitOrthogonality(a.x, a.y, a.z, { model: 'full' });
+  const t2 = performance.now();
+  points.push({ at: 'fit', heap: heap(), wasm: wasmBytes() });
+  out.textContent += `memory: ${JSON.stringify(points)}\n`;
+  return { n: a.x.length, parseSeconds: (t1 - t0) / 1000, fitSeconds: (t2 - t1) / 1000, iterations: r.iterations, points };
+}
+
+window.fluxcalBench = { size, memory };
+document.body.dataset.ready = 'true';
