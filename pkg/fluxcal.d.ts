@@ -78,6 +78,8 @@ export interface OrthogonalityOptions {
     paperCg?: PaperCgOptions;
     /** Rejected lines of the source file, carried into the result. */
     rejectedLines?: RejectedLine[];
+    /** false: leave out the per-sample series (magnitude…, residualNt, corrected…); default true. */
+    series?: boolean;
 }
 
 /** The parameters of an orthogonality correction. */
@@ -99,6 +101,8 @@ export interface TiltOptions {
     maxHorizontalVariationPercent?: number;
     paperCg?: PaperCgOptions;
     rejectedLines?: RejectedLine[];
+    /** false: leave out the per-sample series (azimuthDeg, bz…, residualNt, corrected…); default true. */
+    series?: boolean;
 }
 
 export interface CalibrateOptions { orthogonality?: OrthogonalityOptions; tilt?: TiltOptions; }
@@ -353,7 +357,7 @@ export interface InitOutput {
     readonly simulate: (a: any) => [number, number, number];
     readonly start: () => void;
     readonly version: () => [number, number];
-    readonly wasm_bindgen_7d4884b0003f6066___convert__closures_____invoke___wasm_bindgen_7d4884b0003f6066___JsValue__wasm_bindgen_7d4884b0003f6066___JsValue__wasm_bindgen_7d4884b0003f6066___JsValue__true_: (a: number, b: number, c: any, d: any) => any;
+    readonly wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__true_: (a: number, b: number, c: any, d: any) => any;
     readonly __wbindgen_malloc: (a: number, b: number) => number;
     readonly __wbindgen_realloc: (a: number, b: number, c: number, d: number) => number;
     readonly __wbindgen_free: (a: number, b: number, c: number) => void;

@@ -486,6 +486,11 @@ fn lm<M: SpreadModel>(
             if step_norm <= settings.xtol * (x_norm + settings.xtol) {
                 break 'outer Termination::ConvergedXtol;
             }
+            // A step that could gain no more than ftol·Σr² is not worth a pass: over 10⁶ samples
+            // such a gain is below what the sum itself resolves, and the trial would be rejected.
+            if predicted <= settings.ftol * current.ssr {
+                break 'outer Termination::ConvergedFtol;
+            }
             let trial: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
             let next = pass(model, samples, level, &trial);
             let accepted = match &next {

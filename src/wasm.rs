@@ -304,6 +304,8 @@ struct JsOrthogonalityOptions {
     paper_cg: JsCgOptions,
     /// Rejected lines of the file the samples came from, carried into the result.
     rejected_lines: Vec<RejectedLine>,
+    /// `false` leaves out the per-sample chart series (default true).
+    series: Option<bool>,
 }
 
 impl JsOrthogonalityOptions {
@@ -374,6 +376,8 @@ struct JsTiltOptions {
     max_horizontal_variation_percent: Option<f64>,
     paper_cg: JsCgOptions,
     rejected_lines: Vec<RejectedLine>,
+    /// `false` leaves out the per-sample chart series (default true).
+    series: Option<bool>,
 }
 
 impl JsTiltOptions {
@@ -403,12 +407,13 @@ fn orthogonality_result(
     fit: &OrthogonalityFit,
     reference: Option<f64>,
     rejected: Vec<RejectedLine>,
-    raw: &[Vector3<f64>],
+    raw: Option<&[Vector3<f64>]>,
 ) -> Result<Object, JsError> {
     let section = OrthogonalitySection::from_fit(fit, reference, rejected);
     let mut json = serde_json::to_value(&section).map_err(err)?;
     json["trace"] = serde_json::to_value(&fit.report.trace).map_err(err)?;
     let obj = to_js(&json)?;
+    let Some(raw) = raw else { return Ok(obj) };
     let series = fit.model.series(raw, fit.field_nt).map_err(err)?;
     set(
         &obj,
@@ -429,12 +434,13 @@ fn tilt_result(
     fit: &TiltFit,
     orthogonality: Option<&OrthogonalityModel>,
     rejected: Vec<RejectedLine>,
-    raw: &[Vector3<f64>],
+    raw: Option<&[Vector3<f64>]>,
 ) -> Result<Object, JsError> {
     let section = TiltSection::from_fit(fit, rejected);
     let mut json = serde_json::to_value(&section).map_err(err)?;
     json["trace"] = serde_json::to_value(&fit.report.trace).map_err(err)?;
     let obj = to_js(&json)?;
+    let Some(raw) = raw else { return Ok(obj) };
     let series = fit
         .angles
         .series(orthogonality, raw, fit.vertical_nt)
@@ -459,10 +465,16 @@ pub fn fit_orthogonality(
     #[wasm_bindgen(unchecked_param_type = "OrthogonalityOptions | undefined")] options: JsValue,
 ) -> Result<Object, JsError> {
     let raw = samples(x, y, z)?;
-    let (options, rejected) =
-        from_js::<JsOrthogonalityOptions>(options, "fitOrthogonality options")?.core();
+    let js: JsOrthogonalityOptions = from_js(options, "fitOrthogonality options")?;
+    let series = js.series.unwrap_or(true);
+    let (options, rejected) = js.core();
     let fit = core_fit_orthogonality(&raw, &options).map_err(err)?;
-    orthogonality_result(&fit, options.reference_field_nt, rejected, &raw)
+    orthogonality_result(
+        &fit,
+        options.reference_field_nt,
+        rejected,
+        series.then_some(&raw[..]),
+    )
 }
 
 /// Fit the tilt correction to one level turn about Z (raw samples, nT); `options.orthogonality`
@@ -478,9 +490,16 @@ pub fn fit_tilt(
     #[wasm_bindgen(unchecked_param_type = "TiltOptions | undefined")] options: JsValue,
 ) -> Result<Object, JsError> {
     let raw = samples(x, y, z)?;
-    let (options, rejected) = from_js::<JsTiltOptions>(options, "fitTilt options")?.core();
+    let js: JsTiltOptions = from_js(options, "fitTilt options")?;
+    let series = js.series.unwrap_or(true);
+    let (options, rejected) = js.core();
     let fit = core_fit_tilt(&raw, &options).map_err(err)?;
-    tilt_result(&fit, options.orthogonality.as_ref(), rejected, &raw)
+    tilt_result(
+        &fit,
+        options.orthogonality.as_ref(),
+        rejected,
+        series.then_some(&raw[..]),
+    )
 }
 
 /// Both steps: orthogonality on the first samples, tilt on the second (with the first's
@@ -528,12 +547,12 @@ pub fn calibrate(
     set(
         &obj,
         "orthogonality",
-        &orthogonality_result(&ofit, oopts.reference_field_nt, orej, &raw_o)?.into(),
+        &orthogonality_result(&ofit, oopts.reference_field_nt, orej, Some(&raw_o))?.into(),
     )?;
     set(
         &obj,
         "tilt",
-        &tilt_result(&tfit, Some(&ofit.model), trej, &raw_t)?.into(),
+        &tilt_result(&tfit, Some(&ofit.model), trej, Some(&raw_t))?.into(),
     )?;
     Ok(obj)
 }

@@ -76,6 +76,8 @@ export interface OrthogonalityOptions {
   paperCg?: PaperCgOptions;
   /** Rejected lines of the source file, carried into the result. */
   rejectedLines?: RejectedLine[];
+  /** false: leave out the per-sample series (magnitude…, residualNt, corrected…); default true. */
+  series?: boolean;
 }
 
 /** The parameters of an orthogonality correction. */
@@ -97,6 +99,8 @@ export interface TiltOptions {
   maxHorizontalVariationPercent?: number;
   paperCg?: PaperCgOptions;
   rejectedLines?: RejectedLine[];
+  /** false: leave out the per-sample series (azimuthDeg, bz…, residualNt, corrected…); default true. */
+  series?: boolean;
 }
 
 export interface CalibrateOptions { orthogonality?: OrthogonalityOptions; tilt?: TiltOptions; }

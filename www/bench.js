@@ -69,8 +69,10 @@ async function size({ label, fa, ft, runs }) {
   const turn = parseTable(tt);
   const nt = turn.x.length;
 
+  // series: false — the fit alone, as the native benches time it (the page asks for the chart
+  // series, which cost one more correction pass and the copies out to JS).
   const fit = (name, opts) => {
-    const t = time(() => fitOrthogonality(a.x, a.y, a.z, opts), runs);
+    const t = time(() => fitOrthogonality(a.x, a.y, a.z, { ...opts, series: false }), runs);
     row(name, n, t, { iterations: t.result.iterations, termination: t.result.termination, params: orthoReport(t.result) });
     return t.result;
   };
@@ -79,7 +81,7 @@ async function size({ label, fa, ft, runs }) {
   fit('cg_angles_cmp', { model: 'angles', method: 'paper-cg' });
 
   const fitT = (name, opts) => {
-    const t = time(() => fitTilt(turn.x, turn.y, turn.z, opts), runs);
+    const t = time(() => fitTilt(turn.x, turn.y, turn.z, { ...opts, series: false }), runs);
     row(name, nt, t, { iterations: t.result.iterations, termination: t.result.termination, params: [t.result.thetaDeg, t.result.phiDeg] });
     return t.result;
   };

@@ -1,0 +1,293 @@
+#!/usr/bin/env bash
+# The benchmark suite: native (criterion), wasm (headless Chromium) and scipy on the same files.
+#
+#   bash scripts/bench.sh [--quick]
+#
+# 1. builds the CLI (cargo build --release; pkg/ is committed), a Python venv in
+#    target/bench/venv with benches/requirements.txt, and the datasets in target/bench/data/
+#    (the paper's tables; `fluxcal simulate` attitudes and level turns, N = 10^3, 10^5, 10^6),
+#    generated once (again only when the simulate arguments change);
+# 2. native: cargo bench --bench fit (benches/fit.rs) over those files;
+# 3. scipy: benches/scipy_fit.py, least_squares (trf and lm) on the same residuals;
+# 4. wasm: node tests/page/bench.mjs (www/bench.html in headless Chromium, main thread);
+# 5. native peak RSS of `fluxcal fit-ortho --model full` on the largest file (/usr/bin/time -v);
+# 6. prints one table with the goals (PASS/FAIL) and writes it to target/bench/results.md and,
+#    for a full run only, between the markers of docs/benchmarks.md.
+# --quick: N <= 10^5 and shorter measurements (CI keeps it working; a few minutes).
+# Exits 0 when every part ran, whatever the goals say; non-zero when something could not run.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+
+quick=0
+for a in "$@"; do
+  case "$a" in
+    --quick) quick=1 ;;
+    -h | --help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "bench.sh: unknown argument $a (usage: bash scripts/bench.sh [--quick])" >&2; exit 2 ;;
+  esac
+done
+
+out=target/bench
+data=$out/data
+mkdir -p "$data" "$out/raw"
+if [ "$quick" = 1 ]; then sizes="1000 100000"; max_n=100000; else sizes="1000 100000 1000000"; max_n=1000000; fi
+step() { printf '\n== %s\n' "$*" >&2; }
+
+step "build: cargo build --release"
+cargo build --release --quiet
+bin=target/release/fluxcal
+[ -f pkg/fluxcal_bg.wasm ] || { echo "bench.sh: pkg/ is missing; run bash scripts/build-wasm.sh" >&2; exit 1; }
+
+step "python venv: $out/venv"
+if [ ! -x "$out/venv/bin/python" ]; then python3 -m venv "$out/venv"; fi
+if ! cmp -s benches/requirements.txt "$out/venv/requirements.txt"; then
+  "$out/venv/bin/pip" install --quiet --disable-pip-version-check -r benches/requirements.txt
+  cp benches/requirements.txt "$out/venv/requirements.txt"
+fi
+py="$out/venv/bin/python"
+
+step "datasets: $data"
+ortho="--alpha-deg 0.6 --beta-deg -0.8 --gamma-deg -0.1 --gains 1.003,0.996,1 --offsets-nt -330,-270,200 --noise-nt 2 --seed 1"
+tilt="--theta-deg 0.31 --phi-deg -0.09"
+stamp="$($bin --version 2>/dev/null || true) | $ortho | $tilt"
+if [ "$(cat "$data/.stamp" 2>/dev/null)" != "$stamp" ]; then rm -f "$data"/*.csv; fi
+cp data/paper_table1.csv data/paper_table2.csv "$data/"
+for n in $sizes; do
+  [ -s "$data/attitudes-$n.csv" ] || $bin simulate --run attitudes --samples "$n" $ortho -o "$data/attitudes-$n.csv"
+  # shellcheck disable=SC2086
+  [ -s "$data/level-turn-$n.csv" ] || $bin simulate --run level-turn --samples "$n" $tilt $ortho -o "$data/level-turn-$n.csv"
+done
+echo "$stamp" >"$data/.stamp"
+ls -l "$data" >&2
+
+# What else is running (the machine has few cores; the timings are medians).
+{
+  echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+  ps -eo pcpu,pid,comm --sort=-pcpu | sed -n '2,6p'
+} >"$out/raw/load-before.txt"
+
+step "native: cargo bench --bench fit"
+export CRITERION_HOME="$root/$out/criterion"
+# Cargo builds the bench harness with panic = unwind whatever the profile says; the bin (also
+# built for benches) would get the release profile's panic = abort, so the library would be
+# built twice into the same file (a collision that can fail the link). Unwind for both.
+export CARGO_PROFILE_BENCH_PANIC=unwind
+rm -rf "$CRITERION_HOME"
+FLUXCAL_BENCH_DATA="$root/$data" FLUXCAL_BENCH_MAX_N=$max_n FLUXCAL_BENCH_QUICK=$quick \
+  cargo bench --quiet --bench fit >"$out/raw/native.log" 2>&1 || { tail -30 "$out/raw/native.log" >&2; echo "bench.sh: cargo bench failed" >&2; exit 1; }
+grep '^fluxcal-bench ' "$out/raw/native.log" | sed 's/^fluxcal-bench //' >"$out/raw/native.jsonl"
+grep -E '^[a-z_]+/[a-z0-9]+ +time:|^ +time:' "$out/raw/native.log" >&2 || true
+
+step "scipy: benches/scipy_fit.py"
+qarg=""; [ "$quick" = 1 ] && qarg="--quick"
+# shellcheck disable=SC2086
+"$py" benches/scipy_fit.py "$data" --max-n $max_n $qarg >"$out/raw/scipy.jsonl"
+
+step "wasm: node tests/page/bench.mjs (headless Chromium)"
+wruns=""; [ "$quick" = 1 ] && wruns="--runs 5"
+# shellcheck disable=SC2086
+node tests/page/bench.mjs "$data" --max-n $max_n $wruns >"$out/raw/wasm.jsonl"
+
+step "native peak RSS: fluxcal fit-ortho --model full (largest file)"
+largest=$(for n in $sizes; do echo "$n"; done | tail -1)
+/usr/bin/time -v "$bin" fit-ortho "$data/attitudes-$largest.csv" --model full >/dev/null 2>"$out/raw/rss.txt" \
+  || { cat "$out/raw/rss.txt" >&2; echo "bench.sh: fit-ortho failed" >&2; exit 1; }
+rss_kb=$(sed -n 's/.*Maximum resident set size (kbytes): //p' "$out/raw/rss.txt")
+echo "{\"n\": $largest, \"max_rss_kb\": $rss_kb}" >"$out/raw/rss.json"
+
+{
+  echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
+  ps -eo pcpu,pid,comm --sort=-pcpu | sed -n '2,6p'
+} >"$out/raw/load-after.txt"
+
+# The machine.
+{
+  echo "nproc=$(nproc)"
+  echo "cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)"
+  echo "rustc=$(rustc --version)"
+  echo "chromium=$(sed -n 's/.*"version":"\([^"]*\)".*/\1/p' "$out/raw/wasm.jsonl" | head -1)"
+  echo "python=$("$py" -c 'import sys; print(sys.version.split()[0])')"
+  echo "scipy=$("$py" -c 'import scipy; print(scipy.__version__)')"
+  echo "numpy=$("$py" -c 'import numpy; print(numpy.__version__)')"
+  echo "node=$(node --version)"
+  echo "date=$(date -u +%Y-%m-%dT%H:%MZ)"
+} >"$out/raw/machine.txt"
+
+step "report"
+"$py" - "$out" "$quick" <<'PY'
+import glob, json, math, os, re, sys
+
+out, quick = sys.argv[1], sys.argv[2] == "1"
+raw = os.path.join(out, "raw")
+
+def jsonl(name):
+    with open(os.path.join(raw, name)) as f:
+        return [json.loads(l) for l in f if l.strip().startswith("{")]
+
+def label_of(n, case):
+    return "paper" if n in (20, 30) else str(n)
+
+# native medians (criterion estimates, ns) and iterations/params
+native = {}
+for est in glob.glob(os.path.join(out, "criterion", "*", "*", "new", "estimates.json")):
+    parts = est.split(os.sep)
+    group, label = parts[-4], parts[-3]
+    with open(est) as f:
+        native[(group, label)] = json.load(f)["median"]["point_estimate"] / 1e6  # ms
+nfit = {}
+for r in jsonl("native.jsonl"):
+    nfit[(r["case"], label_of(r["n"], r["case"]))] = r
+wasm, memory = {}, None
+for r in jsonl("wasm.jsonl"):
+    if r["case"] == "memory":
+        memory = r
+    elif r["case"] != "browser":
+        wasm[(r["case"], r["label"])] = r
+scipy = {}
+for r in jsonl("scipy.jsonl"):
+    scipy[(r["case"], r["method"], r["label"])] = r
+with open(os.path.join(raw, "rss.json")) as f:
+    rss = json.load(f)
+machine = dict(l.strip().split("=", 1) for l in open(os.path.join(raw, "machine.txt")) if "=" in l)
+load_before = open(os.path.join(raw, "load-before.txt")).read().strip()
+load_after = open(os.path.join(raw, "load-after.txt")).read().strip()
+
+labels = ["paper", "1000", "100000", "1000000"]
+labels = [l for l in labels if any(k[1] == l for k in native)]
+sizes_n = {"paper": "20/30", "1000": "10³", "100000": "10⁵", "1000000": "10⁶"}
+
+def ms(v):
+    if v is None:
+        return "–"
+    return f"{v:.3g}" if v < 100 else f"{v:.0f}"
+
+def ratio(a, b):
+    return None if a is None or b is None or b == 0 else a / b
+
+def fr(v, digits=2):
+    return "–" if v is None else (f"{v:.{digits}f}" if v < 10 else f"{v:.0f}")
+
+def maxdiff(a, b, sl):
+    return max(abs(x - y) for x, y in zip(a[sl], b[sl]))
+
+# rows: (title, native group, wasm case, scipy case, paper-cg native group, paper-cg wasm case)
+rows = [
+    ("parse (CSV text → samples)", "parse", "parse", "parse", None, None),
+    ("orthogonality, angles alone", "ortho_angles", None, "ortho_angles", "cg_angles", None),
+    ("orthogonality, angles + full comparison (default; the JS API)", "ortho_angles_cmp", "ortho_angles_cmp", None, "cg_angles_cmp", "cg_angles_cmp"),
+    ("orthogonality, full model", "ortho_full", "ortho_full", "ortho_full", None, None),
+    ("tilt (full orthogonality applied)", "tilt", "tilt", "tilt", "cg_tilt", "cg_tilt"),
+    ("apply a calibration (full + tilt)", "apply", "apply", None, None, None),
+]
+head = ("| case | N | native ms | wasm ms | wasm/native | scipy ms trf / lm | scipy/native | "
+        "paper-cg ms native / wasm | iterations lm / scipy nfev trf, lm / paper-cg | max Δ params vs scipy |")
+lines = [head, "|" + "---|" * 10]
+ratios_wasm, ratios_scipy = [], []
+for title, g, wc, sc, cg, cgw in rows:
+    for l in labels:
+        nat = native.get((g, l))
+        w = wasm.get((wc, l), {}).get("seconds") if wc else None
+        w = None if w is None else w * 1e3
+        st = scipy.get((sc, "trf" if sc != "parse" else "np.loadtxt", l)) if sc else None
+        sl = scipy.get((sc, "lm", l)) if sc and sc != "parse" else None
+        s_best = min([r["seconds"] * 1e3 for r in (st, sl) if r] or [None]) if sc else None
+        s_txt = "–"
+        if st and sl:
+            s_txt = f"{ms(st['seconds']*1e3)} / {ms(sl['seconds']*1e3)}"
+        elif st:
+            s_txt = f"{ms(st['seconds']*1e3)} (np.loadtxt)"
+        rw, rs = ratio(w, nat), ratio(s_best, nat)
+        if rw is not None and l != "paper":
+            ratios_wasm.append((g, l, rw))
+        if rs is not None and sc and sc != "parse":
+            ratios_scipy.append((g, l, rs))
+        cgn = native.get((cg, l)) if cg else None
+        cgw_ms = wasm.get((cgw, l), {}).get("seconds") if cgw else None
+        cg_txt = "–" if cg is None else f"{ms(cgn)} / {ms(None if cgw_ms is None else cgw_ms*1e3)}"
+        it = nfit.get((g, l), {}).get("iterations")
+        its = "–" if it is None else str(it)
+        if st and sl:
+            its += f" / {st['nfev']}, {sl['nfev']}"
+        if cg:
+            its += f" / {nfit.get((cg, l), {}).get('iterations', '–')}"
+        d = "–"
+        nf = nfit.get((g, l))
+        if nf and st and sl and sc != "parse":
+            if sc == "ortho_full":
+                da = max(maxdiff(nf["params"], r["params"], slice(0, 3)) for r in (st, sl))
+                dk = max(maxdiff(nf["params"], r["params"], slice(3, 5)) for r in (st, sl))
+                do = max(maxdiff(nf["params"], r["params"], slice(5, 8)) for r in (st, sl))
+                d = f"{da:.1e}°, k {dk:.1e}, o {do:.1e} nT"
+            else:
+                d = f"{max(maxdiff(nf['params'], r['params'], slice(0, None)) for r in (st, sl)):.1e}°"
+        lines.append(f"| {title} | {sizes_n[l]} | {ms(nat)} | {ms(w)} | {fr(rw)} | {s_txt} | {fr(rs, 0) if rs and rs >= 10 else fr(rs)} | {cg_txt} | {its} | {d} |")
+
+# goals
+top = labels[-1]
+goals = []
+def goal(name, ok, detail):
+    goals.append((name, "–" if ok is None else ("PASS" if ok else "FAIL"), detail))
+full6 = native.get(("ortho_full", "1000000"))
+goal("10⁶-sample full-model fit ≤ 150 ms native", None if full6 is None else full6 <= 150,
+     "not measured (--quick: N ≤ 10⁵)" if full6 is None else f"{full6:.0f} ms")
+big = [r for r in ratios_wasm if r[1] == top]
+worst = max(big, key=lambda r: r[2]) if big else None
+goal(f"wasm within 1.6× of native (every case, N = {sizes_n[top]})", None if not big else all(r[2] <= 1.6 for r in big),
+     "–" if not big else "; ".join(f"{g} {r:.2f}×" for g, _, r in big))
+bigs = [r for r in ratios_scipy if r[1] == top]
+goal(f"≥ 20× faster than scipy (faster of trf/lm, N = {sizes_n[top]})", None if not bigs else all(r[2] >= 20 for r in bigs),
+     "–" if not bigs else "; ".join(f"{g} {r:.0f}×" for g, _, r in bigs))
+p6 = wasm.get(("parse", "1000000"))
+goal("parsing a 10⁶-line CSV ≤ 1 s in wasm", None if p6 is None else p6["seconds"] <= 1.0,
+     "not measured (--quick)" if p6 is None else f"{p6['seconds']*1e3:.0f} ms (first, cold call in a fresh page: {memory['parseSeconds']*1e3:.0f} ms)" if memory and memory["n"] == 1000000 else f"{p6['seconds']*1e3:.0f} ms")
+n_mem = rss["n"]
+budget = 4 * 24 * n_mem / 1e6  # MB, 4× the raw samples (3 × f64 each)
+goal(f"native peak RSS ≤ 4× raw samples (fit-ortho --model full, N = {sizes_n[str(n_mem)]}, budget {budget:.1f} MB)",
+     rss["max_rss_kb"] * 1024 / 1e6 <= budget, f"{rss['max_rss_kb']*1024/1e6:.1f} MB (whole process: reading the file, parsing, fitting)")
+if memory:
+    heap = memory["jsHeapPeakBytes"] / 1e6
+    wmem = memory["wasmMemoryBytes"] / 1e6
+    grow = memory["rendererPeakRssGrowthBytes"] / 1e6
+    budget_w = 4 * 24 * memory["n"] / 1e6
+    goal(f"page peak memory ≤ 4× raw samples (parse + full fit, N = {sizes_n[memory['label']]}, budget {budget_w:.1f} MB)",
+         heap + wmem <= budget_w,
+         f"JS heap {heap:.1f} MB + wasm memory {wmem:.1f} MB = {heap + wmem:.1f} MB; renderer peak RSS grew {grow:.1f} MB "
+         f"(also counts the typed arrays outside the JS heap)")
+
+g_lines = ["| goal | result | measured |", "|---|---|---|"] + [f"| {a} | {b} | {c} |" for a, b, c in goals]
+mach = (f"Machine: {machine.get('nproc')} cores ({machine.get('cpu')}); {machine.get('rustc')}; "
+        f"Chromium {machine.get('chromium')}; Python {machine.get('python')}, scipy {machine.get('scipy')}, "
+        f"numpy {machine.get('numpy')}; Node {machine.get('node')}; {machine.get('date')}"
+        f"{' (--quick)' if quick else ''}.")
+running = ("What was running: " + load_before.splitlines()[0] + "; " + load_after.splitlines()[0] +
+           ". Top processes before the run (%CPU, pid, name): " +
+           ", ".join(" ".join(l.split()) for l in load_before.splitlines()[1:4]) + ".")
+prof = open("Cargo.toml").read().split("[profile.release]", 1)[-1].split("\n[", 1)[0]
+opt = re.search(r"opt-level\s*=\s*(\S+)", prof)
+notes = (f"Native: criterion medians (the bench profile = release: opt-level {opt.group(1) if opt else '?'}, LTO). wasm: medians of batches in "
+         "headless Chromium, main thread, through the JS API (its results include the chart series and the "
+         "JS conversion; its angles fit always runs the full-model comparison, so it is set against the native "
+         "default). scipy: least_squares with its default 2-point finite-difference Jacobian, vectorised numpy, "
+         "median of k runs; nfev as scipy reports it (trf does not count the Jacobian's evaluations). "
+         "Iterations: fluxcal's accepted LM steps. Δ params: the largest difference between fluxcal's and scipy's "
+         "(trf and lm) estimates.")
+md = "\n".join([mach, "", running, "", *lines, "", *g_lines, "", notes, ""])
+print("\n" + md)
+with open(os.path.join(out, "results.md"), "w") as f:
+    f.write("# fluxcal benchmarks (scripts/bench.sh)\n\n" + md)
+if not quick:
+    doc = "docs/benchmarks.md"
+    begin, end = "<!-- bench.sh: begin -->", "<!-- bench.sh: end -->"
+    text = open(doc).read() if os.path.exists(doc) else f"# Benchmarks\n\n`bash scripts/bench.sh` writes the table below.\n\n{begin}\n{end}\n"
+    if begin not in text:
+        text += f"\n{begin}\n{end}\n"
+    pre, rest = text.split(begin, 1)
+    post = rest.split(end, 1)[1] if end in rest else ""
+    with open(doc, "w") as f:
+        f.write(pre + begin + "\n" + md + end + post)
+    print(f"wrote {out}/results.md and {doc}")
+else:
+    print(f"wrote {out}/results.md (--quick leaves docs/benchmarks.md alone)")
+PY
