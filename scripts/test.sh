@@ -12,6 +12,7 @@
 #   6 scripts/build-wasm.sh --check               (if pkg/ exists)
 #   7 node tests/node-smoke.mjs                   (if it exists)
 #   8 npm test                                    (if package.json has a test script)
+#   9 scripts/bench.sh --quick                    (the benchmarks kept working; no timing asserted)
 # Ends with a one-line summary.
 set -euo pipefail
 
@@ -87,11 +88,14 @@ if [[ -f tests/node-smoke.mjs ]]; then
 else
   skip "node tests/node-smoke.mjs" "tests/node-smoke.mjs does not exist"
 fi
+step "node tests/corpus-wasm.mjs (the bad-input corpus through the wasm API)" node tests/corpus-wasm.mjs
 if has_npm_test; then
   step "npm test" npm test
 else
   skip "npm test" "no top-level package.json with a \"test\" script"
 fi
+# The benchmarks in their quick mode: not timed assertions, only kept working (N ≤ 10⁵).
+step "scripts/bench.sh --quick" bash scripts/bench.sh --quick
 
 echo
 echo "test.sh: OK: $PASSED passed, $SKIPPED skipped in $((SECONDS - T0))s (route=$WASM_ROUTE; step times ${TIMES[*]})"
