@@ -373,6 +373,43 @@ impl CalibrationDocument {
         Ok(h)
     }
 
+    /// Apply the document to raw component columns (nT): `[x, y, z, |B|]` corrected, through
+    /// the combined matrix in one pass, without building vectors (what the JS API returns).
+    ///
+    /// # Errors
+    /// [`FitError::BadOption`] for columns of different lengths; as [`CalibrationDocument::apply`].
+    pub fn apply_to_columns(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        z: &[f64],
+    ) -> Result<[Vec<f64>; 4], FitError> {
+        if x.len() != y.len() || x.len() != z.len() {
+            return Err(FitError::BadOption(format!(
+                "the x, y and z columns differ in length ({}, {}, {})",
+                x.len(),
+                y.len(),
+                z.len()
+            )));
+        }
+        let (c, o) = self.combined_correction()?;
+        let n = x.len();
+        let mut out = [
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        ];
+        for i in 0..n {
+            let b = c * (Vector3::new(x[i], y[i], z[i]) - o);
+            out[0].push(b.x);
+            out[1].push(b.y);
+            out[2].push(b.z);
+            out[3].push(b.norm());
+        }
+        Ok(out)
+    }
+
     /// Apply the document to raw readings (nT): orthogonality first, then tilt.
     ///
     /// # Errors

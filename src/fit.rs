@@ -236,69 +236,76 @@ pub(crate) fn pass<M: SpreadModel>(
     x: &[f64],
 ) -> Result<Pass, FitError> {
     let n = model.n_params();
-    let p = n + usize::from(level == Level::Free);
-    // The width as a constant, so that the inner loops unroll and lose their bounds checks.
-    match p {
-        1 => pass_p::<M, 1>(model, samples, level, x),
-        2 => pass_p::<M, 2>(model, samples, level, x),
-        3 => pass_p::<M, 3>(model, samples, level, x),
-        4 => pass_p::<M, 4>(model, samples, level, x),
-        5 => pass_p::<M, 5>(model, samples, level, x),
-        6 => pass_p::<M, 6>(model, samples, level, x),
-        7 => pass_p::<M, 7>(model, samples, level, x),
-        8 => pass_p::<M, 8>(model, samples, level, x),
-        9 => pass_p::<M, 9>(model, samples, level, x),
-        10 => pass_p::<M, 10>(model, samples, level, x),
-        _ => Err(FitError::BadOption(format!(
-            "{p} parameters are more than the solver takes"
-        ))),
+    let free = level == Level::Free;
+    // The model's width as a constant, so that the inner loops unroll and lose their bounds
+    // checks; the level's column (all −1) is summed apart.
+    macro_rules! dispatch {
+        ($($k:literal)*) => {
+            match (n, free) {
+                $(($k, true) => pass_p::<M, $k, true>(model, samples, level, x),
+                  ($k, false) => pass_p::<M, $k, false>(model, samples, level, x),)*
+                _ => Err(FitError::BadOption(format!(
+                    "{n} parameters are more than the solver takes"
+                ))),
+            }
+        };
     }
+    dispatch!(1 2 3 4 5 6 7 8 9)
 }
 
-fn pass_p<M: SpreadModel, const P: usize>(
+fn pass_p<M: SpreadModel, const N: usize, const FREE: bool>(
     model: &M,
     samples: &[Vector3<f64>],
     level: Level,
     x: &[f64],
 ) -> Result<Pass, FitError> {
-    let n = model.n_params();
     let c = match level {
-        Level::Free => x[n],
+        Level::Free => x[N],
         Level::Fixed(c) => c,
     };
-    let at = model.at(&x[..n])?;
-    let mut jtj = [[0.0; P]; P];
-    let mut jtr = [0.0; P];
-    let mut g = [0.0; P];
-    if n < P {
-        g[n] = -1.0;
-    }
+    let at = model.at(&x[..N])?;
+    let mut jtj = [[0.0; N]; N];
+    let mut jtr = [0.0; N];
+    let mut sum_g = [0.0; N];
+    let mut g = [0.0; N];
     let (mut ssr, mut sum_r) = (0.0, 0.0);
     for s in samples {
-        let r = model.eval(&at, s, Some(&mut g[..n])) - c;
+        let r = model.eval(&at, s, Some(&mut g)) - c;
         ssr += r * r;
         sum_r += r;
-        for a in 0..P {
+        for a in 0..N {
             let ga = g[a];
             jtr[a] += ga * r;
-            for b in a..P {
+            if FREE {
+                sum_g[a] += ga;
+            }
+            for b in a..N {
                 jtj[a][b] += ga * g[b];
             }
         }
     }
     let mut out = Pass {
-        p: P,
+        p: N + usize::from(FREE),
         jtj: [[0.0; MAX_PARAMS]; MAX_PARAMS],
         jtr: [0.0; MAX_PARAMS],
         ssr,
         variance: 0.0,
     };
-    out.jtr[..P].copy_from_slice(&jtr);
+    out.jtr[..N].copy_from_slice(&jtr);
     for (a, row) in jtj.iter().enumerate() {
         for (b, &v) in row.iter().enumerate().skip(a) {
             out.jtj[a][b] = v;
             out.jtj[b][a] = v;
         }
+    }
+    if FREE {
+        // The level's Jacobian column is −1 for every sample.
+        for (a, &sg) in sum_g.iter().enumerate() {
+            out.jtj[a][N] = -sg;
+            out.jtj[N][a] = -sg;
+        }
+        out.jtj[N][N] = samples.len() as f64;
+        out.jtr[N] = -sum_r;
     }
     let count = samples.len().max(1) as f64;
     let mean_r = sum_r / count;

@@ -105,6 +105,45 @@ pub fn largest_azimuth_gap_deg(azimuths: &[f64]) -> (f64, f64, f64) {
     best
 }
 
+/// [`largest_azimuth_gap_deg`] of the samples' horizontal directions, without an `atan2`
+/// per sample: the bins are taken over the diamond angle (monotonic in the azimuth), and only
+/// each bin's two extreme samples are turned into degrees. Exact for any gap wider than a bin
+/// (under 0.6°), which is all the full-turn check needs.
+fn largest_gap_of(b: &[Vector3<f64>]) -> (f64, f64, f64) {
+    const BINS: usize = 1024;
+    let diamond = |x: f64, y: f64| {
+        let p = y / (x.abs() + y.abs());
+        if x < 0.0 {
+            2.0 - p
+        } else if y < 0.0 {
+            4.0 + p
+        } else {
+            p
+        }
+    };
+    let mut lo = [(f64::INFINITY, 0usize); BINS];
+    let mut hi = [(f64::NEG_INFINITY, 0usize); BINS];
+    for (i, v) in b.iter().enumerate() {
+        let d = diamond(v.x, v.y);
+        if !d.is_finite() {
+            continue;
+        }
+        let k = ((d / 4.0 * BINS as f64) as usize).min(BINS - 1);
+        if d < lo[k].0 {
+            lo[k] = (d, i);
+        }
+        if d > hi[k].0 {
+            hi[k] = (d, i);
+        }
+    }
+    let extremes: Vec<f64> = (0..BINS)
+        .filter(|&k| lo[k].0 <= hi[k].0)
+        .flat_map(|k| [lo[k].1, hi[k].1])
+        .map(|i| b[i].y.atan2(b[i].x).to_degrees().rem_euclid(360.0))
+        .collect();
+    largest_azimuth_gap_deg(&extremes)
+}
+
 /// Bz after the tilt correction, as a function of (θ, φ) in radians: a [`SpreadModel`].
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct VerticalModel;
@@ -179,6 +218,22 @@ mod tests {
         };
         let p = t.correction_matrix() * t.sensor_matrix();
         assert!((p - Matrix3::identity()).norm() < 1e-15);
+    }
+
+    #[test]
+    fn the_gap_of_samples_is_the_gap_of_their_azimuths() {
+        let b: Vec<Vector3<f64>> = (0..500)
+            .map(|i| {
+                let a = (i as f64 * 0.61803).fract() * 250.0 + 40.0; // 40..290 deg
+                Vector3::new(a.to_radians().cos(), a.to_radians().sin(), 0.3) * 3e4
+            })
+            .collect();
+        let exact = largest_azimuth_gap_deg(&azimuths_deg(&b));
+        let fast = largest_gap_of(&b);
+        assert!(
+            (exact.0 - fast.0).abs() < 1e-9 && (exact.1 - fast.1).abs() < 1e-9,
+            "{exact:?} {fast:?}"
+        );
     }
 
     #[test]
@@ -286,7 +341,7 @@ fn check_turn(b: &[Vector3<f64>], options: &TiltOptions) -> Result<(), FitError>
             limit_deg: options.max_tilt_deg,
         });
     }
-    let (gap, from, to) = largest_azimuth_gap_deg(&azimuths_deg(b));
+    let (gap, from, to) = largest_gap_of(b);
     if gap > options.max_azimuth_gap_deg {
         return Err(FitError::IncompleteTurn {
             gap_deg: gap,

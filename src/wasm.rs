@@ -624,11 +624,13 @@ pub fn apply_calibration(
     y: &[f64],
     z: &[f64],
 ) -> Result<Object, JsError> {
-    let doc = document_from_js(doc)?;
-    let b = doc.apply(&samples(x, y, z)?).map_err(err)?;
+    let [cx, cy, cz, total] = document_from_js(doc)?
+        .apply_to_columns(x, y, z)
+        .map_err(err)?;
     let obj = Object::new();
-    set_columns(&obj, "", &b)?;
-    let total: Vec<f64> = b.iter().map(|v| v.norm()).collect();
+    set(&obj, "x", &f64_array(&cx))?;
+    set(&obj, "y", &f64_array(&cy))?;
+    set(&obj, "z", &f64_array(&cz))?;
     set(&obj, "total", &f64_array(&total))?;
     Ok(obj)
 }

@@ -411,6 +411,12 @@ pub fn document_round_trip() {
     for (raw, a) in paper::table2().iter().zip(&applied) {
         assert!((c * (raw - o) - a).norm() < 1e-9);
     }
+    let [x, y, z] = fluxcal::columns_from_vectors(&paper::table2());
+    let [cx, cy, cz, total] = back.apply_to_columns(&x, &y, &z).unwrap();
+    for (i, a) in applied.iter().enumerate() {
+        assert!((Vector3::new(cx[i], cy[i], cz[i]) - a).norm() < 1e-9);
+        assert!((total[i] - a.norm()).abs() < 1e-9);
+    }
     let header = back.c_header().unwrap();
     assert!(header.contains("static const double FLUXCAL_MATRIX[3][3] = {"));
     assert!(header.contains(&format!("{:.17e}", c[(0, 0)])));
