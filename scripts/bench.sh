@@ -267,9 +267,9 @@ running = ("What was running: " + load_before.splitlines()[0] + "; " + load_afte
 prof = open("Cargo.toml").read().split("[profile.release]", 1)[-1].split("\n[", 1)[0]
 opt = re.search(r"opt-level\s*=\s*(\S+)", prof)
 notes = (f"Native: criterion medians (the bench profile = release: opt-level {opt.group(1) if opt else '?'}, LTO). wasm: medians of batches in "
-         "headless Chromium, main thread, through the JS API (its results include the chart series and the "
-         "JS conversion; its angles fit always runs the full-model comparison, so it is set against the native "
-         "default). scipy: least_squares with its default 2-point finite-difference Jacobian, vectorised numpy, "
+         "headless Chromium, main thread, through the JS API with series: false (the fit alone, its result "
+         "converted to JS; the angles fit always runs the full-model comparison, so it is set against the native "
+         "default; apply returns four new Float64Arrays). scipy: least_squares with its default 2-point finite-difference Jacobian, vectorised numpy, "
          "median of k runs; nfev as scipy reports it (trf does not count the Jacobian's evaluations). "
          "Iterations: fluxcal's accepted LM steps. Δ params: the largest difference between fluxcal's and scipy's "
          "(trf and lm) estimates.")
