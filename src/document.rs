@@ -384,14 +384,7 @@ impl CalibrationDocument {
         y: &[f64],
         z: &[f64],
     ) -> Result<[Vec<f64>; 4], FitError> {
-        if x.len() != y.len() || x.len() != z.len() {
-            return Err(FitError::BadOption(format!(
-                "the x, y and z columns differ in length ({}, {}, {})",
-                x.len(),
-                y.len(),
-                z.len()
-            )));
-        }
+        crate::check_column_lengths(x, y, z)?;
         let (c, o) = self.combined_correction()?;
         let n = x.len();
         let mut out = [

@@ -79,6 +79,16 @@ pub fn vectors_from_columns(
     y: &[f64],
     z: &[f64],
 ) -> Result<Vec<Vector3<f64>>, FitError> {
+    check_column_lengths(x, y, z)?;
+    Ok(x.iter()
+        .zip(y)
+        .zip(z)
+        .map(|((x, y), z)| Vector3::new(*x, *y, *z))
+        .collect())
+}
+
+/// Refuse component columns of different lengths.
+pub(crate) fn check_column_lengths(x: &[f64], y: &[f64], z: &[f64]) -> Result<(), FitError> {
     if x.len() != y.len() || x.len() != z.len() {
         return Err(FitError::BadOption(format!(
             "the x, y and z columns differ in length ({}, {}, {})",
@@ -87,11 +97,7 @@ pub fn vectors_from_columns(
             z.len()
         )));
     }
-    Ok(x.iter()
-        .zip(y)
-        .zip(z)
-        .map(|((x, y), z)| Vector3::new(*x, *y, *z))
-        .collect())
+    Ok(())
 }
 
 /// Split vectors into three component columns (nT).

@@ -142,10 +142,15 @@ fn js_api_fits_the_paper_tables() {
         &array(&t2, "z"),
     )
     .unwrap();
-    assert_eq!(
+    // One combined matrix against the two steps in turn: equal to rounding.
+    let (applied_z, fitted_z) = (
         array(&applied, "z"),
-        array(&get(&both, "tilt"), "correctedZ")
+        array(&get(&both, "tilt"), "correctedZ"),
     );
+    assert_eq!(applied_z.len(), fitted_z.len());
+    for (a, b) in applied_z.iter().zip(&fitted_z) {
+        assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+    }
 }
 
 #[wasm_bindgen_test]

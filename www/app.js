@@ -425,13 +425,10 @@ async function renderCharts() {
   const { ortho: o, tilt: t } = res;
   const fig = (id, show) => { $(id).closest('figure').hidden = !show; };
   fig('chart-magnitude', !!o);
-  fig('chart-histogram', !!o);
   fig('chart-bz', !!t);
-  const steps = [];
-  if (o) {
-    steps.push(() => charts.magnitudeChart($('chart-magnitude'), o.magnitudeBeforeNt, o.magnitudeAfterNt));
-    steps.push(() => charts.histogramChart($('chart-histogram'), o.residualNt, t ? t.residualNt : []));
-  }
+  // A result holds at least one step, so the residual histogram always has something to show.
+  const steps = [() => charts.histogramChart($('chart-histogram'), o ? o.residualNt : [], t ? t.residualNt : [])];
+  if (o) steps.push(() => charts.magnitudeChart($('chart-magnitude'), o.magnitudeBeforeNt, o.magnitudeAfterNt));
   if (t) steps.push(() => charts.bzChart($('chart-bz'), t.azimuthDeg, t.bzBeforeNt, t.bzAfterNt));
   steps.push(renderTrace, renderComponents);
   for (const f of steps) {
