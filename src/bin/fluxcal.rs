@@ -554,6 +554,17 @@ fn print_tilt(fit: &TiltFit) {
     }
 }
 
+/// One row of the demo's side-by-side table: a name, then the paper's, fluxcal's, its 1σ and paper-cg's.
+fn row(
+    name: &str,
+    paper: impl std::fmt::Display,
+    ours: impl std::fmt::Display,
+    sigma: impl std::fmt::Display,
+    cg: impl std::fmt::Display,
+) {
+    println!("  {name:<14}{paper:>12}{ours:>14}{sigma:>10}{cg:>14}");
+}
+
 fn demo() -> Result<(), Failure> {
     let t1 = paper::table1();
     let t2 = paper::table2();
@@ -573,10 +584,7 @@ fn demo() -> Result<(), Failure> {
         "Orthogonality, angles model, Table 1 ({} attitudes)",
         t1.len()
     );
-    println!(
-        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
-        "", "paper", "fluxcal lm", "±1σ", "paper-cg"
-    );
+    row("", "paper", "fluxcal lm", "±1σ", "paper-cg");
     for (name, p, a, e, c) in [
         (
             "alpha_deg",
@@ -600,28 +608,35 @@ fn demo() -> Result<(), Failure> {
             cg.model.gamma_deg,
         ),
     ] {
-        println!("  {name:<14}{p:>12.4}{a:>14.5}{e:>10.4}{c:>14.5}");
+        row(
+            name,
+            format!("{p:.4}"),
+            format!("{a:.5}"),
+            format!("{e:.4}"),
+            format!("{c:.5}"),
+        );
     }
     let b = &lm.report.before;
-    println!(
-        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+    row(
         "|B| std nT",
         format!("{:.1}->{:.1}", b.std_nt, paper_after.std_nt),
         format!("{:.1}->{:.1}", b.std_nt, lm.report.after.std_nt),
         "",
-        format!("{:.1}", cg.report.after.std_nt)
+        format!("{:.1}", cg.report.after.std_nt),
     );
-    println!(
-        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+    row(
         "|B| ptp nT",
         format!("{:.1}->{:.1}", b.ptp_nt, paper_after.ptp_nt),
         format!("{:.1}->{:.1}", b.ptp_nt, lm.report.after.ptp_nt),
         "",
-        format!("{:.1}", cg.report.after.ptp_nt)
+        format!("{:.1}", cg.report.after.ptp_nt),
     );
-    println!(
-        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
-        "iterations", "-", lm.report.iterations, "", cg.report.iterations
+    row(
+        "iterations",
+        "-",
+        lm.report.iterations,
+        "",
+        cg.report.iterations,
     );
 
     let tilt_lm = fit_tilt(
@@ -647,45 +662,41 @@ fn demo() -> Result<(), Failure> {
         "\nTilt, Table 2 ({} samples of one level turn), after the orthogonality correction",
         t2.len()
     );
-    println!(
-        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
-        "", "paper", "fluxcal lm", "±1σ", "paper-cg"
-    );
-    println!(
-        "  {:<14}{:>12.4}{:>14.5}{:>10.5}{:>14.5}",
+    row("", "paper", "fluxcal lm", "±1σ", "paper-cg");
+    row(
         "theta_deg",
-        paper::PAPER_TILT.theta_deg,
-        tilt_lm.angles.theta_deg,
-        tilt_lm.std_err.theta_deg,
-        tilt_cg.angles.theta_deg
+        format!("{:.4}", paper::PAPER_TILT.theta_deg),
+        format!("{:.5}", tilt_lm.angles.theta_deg),
+        format!("{:.5}", tilt_lm.std_err.theta_deg),
+        format!("{:.5}", tilt_cg.angles.theta_deg),
     );
-    println!(
-        "  {:<14}{:>12.4}{:>14.5}{:>10.5}{:>14.5}",
+    row(
         "phi_deg",
-        paper::PAPER_TILT.phi_deg,
-        tilt_lm.angles.phi_deg,
-        tilt_lm.std_err.phi_deg,
-        tilt_cg.angles.phi_deg
+        format!("{:.4}", paper::PAPER_TILT.phi_deg),
+        format!("{:.5}", tilt_lm.angles.phi_deg),
+        format!("{:.5}", tilt_lm.std_err.phi_deg),
+        format!("{:.5}", tilt_cg.angles.phi_deg),
     );
-    println!(
-        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+    row(
         "Bz std nT",
         format!("{:.1}->{:.1}", tb.std_nt, paper_tilt_after.std_nt),
         format!("{:.1}->{:.2}", tb.std_nt, tilt_lm.report.after.std_nt),
         "",
-        format!("{:.2}", tilt_cg.report.after.std_nt)
+        format!("{:.2}", tilt_cg.report.after.std_nt),
     );
-    println!(
-        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
+    row(
         "Bz ptp nT",
         format!("{:.0}->{:.1}", tb.ptp_nt, paper_tilt_after.ptp_nt),
         format!("{:.0}->{:.2}", tb.ptp_nt, tilt_lm.report.after.ptp_nt),
         "",
-        format!("{:.2}", tilt_cg.report.after.ptp_nt)
+        format!("{:.2}", tilt_cg.report.after.ptp_nt),
     );
-    println!(
-        "  {:<14}{:>12}{:>14}{:>10}{:>14}",
-        "iterations", "-", tilt_lm.report.iterations, "", tilt_cg.report.iterations
+    row(
+        "iterations",
+        "-",
+        tilt_lm.report.iterations,
+        "",
+        tilt_cg.report.iterations,
     );
     println!("  The paper's (theta, phi) leave {:.0} nT peak to peak in Bz; the minimum of its own eq. (3) lies at ({:.4}, {:.4}) deg.", paper_tilt_after.ptp_nt, tilt_lm.angles.theta_deg, tilt_lm.angles.phi_deg);
 
