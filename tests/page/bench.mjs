@@ -11,8 +11,7 @@
 // fresh page: the JS heap (performance.memory, precise), the wasm linear memory (it only
 // grows, so its last size is its peak) and the renderer process's peak RSS (VmHWM) growth.
 // CHROMIUM=/path/to/chromium overrides /usr/bin/chromium. Exits 1 if anything cannot run.
-import { chromium } from 'playwright-core';
-import { spawn } from 'node:child_process';
+import { startServer, launchChromium } from './harness.mjs';
 import { readFile } from 'node:fs/promises';
 import { existsSync, readFileSync, readdirSync } from 'node:fs';
 import path from 'node:path';
@@ -29,20 +28,6 @@ const maxN = Number(opt('--max-n', 1e6));
 const fixedRuns = Number(opt('--runs', 0));
 const T = 600000;
 
-function startServer() {
-  return new Promise((resolve, reject) => {
-    const proc = spawn(process.execPath, [path.join(root, 'scripts', 'serve.mjs'), '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
-    let out = '';
-    const timer = setTimeout(() => reject(new Error(`serve.mjs printed no URL: ${out}`)), 10000);
-    proc.stdout.on('data', (d) => {
-      out += d;
-      const m = /fluxcal page: (http:\/\/127\.0\.0\.1:\d+\/)/.exec(out);
-      if (m) { clearTimeout(timer); resolve({ proc, url: m[1] }); }
-    });
-    proc.stderr.on('data', (d) => { out += d; });
-    proc.on('exit', (code) => reject(new Error(`serve.mjs exited with ${code}: ${out}`)));
-  });
-}
 
 /** Peak RSS (VmHWM, bytes) of each renderer process under the browser. */
 function renderers(browserPid) {
@@ -74,16 +59,12 @@ function renderers(browserPid) {
 const sizes = [['paper', 'paper_table1.csv', 'paper_table2.csv']];
 for (const n of [1000, 100000, 1000000]) if (n <= maxN) sizes.push([String(n), `attitudes-${n}.csv`, `level-turn-${n}.csv`]);
 
-const server = await startServer();
+const server = await startServer(root);
 const origin = new URL(server.url).origin;
 let browser;
 let status = 0;
 try {
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-      '--no-first-run', '--disable-sync', '--disable-dev-shm-usage', '--enable-precise-memory-info'],
-  });
+  browser = await launchChromium(['--enable-precise-memory-info']);
   const browserPid = process.pid; // Chromium is a child of this process, its renderers grandchildren
   console.log(JSON.stringify({ case: 'browser', version: browser.version() }));
 

@@ -12,8 +12,8 @@
 // cap), tests/page/serial.mjs (a fake port at 10 000 lines/s and its faults) and
 // tests/page/bad-inputs.mjs (tests/corpus/bad/cases.tsv through the file inputs), each given the
 // helpers here.
-import { chromium } from 'playwright-core';
-import { spawn, execFileSync } from 'node:child_process';
+import { startServer, launchChromium } from './harness.mjs';
+import { execFileSync } from 'node:child_process';
 import { readFile, writeFile, mkdir, readdir } from 'node:fs/promises';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
@@ -47,28 +47,10 @@ async function test(name, fn) {
 
 // ------------------------------------------------------------------ server and browser
 
-function startServer() {
-  return new Promise((resolve, reject) => {
-    const proc = spawn(process.execPath, [path.join(root, 'scripts', 'serve.mjs'), '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
-    let out = '';
-    const timer = setTimeout(() => reject(new Error(`serve.mjs printed no URL: ${out}`)), 10000);
-    proc.stdout.on('data', (d) => {
-      out += d;
-      const m = /fluxcal page: (http:\/\/127\.0\.0\.1:\d+\/)/.exec(out);
-      if (m) { clearTimeout(timer); resolve({ proc, url: m[1] }); }
-    });
-    proc.stderr.on('data', (d) => { out += d; });
-    proc.on('exit', (code) => reject(new Error(`serve.mjs exited with ${code}: ${out}`)));
-  });
-}
 
-const server = await startServer();
+const server = await startServer(root);
 const origin = new URL(server.url).origin;
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-    '--no-first-run', '--disable-sync', '--disable-dev-shm-usage'],
-});
+const browser = await launchChromium();
 
 const localUrl = (u) => u.startsWith(origin + '/') || u.startsWith('file:') || u.startsWith('data:') || u.startsWith('blob:');
 
