@@ -94,6 +94,10 @@ pub struct OrthogonalityOptions {
     pub drift_warning_nt: f64,
     /// … and by more than this many of its standard errors; default 5.
     pub drift_warning_sigmas: f64,
+    /// Temperature terms fitted without a reference series, on a temperature that follows the
+    /// time this closely (|Pearson r|), are warned about: they cannot be told from a drift of
+    /// the field; default 0.9.
+    pub max_temperature_time_correlation: f64,
     /// LM tolerances.
     pub lm: LmSettings,
     /// Settings of the paper's CG method.
@@ -127,6 +131,7 @@ impl Default for OrthogonalityOptions {
             drift_order: 0,
             drift_warning_nt: 1.0,
             drift_warning_sigmas: 5.0,
+            max_temperature_time_correlation: 0.9,
             lm: LmSettings::default(),
             paper_cg: PaperCgOptions::default(),
         }
@@ -343,6 +348,7 @@ fn session_level(
             "give a reference field (one number) or a reference series, not both".into(),
         ));
     }
+    let (mut time_mid_s, mut time_half_s) = (0.0, 0.0);
     let tau = match (session.time_s, options.drift_order) {
         (Some(t), d) if d > 0 => {
             check(t, "the time")?;
@@ -358,33 +364,36 @@ fn session_level(
                 ));
             }
             let mid = 0.5 * (hi + lo);
+            (time_mid_s, time_half_s) = (mid, half);
             t.iter().map(|x| (x - mid) / half).collect()
         }
         _ => Vec::new(),
     };
+    let series = |known: Vec<f64>, terms: usize, known_shift_nt: f64| LevelSeries {
+        known,
+        tau: tau.clone(),
+        terms,
+        time_mid_s,
+        time_half_s,
+        known_shift_nt,
+    };
     Ok(match (session.reference_nt, options.reference_mode) {
         (Some(f), ReferenceMode::Absolute) => {
             check(f, "the reference series")?;
-            Some(LevelSeries {
-                known: f.to_vec(),
-                tau,
-                terms: options.drift_order,
-            })
+            Some(series(f.to_vec(), options.drift_order, 0.0))
         }
         (Some(f), ReferenceMode::Variation) => {
             check(f, "the reference series")?;
             let mean = f.iter().sum::<f64>() / f.len().max(1) as f64;
-            Some(LevelSeries {
-                known: f.iter().map(|v| v - mean).collect(),
-                tau,
-                terms: 1 + options.drift_order,
-            })
+            Some(series(
+                f.iter().map(|v| v - mean).collect(),
+                1 + options.drift_order,
+                mean,
+            ))
         }
-        (None, _) if options.drift_order > 0 => Some(LevelSeries {
-            known: Vec::new(),
-            tau,
-            terms: 1 + options.drift_order,
-        }),
+        (None, _) if options.drift_order > 0 => {
+            Some(series(Vec::new(), 1 + options.drift_order, 0.0))
+        }
         (None, _) => None,
     })
 }
@@ -536,8 +545,8 @@ fn choose_model(
 }
 
 /// The RMS of each sample's |B| error when the model is fitted without its fold, nT. The
-/// held-out level is the training fit's field plus what a reference series knows of the sample
-/// (a drift polynomial is not extrapolated: its constant term is used).
+/// held-out level is the training fit's: its field, or its level series (a reference reading, a
+/// drift polynomial) at the held-out sample.
 fn held_out_rms(
     samples: &[Vector3<f64>],
     session: &Session<'_>,
@@ -558,15 +567,12 @@ fn held_out_rms(
             pick(session.reference_nt, &train),
             pick(session.temperature_c, &train),
         );
-        let fit = fit_in_session(
-            &s,
-            &Session {
-                time_s: t.as_deref(),
-                reference_nt: r.as_deref(),
-                temperature_c: temp.as_deref(),
-            },
-            options,
-        )?;
+        let train_session = Session {
+            time_s: t.as_deref(),
+            reference_nt: r.as_deref(),
+            temperature_c: temp.as_deref(),
+        };
+        let fit = fit_in_session(&s, &train_session, options)?;
         let test_samples: Vec<Vector3<f64>> = test.iter().map(|&i| samples[i]).collect();
         let t0 = fit.temperature.map_or(0.0, |t| t.t0_c);
         let dt = pick(session.temperature_c, &test)
@@ -577,17 +583,17 @@ fn held_out_rms(
             &test_samples,
             dt.as_deref(),
         )?;
-        let known_train_mean = session
-            .reference_nt
-            .map(|r| train.iter().map(|&i| r[i]).sum::<f64>() / train.len().max(1) as f64);
+        // The training fit's level at each held-out sample: its reference reading and its
+        // drift polynomial at its time (the folds interleave, so that is within the span).
+        let series = session_level(train.len(), &train_session, options)?;
         for (k, &i) in test.iter().enumerate() {
-            let level = match (session.reference_nt, options.reference_mode) {
-                (Some(r), ReferenceMode::Absolute) => r[i],
-                (Some(r), ReferenceMode::Variation) => {
-                    fit.level_terms.first().copied().unwrap_or(fit.field_nt) + r[i]
-                        - known_train_mean.unwrap_or(0.0)
-                }
-                (None, _) => fit.level_terms.first().copied().unwrap_or(fit.field_nt),
+            let level = match &series {
+                Some(s) => s.at_time(
+                    session.time_s.map(|t| t[i]),
+                    session.reference_nt.map(|r| r[i]),
+                    &fit.level_terms,
+                ),
+                None => fit.field_nt,
             };
             errors.push(m[k] - level);
         }
@@ -703,6 +709,9 @@ fn fit_in_session(
         }
         fit.residual_trend = drift;
     }
+    if let Some(w) = temperature_follows_time(&fit, session, options) {
+        fit.report.warnings.push(w);
+    }
     if let Some(series) = &series {
         fit.sample_levels_nt = Some(
             (0..samples.len())
@@ -711,6 +720,26 @@ fn fit_in_session(
         );
     }
     Ok(fit)
+}
+
+/// The warning for temperature terms fitted on a temperature that rose or fell with the time
+/// and no reference series: a drift of the field then looks like a temperature effect.
+fn temperature_follows_time(
+    fit: &OrthogonalityFit,
+    session: &Session<'_>,
+    options: &OrthogonalityOptions,
+) -> Option<String> {
+    let (time, temperature) = (session.time_s?, session.temperature_c?);
+    if fit.temperature.is_none() || session.reference_nt.is_some() {
+        return None;
+    }
+    let r = crate::stats::correlation(time, temperature)?;
+    (r.abs() > options.max_temperature_time_correlation).then(|| {
+        format!(
+            "the temperature {} steadily with time (correlation {r:+.2} over the session): its terms cannot be told apart from a drift of the field and may have taken it up; give a reference series (--reference-series FILE), or let the temperature rise and fall during the session",
+            if r > 0.0 { "rose" } else { "fell" }
+        )
+    })
 }
 
 /// The fitted level of sample `i`: the field for a constant level, the series' level else.

@@ -185,6 +185,12 @@ pub(crate) struct LevelSeries {
     pub tau: Vec<f64>,
     /// Polynomial terms fitted: 0 (the level is known), 1 (a constant), 2 (and a drift), …
     pub terms: usize,
+    /// The time at τ = 0 and the half-span (τ = (t − mid) / half), s; 0 without times.
+    pub time_mid_s: f64,
+    pub time_half_s: f64,
+    /// What was subtracted from the reference series to give `known` (its mean in variation
+    /// mode), nT.
+    pub known_shift_nt: f64,
 }
 
 impl LevelSeries {
@@ -200,20 +206,35 @@ impl LevelSeries {
         LevelSeries {
             known: pick(&self.known),
             tau: pick(&self.tau),
-            terms: self.terms,
+            ..*self
         }
+    }
+
+    /// The level at a sample this series was not built from (a held-out one), from its time
+    /// and its reading of the reference series, with the polynomial coefficients `c`.
+    pub(crate) fn at_time(&self, time_s: Option<f64>, reference_nt: Option<f64>, c: &[f64]) -> f64 {
+        let tau = match (time_s, self.time_half_s > 0.0) {
+            (Some(t), true) => (t - self.time_mid_s) / self.time_half_s,
+            _ => 0.0,
+        };
+        reference_nt.map_or(0.0, |r| r - self.known_shift_nt) + self.polynomial(tau, c)
     }
 
     /// The level of sample `i` with the polynomial coefficients `c`.
     pub(crate) fn at(&self, i: usize, c: &[f64]) -> f64 {
-        let mut level = self.known.get(i).copied().unwrap_or(0.0);
-        let t = self.tau.get(i).copied().unwrap_or(0.0);
+        self.known.get(i).copied().unwrap_or(0.0)
+            + self.polynomial(self.tau.get(i).copied().unwrap_or(0.0), c)
+    }
+
+    /// The fitted polynomial `Σ_k c_k τ^k` at the normalised time `tau`.
+    fn polynomial(&self, tau: f64, c: &[f64]) -> f64 {
+        let mut sum = 0.0;
         let mut pw = 1.0;
         for ck in c.iter().take(self.terms) {
-            level += ck * pw;
-            pw *= t;
+            sum += ck * pw;
+            pw *= tau;
         }
-        level
+        sum
     }
 }
 

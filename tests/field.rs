@@ -794,3 +794,99 @@ fn monte_carlo_standard_errors_of_temperature_terms_and_a_reference_series() {
         assert!((0.7..1.4).contains(&ratio), "{name}: {ratio}");
     }
 }
+
+#[test]
+fn model_auto_judges_a_drift_term_at_the_held_out_samples_times() {
+    use fluxcal::orthogonality::{fit_orthogonality_in_session, Session};
+    let (raw, time, _) = drifting_session();
+    let session = Session {
+        time_s: Some(&time),
+        ..Session::default()
+    };
+    let held_out_full = |drift_order: usize| {
+        let fit = fit_orthogonality_in_session(
+            &raw,
+            &session,
+            &OrthogonalityOptions {
+                model: OrthogonalityModelKind::Auto,
+                drift_order,
+                ..OrthogonalityOptions::default()
+            },
+        )
+        .unwrap();
+        let choice = fit.model_choice.unwrap();
+        assert_eq!(choice.chosen, "full", "{choice:?}");
+        choice
+            .compared
+            .iter()
+            .find(|c| c.model == "full")
+            .and_then(|c| c.held_out_rms_nt)
+            .unwrap()
+    };
+    let (plain, with_drift) = (held_out_full(0), held_out_full(3));
+    println!("held-out |B| error of the full model: {plain:.2} nT plain, {with_drift:.2} nT with a cubic drift");
+    // The drift polynomial is evaluated at each held-out sample's time, not replaced by its
+    // constant term (which left the whole drift in the held-out error).
+    assert!(with_drift < 0.4 * plain, "{with_drift} vs {plain}");
+    assert!(with_drift < 1.5, "{with_drift}");
+}
+
+#[test]
+fn temperature_terms_on_a_temperature_that_follows_the_time_are_warned_about() {
+    use fluxcal::orthogonality::{fit_orthogonality_in_session, Session};
+    let (raw, temp, _, _) = warming_session(2000);
+    let time: Vec<f64> = (0..raw.len()).map(|i| 2.0 * i as f64).collect();
+    let warns = |session: &Session<'_>| {
+        fit_orthogonality_in_session(&raw, session, &full())
+            .unwrap()
+            .report
+            .warnings
+            .into_iter()
+            .find(|w| w.contains("cannot be told apart from a drift"))
+    };
+    let w = warns(&Session {
+        time_s: Some(&time),
+        temperature_c: Some(&temp),
+        reference_nt: None,
+    })
+    .expect("a warning: the sensor warmed steadily through the session");
+    println!("{w}");
+    assert!(
+        w.starts_with("the temperature rose steadily with time (correlation +0.9"),
+        "{w}"
+    );
+    // A reference series tells a drift of the field from the sensor's temperature.
+    let f = SimulationOptions::default().field_nt;
+    let field = vec![Vector3::from(f).norm(); raw.len()];
+    assert!(warns(&Session {
+        time_s: Some(&time),
+        temperature_c: Some(&temp),
+        reference_nt: Some(&field),
+    })
+    .is_none());
+    // Without times nothing can be said; with a temperature that rises and falls, no warning.
+    assert!(warns(&Session {
+        temperature_c: Some(&temp),
+        ..Session::default()
+    })
+    .is_none());
+    let cycling: Vec<f64> = (0..raw.len())
+        .map(|i| 15.0 + 10.0 * (i as f64 / 150.0).sin())
+        .collect();
+    let fit = fit_orthogonality_in_session(
+        &raw,
+        &Session {
+            time_s: Some(&time),
+            temperature_c: Some(&cycling),
+            reference_nt: None,
+        },
+        &full(),
+    )
+    .unwrap();
+    assert!(fit.temperature.is_some());
+    assert!(!fit
+        .report
+        .warnings
+        .iter()
+        .any(|w| w.contains("cannot be told apart from a drift")));
+}
