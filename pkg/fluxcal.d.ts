@@ -76,6 +76,8 @@ export interface TableReaderLike {
 export interface SerialChunk extends Components {
     /** Leading time column where the lines had one, else NaN. */
     t: Float64Array;
+    /** The temperature key of key-value records (temp, temperature, temp_c, temp_k…), °C, else NaN. */
+    temperatureC: Float64Array;
     /** The unfinished last line: pass it back with the next chunk. */
     remainder: string;
     rejectedLines: RejectedLine[];
@@ -170,6 +172,8 @@ export interface OrthogonalityOptions {
     driftWarningNt?: number;
     /** … and beyond this many of its standard errors; default 5. */
     driftWarningSigmas?: number;
+    /** Temperature terms without a reference series on a temperature following the time beyond this |r| are warned about; default 0.9. */
+    maxTemperatureTimeCorrelation?: number;
     lm?: LmSettings;
     paperCg?: PaperCgOptions;
 }
@@ -473,6 +477,14 @@ export interface LiveEstimate {
     /** The field level, nT. */
     fieldNt: number;
     samples: number;
+    /** The parameters the estimate fits, by the names of `correlation.parameters`. */
+    parameters: string[];
+    /** 1σ from the moments (to first order the full fit's); null while not determined. */
+    stdErr: OrthogonalityStdErr | null;
+    /** σ of the level, nT; null while not determined. */
+    fieldStdErrNt: number | null;
+    /** RMS |B| residual about the level, nT; null while not determined. */
+    residualStdNt: number | null;
 }
 
 

@@ -38,6 +38,8 @@
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use crate::orthogonality::{OrthogonalityModel, OrthogonalityModelKind};
+use crate::sensor::OrthoParam;
+use crate::solver::ParamKind;
 
 /// The number of quadratic monomials, `φ = (x², y², z², 2xy, 2xz, 2yz, 2x, 2y, 2z, 1)`.
 const MONOMIALS: usize = 10;
@@ -219,6 +221,153 @@ impl QuadraticMoments {
             )
         };
         Ellipsoid::new(centre, shape, with_offsets)
+    }
+}
+
+/// The standard errors of a live estimate and the residual spread, from the moments alone.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct LiveStdErr {
+    /// Of α, β, γ, the gains and the offsets (zero for what the model does not fit: the gains
+    /// and offsets of the angles model, kz of the full model).
+    pub model: crate::orthogonality::OrthogonalityStdErr,
+    /// Of the level |B|, nT.
+    pub field_nt: f64,
+    /// The RMS |B| residual about the level, nT (`|B|² − F²` over `2F`, the algebraic residual
+    /// in field units).
+    pub residual_std_nt: f64,
+}
+
+/// The parameters a live estimate fits: α, β, γ, and for the full model (kz = 1) kx, ky and
+/// the offsets.
+fn live_parameters(full: bool) -> Vec<OrthoParam> {
+    let mut free = vec![OrthoParam::Alpha, OrthoParam::Beta, OrthoParam::Gamma];
+    if full {
+        free.extend([
+            OrthoParam::Gain(0),
+            OrthoParam::Gain(1),
+            OrthoParam::Offset(0),
+            OrthoParam::Offset(1),
+            OrthoParam::Offset(2),
+        ]);
+    }
+    free
+}
+
+/// The coefficients `p` (see the module's doc) of `|W·(u + d)|² − F²`, `u` a reading about the
+/// shift point, `d = shift − o`, `W` the model's correction: zero on the model's surface.
+fn quadric_of(
+    model: &OrthogonalityModel,
+    field_nt: f64,
+    shift: &Vector3<f64>,
+) -> Option<[f64; MONOMIALS]> {
+    let w = model.correction_matrix().ok()?;
+    let n = w.transpose() * w;
+    let d = shift - Vector3::from(model.offsets_nt);
+    let nd = n * d;
+    Some([
+        n[(0, 0)],
+        n[(1, 1)],
+        n[(2, 2)],
+        n[(0, 1)],
+        n[(0, 2)],
+        n[(1, 2)],
+        nd.x,
+        nd.y,
+        nd.z,
+        d.dot(&nd) - field_nt * field_nt,
+    ])
+}
+
+impl QuadraticMoments {
+    /// The standard errors of `model` with level `field_nt` (an estimate of these readings,
+    /// e.g. [`QuadraticMoments::algebraic_fit`]'s), from the moments alone: each reading's
+    /// residual `(|W·(B1 − o)|² − F²)/(2F)` is `φ·p(θ)/(2F)`, so its Jacobian is `φᵀ·∂p/∂θ/(2F)`
+    /// and `JᵀJ = (∂p/∂θ)ᵀ·S·(∂p/∂θ)/(4F²)`; the residual variance is `pᵀ·S·p/(4F²)/(n − k)`.
+    /// The parameters are the model's (α, β, γ; with offsets also kx, ky and the offsets) and
+    /// the level. To first order in the noise these are the geometric fit's standard errors.
+    /// `None` with no more readings than parameters or a singular information matrix.
+    #[must_use]
+    pub fn standard_errors(&self, model: &OrthogonalityModel, field_nt: f64) -> Option<LiveStdErr> {
+        let shift = self.shift_nt?;
+        let full = model.kind == OrthogonalityModelKind::Full;
+        // θ: the model's parameters (live_parameters), then F (nT), with their difference steps.
+        let mut steps: Vec<f64> = live_parameters(full)
+            .iter()
+            .map(|p| match p.kind() {
+                ParamKind::Angle => 1e-4,
+                ParamKind::Gain => 1e-6,
+                ParamKind::Offset => 1e-2,
+            })
+            .collect();
+        steps.push(1e-2);
+        let k = steps.len();
+        if self.count <= k {
+            return None;
+        }
+        let at = |theta: &[f64]| -> Option<[f64; MONOMIALS]> {
+            let mut m = *model;
+            m.alpha_deg = theta[0];
+            m.beta_deg = theta[1];
+            m.gamma_deg = theta[2];
+            if full {
+                m.gains[0] = theta[3];
+                m.gains[1] = theta[4];
+                m.offsets_nt = [theta[5], theta[6], theta[7]];
+            }
+            quadric_of(&m, theta[k - 1], &shift)
+        };
+        let mut theta = vec![model.alpha_deg, model.beta_deg, model.gamma_deg];
+        if full {
+            theta.extend_from_slice(&[model.gains[0], model.gains[1]]);
+            theta.extend_from_slice(&model.offsets_nt);
+        }
+        theta.push(field_nt);
+        // In readings scaled by their RMS distance L from the shift point the blocks of S are of
+        // one magnitude: φ(u/L) = D·φ(u), so φ(u)·p = φ(u/L)·(D⁻¹·p).
+        let scatter = self.full_scatter();
+        let n = scatter[(9, 9)];
+        let l = ((scatter[(0, 9)] + scatter[(1, 9)] + scatter[(2, 9)]) / n).sqrt();
+        if !(l.is_finite() && l > 0.0) {
+            return None;
+        }
+        let d = SVector::<f64, MONOMIALS>::from_fn(|i, _| match i {
+            0..=5 => l.powi(-2),
+            6..=8 => 1.0 / l,
+            _ => 1.0,
+        });
+        let scaled = Scatter::from_fn(|a, b| scatter[(a, b)] * d[a] * d[b]);
+        let unscale = |p: [f64; MONOMIALS]| SVector::<f64, MONOMIALS>::from_fn(|i, _| p[i] / d[i]);
+        let p0 = unscale(at(&theta)?);
+        let mut jac = nalgebra::DMatrix::<f64>::zeros(MONOMIALS, k);
+        for (j, h) in steps.iter().enumerate() {
+            let (mut up, mut down) = (theta.clone(), theta.clone());
+            up[j] += h;
+            down[j] -= h;
+            let dp = (unscale(at(&up)?) - unscale(at(&down)?)) / (2.0 * h);
+            jac.set_column(j, &dp);
+        }
+        let s = nalgebra::DMatrix::from_fn(MONOMIALS, MONOMIALS, |a, b| scaled[(a, b)]);
+        let four_f2 = 4.0 * field_nt * field_nt;
+        let information = jac.transpose() * &s * &jac / four_f2;
+        let residual_sq = (p0.transpose() * scaled * p0)[(0, 0)].max(0.0) / four_f2;
+        let variance = residual_sq / (self.count - k) as f64;
+        let covariance = information.cholesky()?.inverse() * variance;
+        let se: Vec<f64> = (0..k).map(|j| covariance[(j, j)].max(0.0).sqrt()).collect();
+        se.iter().all(|v| v.is_finite()).then(|| LiveStdErr {
+            model: crate::orthogonality::OrthogonalityStdErr {
+                alpha_deg: se[0],
+                beta_deg: se[1],
+                gamma_deg: se[2],
+                gains: if full { [se[3], se[4], 0.0] } else { [0.0; 3] },
+                offsets_nt: if full {
+                    [se[5], se[6], se[7]]
+                } else {
+                    [0.0; 3]
+                },
+            },
+            field_nt: se[k - 1],
+            residual_std_nt: (residual_sq / self.count as f64).sqrt(),
+        })
     }
 }
 
@@ -468,6 +617,32 @@ impl LiveOrthogonality {
             .algebraic_fit(full)
             .map(|e| (e.model, e.field_nt))
     }
+
+    /// The names of the parameters [`LiveOrthogonality::estimate`] fits (as in a fit's
+    /// correlation: `alpha_deg` … `oz_nt`).
+    #[must_use]
+    pub fn parameter_names(full: bool) -> Vec<&'static str> {
+        live_parameters(full)
+            .into_iter()
+            .map(OrthoParam::name)
+            .collect()
+    }
+
+    /// [`LiveOrthogonality::estimate`] with its standard errors and residual spread
+    /// ([`QuadraticMoments::standard_errors`]; `None` in the second place while they are not
+    /// determined).
+    #[must_use]
+    pub fn estimate_with_errors(
+        &self,
+        full: bool,
+    ) -> Option<(OrthogonalityModel, f64, Option<LiveStdErr>)> {
+        let (model, field_nt) = self.estimate(full)?;
+        Some((
+            model,
+            field_nt,
+            self.moments.standard_errors(&model, field_nt),
+        ))
+    }
 }
 
 #[cfg(test)]
@@ -635,5 +810,104 @@ mod tests {
         let mut live = LiveOrthogonality::new();
         live.push(f64::NAN, 1.0, 2.0);
         assert_eq!((live.count(), live.rejected()), (0, 1));
+    }
+
+    #[test]
+    fn live_standard_errors_are_the_full_fits_and_shrink_as_readings_arrive() {
+        use crate::orthogonality::{fit_orthogonality, OrthogonalityOptions};
+        use crate::robust::RobustOptions;
+        for (kind, truth) in [
+            (OrthogonalityModelKind::Full, full_truth()),
+            (
+                OrthogonalityModelKind::Angles,
+                OrthogonalityModel::angles(0.6, -0.8, -0.3),
+            ),
+        ] {
+            let full = kind == OrthogonalityModelKind::Full;
+            let samples = readings(truth, 2000, 2.0);
+            let moments = QuadraticMoments::of(&samples);
+            let e = moments.algebraic_fit(full).unwrap();
+            let live = moments.standard_errors(&e.model, e.field_nt).unwrap();
+            let fit = fit_orthogonality(
+                &samples,
+                &OrthogonalityOptions {
+                    model: kind,
+                    robust: RobustOptions {
+                        enabled: false,
+                        ..RobustOptions::default()
+                    },
+                    ..OrthogonalityOptions::default()
+                },
+            )
+            .unwrap();
+            let (a, b) = (live.model, fit.std_err);
+            let mut pairs = vec![
+                ("alpha", a.alpha_deg, b.alpha_deg),
+                ("beta", a.beta_deg, b.beta_deg),
+                ("gamma", a.gamma_deg, b.gamma_deg),
+            ];
+            if full {
+                pairs.extend([
+                    ("kx", a.gains[0], b.gains[0]),
+                    ("ky", a.gains[1], b.gains[1]),
+                    ("ox", a.offsets_nt[0], b.offsets_nt[0]),
+                    ("oy", a.offsets_nt[1], b.offsets_nt[1]),
+                    ("oz", a.offsets_nt[2], b.offsets_nt[2]),
+                ]);
+            }
+            for (name, live_se, fit_se) in pairs {
+                assert!(
+                    fit_se > 0.0 && (live_se / fit_se - 1.0).abs() < 0.05,
+                    "{kind:?} {name}: live {live_se}, full fit {fit_se}"
+                );
+            }
+            // The residual spread: the simulated |B| noise (2 nT per component).
+            let r = fit.report.after.std_nt;
+            assert!(
+                (live.residual_std_nt / r - 1.0).abs() < 0.05,
+                "residual {} vs {r}",
+                live.residual_std_nt
+            );
+            // A quarter of the readings: about twice the standard error.
+            let q = QuadraticMoments::of(&samples[..500]);
+            let eq = q.algebraic_fit(full).unwrap();
+            let lq = q.standard_errors(&eq.model, eq.field_nt).unwrap();
+            let ratio = lq.model.alpha_deg / live.model.alpha_deg;
+            assert!((1.6..2.5).contains(&ratio), "{kind:?}: σ(α) ratio {ratio}");
+        }
+        // Monte Carlo: the spread of the live estimate over 200 sessions is its reported σ.
+        let (mut alphas, mut offsets, mut sigma_alpha, mut sigma_ox) = (vec![], vec![], 0.0, 0.0);
+        for seed in 0..200 {
+            let samples = simulate(&SimulationOptions {
+                samples: 300,
+                orthogonality: full_truth(),
+                noise_nt: 2.0,
+                seed: 1000 + seed,
+                ..SimulationOptions::default()
+            })
+            .unwrap();
+            let m = QuadraticMoments::of(&samples);
+            let e = m.algebraic_fit(true).unwrap();
+            let se = m.standard_errors(&e.model, e.field_nt).unwrap();
+            alphas.push(e.model.alpha_deg);
+            offsets.push(e.model.offsets_nt[0]);
+            sigma_alpha += se.model.alpha_deg / 200.0;
+            sigma_ox += se.model.offsets_nt[0] / 200.0;
+        }
+        for (name, spread, sigma) in [
+            ("alpha", crate::stats::sample_std(&alphas), sigma_alpha),
+            ("ox", crate::stats::sample_std(&offsets), sigma_ox),
+        ] {
+            assert!(
+                (spread / sigma - 1.0).abs() < 0.15,
+                "{name}: Monte Carlo spread {spread}, reported σ {sigma}"
+            );
+        }
+        // No more readings than parameters: none.
+        let few = QuadraticMoments::of(&readings(full_truth(), 9, 0.0));
+        let e = QuadraticMoments::of(&readings(full_truth(), 500, 0.0))
+            .algebraic_fit(true)
+            .unwrap();
+        assert!(few.standard_errors(&e.model, e.field_nt).is_none());
     }
 }

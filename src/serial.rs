@@ -9,7 +9,10 @@
 //! `first_line_number` in [`parse_serial_text`]) counting every line seen,
 //! blank ones included.
 
-use crate::columns::{detect_columns, non_finite, parse_number, quote_limited, MAX_QUOTED_CHARS};
+use crate::columns::{
+    detect_columns, detect_extra, non_finite, parse_number, quote_limited, ExtraKind,
+    MAX_QUOTED_CHARS,
+};
 use crate::table::RejectedLine;
 use crate::units::{Units, MAX_PLAUSIBLE_NT};
 
@@ -82,6 +85,9 @@ pub struct SerialChunk {
     pub z_nt: Vec<f64>,
     /// The leading time column (delimited) or time key (key-value) of each sample, as sent; `None` where absent.
     pub t: Vec<Option<f64>>,
+    /// The temperature key of a key-value record (`temp`, `temperature`, `temp_c`, `temp_k`…,
+    /// the names a table's temperature column has), °C; `None` where absent.
+    pub temperature_c: Vec<Option<f64>>,
     /// The unfinished last line, to pass back in with the next chunk (at most `max_line_len + 5` bytes).
     pub remainder: String,
     /// Lines that are not samples; `line` = 1-based count of lines seen so far.
@@ -241,9 +247,10 @@ fn capped_remainder(rest: &str, max: usize) -> String {
     kept
 }
 
-/// x, y, z (and t) as sent, before units and checks.
+/// x, y, z (and t, and the sensor's temperature in °C) as sent, before units and checks.
 struct Sample {
     t: Option<f64>,
+    temperature_c: Option<f64>,
     xyz: [f64; 3],
 }
 
@@ -293,11 +300,16 @@ fn read_line(line: &str, state: &mut State, options: &SerialOptions, out: &mut S
         format => parse_as(format, text, options),
     };
     match parsed.and_then(|s| to_nt(s, options.units)) {
-        Ok((t, [x, y, z])) => {
+        Ok(Sample {
+            t,
+            temperature_c,
+            xyz: [x, y, z],
+        }) => {
             out.x_nt.push(x);
             out.y_nt.push(y);
             out.z_nt.push(z);
             out.t.push(t);
+            out.temperature_c.push(temperature_c);
         }
         Err(reason) => reject(reason),
     }
@@ -332,10 +344,15 @@ fn parse_as(format: LineFormat, text: &str, options: &SerialOptions) -> Result<S
 }
 
 /// Units, finiteness and plausibility.
-fn to_nt(sample: Sample, units: Units) -> Result<(Option<f64>, [f64; 3]), String> {
+fn to_nt(sample: Sample, units: Units) -> Result<Sample, String> {
     if let Some(t) = sample.t {
         if !t.is_finite() {
             return Err(format!("time is not finite ({})", non_finite(t)));
+        }
+    }
+    if let Some(c) = sample.temperature_c {
+        if !c.is_finite() {
+            return Err(format!("temperature is not finite ({})", non_finite(c)));
         }
     }
     let scale = units.nt_per_unit();
@@ -352,7 +369,7 @@ fn to_nt(sample: Sample, units: Units) -> Result<(Option<f64>, [f64; 3]), String
         }
         *slot = nt;
     }
-    Ok((sample.t, out))
+    Ok(Sample { xyz: out, ..sample })
 }
 
 /// Why a line is not a delimited record.
@@ -408,10 +425,12 @@ fn delimited(text: &str) -> Result<Sample, NotDelimited> {
     match numbers[..] {
         [x, y, z] => Ok(Sample {
             t: None,
+            temperature_c: None,
             xyz: [x, y, z],
         }),
         [t, x, y, z] => Ok(Sample {
             t: Some(t),
+            temperature_c: None,
             xyz: [x, y, z],
         }),
         _ => Err(NotDelimited::Count(format!(
@@ -514,7 +533,19 @@ fn parse_key_value(text: &str) -> Result<Sample, String> {
         .iter()
         .find(|(k, v)| v.is_some() && TIME_KEYS.contains(&k.to_ascii_lowercase().as_str()))
         .and_then(|p| p.1);
-    Ok(Sample { t, xyz })
+    let temperature_c = match detect_extra(&keys, ExtraKind::Temperature, &cols) {
+        Some((i, conversion)) => {
+            let (key, value) = pairs[i];
+            let v = value.ok_or_else(|| format!("key \"{key}\" has no number after it"))?;
+            Some(conversion.apply(v))
+        }
+        None => None,
+    };
+    Ok(Sample {
+        t,
+        temperature_c,
+        xyz,
+    })
 }
 
 fn parse_motioncal(text: &str, columns: [usize; 3]) -> Result<Sample, String> {
@@ -553,7 +584,11 @@ fn parse_motioncal(text: &str, columns: [usize; 3]) -> Result<Sample, String> {
             )
         })?;
     }
-    Ok(Sample { t: None, xyz })
+    Ok(Sample {
+        t: None,
+        temperature_c: None,
+        xyz,
+    })
 }
 
 #[cfg(test)]
@@ -642,7 +677,27 @@ mod tests {
             ]
         );
         assert_eq!(c.t, vec![None, None, Some(100.0), None]);
+        assert_eq!(c.temperature_c, vec![None, None, Some(21.0), None]);
         assert!(c.rejected_lines.is_empty(), "{:?}", c.rejected_lines);
+    }
+
+    #[test]
+    fn key_value_temperature_keys_are_the_tables_temperature_names() {
+        let mut p = SerialLineParser::new(opts(LineFormat::KeyValue));
+        let c = p.push(
+            "x=1 y=2 z=3 temp_k=294.65\nx=1 y=2 z=3 Temperature: -4.5\nx=1 y=2 z=3 t=7\nx=1 y=2 z=3 temp=nan\nx=1 y=2 z=3 temp=1e999\n",
+        );
+        assert_eq!(c.temperature_c.len(), 3);
+        assert!((c.temperature_c[0].unwrap() - 21.5).abs() < 1e-9);
+        assert_eq!(c.temperature_c[1..], [Some(-4.5), None]);
+        assert_eq!(c.t[2], Some(7.0), "a bare t is the time");
+        assert_eq!(
+            rejected(&c),
+            vec![
+                (4, "key \"temp\" has no number after it"),
+                (5, "temperature is not finite (inf)")
+            ]
+        );
     }
 
     #[test]

@@ -364,8 +364,14 @@ pub fn parse_serial_js(
     set(&obj, "x", &f64_array(&out.x_nt))?;
     set(&obj, "y", &f64_array(&out.y_nt))?;
     set(&obj, "z", &f64_array(&out.z_nt))?;
-    let t: Vec<f64> = out.t.iter().map(|t| t.unwrap_or(f64::NAN)).collect();
-    set(&obj, "t", &f64_array(&t))?;
+    let or_nan =
+        |v: &[Option<f64>]| -> Vec<f64> { v.iter().map(|t| t.unwrap_or(f64::NAN)).collect() };
+    set(&obj, "t", &f64_array(&or_nan(&out.t)))?;
+    set(
+        &obj,
+        "temperatureC",
+        &f64_array(&or_nan(&out.temperature_c)),
+    )?;
     Ok(obj)
 }
 
@@ -746,9 +752,9 @@ impl LiveFitJs {
     /// None in practice (the result is plain numbers).
     #[wasm_bindgen(unchecked_return_type = "LiveEstimate | null")]
     pub fn estimate(&self, full: bool) -> Result<JsValue, JsValue> {
-        match self.inner.estimate(full) {
+        match self.inner.estimate_with_errors(full) {
             None => Ok(JsValue::NULL),
-            Some((model, level)) => {
+            Some((model, level, se)) => {
                 let obj = to_js(&serde_json::json!({
                     "alpha_deg": model.alpha_deg,
                     "beta_deg": model.beta_deg,
@@ -757,6 +763,10 @@ impl LiveFitJs {
                     "offsets_nt": model.offsets_nt,
                     "field_nt": level,
                     "samples": self.inner.count(),
+                    "parameters": crate::LiveOrthogonality::parameter_names(full),
+                    "std_err": se.map(|e| e.model),
+                    "field_std_err_nt": se.map(|e| e.field_nt),
+                    "residual_std_nt": se.map(|e| e.residual_std_nt),
                 }))?;
                 Ok(obj.into())
             }

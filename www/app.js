@@ -160,7 +160,7 @@ function renderPreview(step) {
   const src = step.source;
   if (!src || !src.parsed) {
     if (src && src.kind === 'serial') {
-      box.append(el('p', { class: 'muted', text: `From the serial capture (format ${src.detected || 'auto'}), nT · time: ${src.hasTime ? src.timeColumn : 'none'}.` }));
+      box.append(el('p', { class: 'muted', text: `From the serial capture (format ${src.detected || 'auto'}), nT · time: ${src.hasTime ? src.timeColumn : 'none'} · temperature: ${src.hasTemperature ? src.temperatureColumn : 'none'}.` }));
       box.hidden = false;
     } else box.hidden = true;
     return;
@@ -694,14 +694,34 @@ function advanceGrid() {
 }
 
 // The live estimate: every new sample is pushed once into the wasm LiveFit (its moments, O(1)
-// per sample, no copy kept); the algebraic estimate is refreshed at most every LIVE_REFRESH_MS.
+// per sample, no copy kept); the algebraic estimate and its σ (from the same moments) are
+// refreshed at most every LIVE_REFRESH_MS, and kept for the convergence charts (at most
+// LIVE_HISTORY_MAX rows: beyond that every other row is dropped).
 const LIVE_REFRESH_MS = 500;
+const LIVE_HISTORY_MAX = 1000;
 let liveFit = null;
 let livePushed = 0;
 let liveAt = 0;
+let liveHistory = [];
+let liveEstimate = null;
+const LIVE_GROUPS = [
+  ['angles', ['alpha_deg', 'beta_deg', 'gamma_deg'], 'degrees'],
+  ['gains', ['kx', 'ky'], 'gain'],
+  ['offsets', ['ox_nt', 'oy_nt', 'oz_nt'], 'nT'],
+];
+
+/** The live estimate as a fit section (the shape guided.readiness and guided.PARAMS read). */
+function liveSection(e) {
+  if (!e || !e.stdErr) return null;
+  return { ...e, correlation: { parameters: e.parameters } };
+}
+
 function updateLiveFit() {
   const n = capture.count;
-  if (!liveFit || n < livePushed) { if (liveFit) liveFit.free(); liveFit = new wasm.LiveFit(); livePushed = 0; }
+  if (!liveFit || n < livePushed) {
+    if (liveFit) liveFit.free();
+    liveFit = new wasm.LiveFit(); livePushed = 0; liveHistory = []; liveEstimate = null;
+  }
   if (n > livePushed) {
     liveFit.push(capture.x.subarray(livePushed, n), capture.y.subarray(livePushed, n), capture.z.subarray(livePushed, n));
     livePushed = n;
@@ -711,12 +731,38 @@ function updateLiveFit() {
   liveAt = now;
   const full = $('ortho-model').value !== 'angles';
   const e = liveFit.estimate(full) || (full ? liveFit.estimate(false) : null);
+  liveEstimate = e;
   $('live-samples').textContent = String(liveFit.samples);
+  const se = e && e.stdErr;
   for (const [id, key] of [['live-alpha', 'alphaDeg'], ['live-beta', 'betaDeg'], ['live-gamma', 'gammaDeg']]) {
     $(id).textContent = e ? e[key].toFixed(4) : '—';
+    $(`${id}-sd`).textContent = se ? sig(se[key], 2) : '—';
+  }
+  $('live-residual').textContent = e && Number.isFinite(e.residualStdNt) ? e.residualStdNt.toFixed(2) : '—';
+  const sec = liveSection(e);
+  $('live-more').textContent = sec && e.parameters.includes('kx')
+    ? `; kx ${e.gains[0].toFixed(5)} ± ${sig(se.gains[0], 2)}, ky ${e.gains[1].toFixed(5)} ± ${sig(se.gains[1], 2)}, offsets ${e.offsetsNt.map((o, i) => `${o.toFixed(1)} ± ${sig(se.offsetsNt[i], 2)}`).join(', ')} nT`
+    : '';
+  if (sec && (!liveHistory.length || liveHistory[liveHistory.length - 1].n !== e.samples)) {
+    const values = {}, sd = {};
+    for (const name of e.parameters) { values[name] = guided.PARAMS[name].value(sec); sd[name] = guided.PARAMS[name].sd(sec); }
+    liveHistory.push({ n: e.samples, values, sd });
+    if (liveHistory.length > LIVE_HISTORY_MAX) liveHistory = liveHistory.filter((_, i) => i % 2 === 1 || i === liveHistory.length - 1);
+    drawConvergence(e.parameters);
   }
 }
 
+function drawConvergence(parameters) {
+  $('live-convergence-box').hidden = liveHistory.length === 0;
+  for (const [group, names, unit] of LIVE_GROUPS) {
+    const mine = names.filter((nm) => parameters.includes(nm));
+    const box = $(`chart-convergence-${group}`);
+    box.hidden = mine.length === 0;
+    if (mine.length) charts.convergenceChart(box, liveHistory, mine, unit);
+  }
+}
+
+let stoppingWhenReady = false;
 function renderSerialUi() {
   $('serial-count').textContent = String(capture.count);
   if (capture.count) updateLiveFit();
@@ -733,9 +779,17 @@ function renderSerialUi() {
     // the gate: this capture's coverage and the fit of step 1, if step 1 holds this capture
     const o = STEP.ortho.source;
     const mine = o && o.kind === 'serial' && capture.meta && o.captureId === capture.meta.id;
-    const gate = guided.readiness(c, mine ? STEP.ortho.fit : null, !!(mine && STEP.ortho.fit && o.count !== capture.count));
+    // judged on a fit of this capture in step 1 while it is up to date, else on the live estimate
+    const fresh = mine && STEP.ortho.fit && o.count === capture.count;
+    const gate = fresh ? guided.readiness(c, STEP.ortho.fit) : guided.readiness(c, liveSection(liveEstimate), false, { live: true });
     guided.renderGate($('serial-ready'), gate);
-    if (gate.ready) $('serial-coverage-hint').textContent = guided.READY_HINT;
+    if (gate.ready) $('serial-coverage-hint').textContent = fresh ? guided.READY_HINT : guided.LIVE_READY_HINT;
+    if (gate.ready && capture.connected && $('serial-stop-ready').checked && !stoppingWhenReady) {
+      stoppingWhenReady = true;
+      (async () => {
+        try { await capture.stop(); await useCapture(STEP.ortho); } finally { stoppingWhenReady = false; renderSerialUi(); }
+      })();
+    }
   }
   const rej = capture.rejected;
   $('serial-rejected-box').hidden = rej.length === 0;
@@ -772,8 +826,10 @@ async function useCapture(step) {
   // the samples' times are their arrival on this computer's clock (for the drift check, the time
   // axis and a reference series); a capture restored from before they were kept has none
   const timeS = cols.arrivalS.length && cols.arrivalS.every(Number.isFinite) ? cols.arrivalS : null;
+  // the sensor's temperature (a temp key in its records) when every sample has one
+  const temperatureC = cols.temperatureC.length && cols.temperatureC.every(Number.isFinite) ? cols.temperatureC : null;
   const firstTimeS = timeS ? [timeS[0]] : null; // put() moves the arrays to the worker
-  const p = engine.put({ x: cols.x, y: cols.y, z: cols.z, timeS, rejectedLines });
+  const p = engine.put({ x: cols.x, y: cols.y, z: cols.z, timeS, temperatureC, rejectedLines });
   step.loading = p;
   step.token = (step.token || 0) + 1;
   const token = step.token;
@@ -785,6 +841,7 @@ async function useCapture(step) {
       captureId: capture.meta ? capture.meta.id : null,
       rejectedLines, rejectedCount: rejectedLines.length, detected,
       hasTime: !!timeS, timeColumn: timeS ? 'arrival time (this computer\'s clock)' : null,
+      hasTemperature: !!temperatureC, temperatureColumn: temperatureC ? 'the sensor\'s temperature key' : null,
       ...coverage(got),
     });
     if (step.key === 'ortho') dateFromSamples(firstTimeS);
@@ -859,8 +916,9 @@ async function setupSerial() {
     const c = capture.columns();
     const hasT = c.t.some((v) => Number.isFinite(v));
     const hasArrival = c.arrivalS.some((v) => Number.isFinite(v));
+    const hasTemperature = c.temperatureC.some((v) => Number.isFinite(v));
     // utc: each sample's arrival on this computer's clock (read back as the time column)
-    download('fluxcal-serial-capture.csv', await samplesCsvBlob({ x: c.x, y: c.y, z: c.z, t: hasT ? c.t : null, utc: hasArrival ? c.arrivalS : null },
+    download('fluxcal-serial-capture.csv', await samplesCsvBlob({ x: c.x, y: c.y, z: c.z, t: hasT ? c.t : null, utc: hasArrival ? c.arrivalS : null, temperatureC: hasTemperature ? c.temperatureC : null },
       `raw serial capture ${capture.meta ? capture.meta.id : ''}, format ${capture.meta ? capture.meta.format : ''}, uncalibrated, nT`), 'text/csv');
   });
 }

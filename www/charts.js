@@ -368,6 +368,37 @@ export function historyChart(el, rows, names) {
   }, [xs, ...cols], rows.length);
 }
 
+/**
+ * The live estimate's convergence: each parameter and its ±1σ band against the number of
+ * samples. `rows`: { n, values: { name: value }, sd: { name: σ or null } }, in capture order;
+ * `names`: the series, in order; `unit`: the y axis label.
+ */
+export function convergenceChart(el, rows, names, unit) {
+  const colors = ['#c0392b', '#1e8449', '#1f5fbf'];
+  const xs = Float64Array.from(rows, (r) => r.n);
+  const data = [xs];
+  const series = [{ label: 'samples' }];
+  const bands = [];
+  names.forEach((name, i) => {
+    const v = rows.map((r) => (Number.isFinite(r.values[name]) ? r.values[name] : null));
+    const sd = rows.map((r) => (Number.isFinite(r.sd[name]) ? r.sd[name] : null));
+    const at = data.length;
+    data.push(v, v.map((x, k) => (x === null || sd[k] === null ? null : x + sd[k])), v.map((x, k) => (x === null || sd[k] === null ? null : x - sd[k])));
+    const c = colors[i % colors.length];
+    series.push(line(name, c, { points: { show: false } }),
+      { label: `${name} +1σ`, stroke: 'transparent', points: { show: false } },
+      { label: `${name} −1σ`, stroke: 'transparent', points: { show: false } });
+    bands.push({ series: [at + 1, at + 2], fill: `${c}33` });
+  });
+  render(el, {
+    height: 170,
+    scales: sampleScale, bands,
+    legend: { show: false },
+    axes: [countAxis('samples'), axis(unit, { size: 64, values: tickLabels })],
+    series,
+  }, data, rows.length ? rows[rows.length - 1].n : 0);
+}
+
 // ------------------------------------------------------------------ equal-area coverage
 //
 // The scheme ("equal area by bands"). On the unit sphere the area between two heights z0 < z1

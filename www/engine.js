@@ -152,10 +152,14 @@ export class Engine {
     return { source: id, count: s.x.length, azimuthDeg: d.azimuthDeg, elevationDeg: d.elevationDeg };
   }
 
-  /** Keep samples the page has (Float64Arrays, moved to the worker) as a source; timeS: each sample's time, s, or null. */
-  put({ x, y, z, timeS = null, rejectedLines = [] }) {
-    if (this.worker) return this.#post({ op: 'put', x, y, z, timeS, rejectedLines }, [x.buffer, y.buffer, z.buffer, ...(timeS ? [timeS.buffer] : [])]);
-    return this.#inline(() => this.#putLocal({ x, y, z, timeS, lines: null, rejectedLines }));
+  /**
+   * Keep samples the page has (Float64Arrays, moved to the worker) as a source; timeS: each
+   * sample's time, s, or null; temperatureC: each sample's temperature, °C, or null.
+   */
+  put({ x, y, z, timeS = null, temperatureC = null, rejectedLines = [] }) {
+    const moved = [x, y, z, timeS, temperatureC].filter(Boolean).map((a) => a.buffer);
+    if (this.worker) return this.#post({ op: 'put', x, y, z, timeS, temperatureC, rejectedLines }, moved);
+    return this.#inline(() => this.#putLocal({ x, y, z, timeS, temperatureC, lines: null, rejectedLines }));
   }
 
   /** Copies of a source's columns (e.g. ['lines']). */

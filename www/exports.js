@@ -17,14 +17,18 @@ export function download(name, text, type = 'text/plain') {
 
 const num = (v) => (Number.isFinite(v) ? String(v) : '');
 
-/** CSV of samples: `sample,<line?>,<utc?>,<t?>,x_nt,y_nt,z_nt[,total_nt]`; utc: Unix seconds, written as ISO 8601 UTC. */
-export function samplesCsv({ x, y, z, total = null, t = null, utc = null, lines = null }, comment = '', first = 1) {
+/**
+ * CSV of samples: `sample,<line?>,<utc?>,<t?>,x_nt,y_nt,z_nt[,total_nt][,temp_c]`; utc: Unix
+ * seconds, written as ISO 8601 UTC; temperatureC: °C (read back as the temperature column).
+ */
+export function samplesCsv({ x, y, z, total = null, t = null, utc = null, lines = null, temperatureC = null }, comment = '', first = 1) {
   const head = ['sample'];
   if (lines) head.push('line');
   if (utc) head.push('utc');
   if (t) head.push('t');
   head.push('x_nt', 'y_nt', 'z_nt');
   if (total) head.push('total_nt');
+  if (temperatureC) head.push('temp_c');
   const out = [];
   if (comment) for (const c of comment.split('\n')) out.push(`# ${c}`);
   out.push(head.join(','));
@@ -35,6 +39,7 @@ export function samplesCsv({ x, y, z, total = null, t = null, utc = null, lines 
     if (t) row.push(num(t[i]));
     row.push(num(x[i]), num(y[i]), num(z[i]));
     if (total) row.push(num(total[i]));
+    if (temperatureC) row.push(num(temperatureC[i]));
     out.push(row.join(','));
   }
   return out.join('\n') + '\n';
@@ -53,7 +58,7 @@ export async function samplesCsvBlob(cols, comment = '', type = 'text/csv', { ro
   for (let from = 0; from < n || from === 0; from += rows) {
     const to = Math.min(n, from + rows);
     const pick = (a) => (a ? a.subarray ? a.subarray(from, to) : a.slice(from, to) : null);
-    let text = samplesCsv({ x: pick(cols.x), y: pick(cols.y), z: pick(cols.z), total: pick(cols.total), t: pick(cols.t), utc: pick(cols.utc), lines: pick(cols.lines) }, from === 0 ? comment : '', from + 1);
+    let text = samplesCsv({ x: pick(cols.x), y: pick(cols.y), z: pick(cols.z), total: pick(cols.total), t: pick(cols.t), utc: pick(cols.utc), lines: pick(cols.lines), temperatureC: pick(cols.temperatureC) }, from === 0 ? comment : '', from + 1);
     if (from > 0) text = text.slice(text.indexOf('\n') + 1); // the header line once
     parts.push(new Blob([text])); // encoded now, a part at a time, not all at the end
     onProgress(to / Math.max(1, n));

@@ -93,18 +93,21 @@ export function coverageHint(sum, { fieldDown = true } = {}) {
 
 /** The hint once the gate is open. */
 export const READY_HINT = 'Done: the coverage and every σ meet their targets. The fit is kept in the history; print the certificate or download the calibration.';
+/** The hint once a capture's live gate is open (no fit yet). */
+export const LIVE_READY_HINT = 'Enough: the coverage and every σ of the live estimate meet their targets. Stop the capture and use it for step 1.';
 
 /**
  * Ready when the coverage reaches COVERAGE_TARGET and a fit of these samples gave every fitted
  * parameter a σ below its target. `fit`: the orthogonality result of these samples, or null;
- * `stale`: the samples grew since that fit.
+ * `stale`: the samples grew since that fit; `live`: `fit` is the live estimate of a capture
+ * (its σ from the moments), said in the text.
  */
-export function readiness(sum, fit, stale = false) {
+export function readiness(sum, fit, stale = false, { live = false } = {}) {
   const need = [];
   const covOk = !!sum && sum.fraction >= COVERAGE_TARGET;
   if (!covOk) need.push(`coverage ${sum ? sum.percent : 0} % of ${Math.round(COVERAGE_TARGET * 100)} %`);
   let checks = [];
-  if (!fit) need.push('a fit of these samples (Fit step 1)');
+  if (!fit) need.push(live ? 'more samples for a live estimate with σ' : 'a fit of these samples (Fit step 1)');
   else if (stale) need.push('a new fit: samples came after the last one');
   else {
     checks = sigmaChecks(fit);
@@ -114,7 +117,7 @@ export function readiness(sum, fit, stale = false) {
   const ready = need.length === 0;
   const worst = checks.length ? checks.reduce((a, c) => (c.sd / c.target > a.sd / a.target ? c : a)) : null;
   const text = ready
-    ? `Ready: ${sum.percent} % of the directions covered, every σ below its target (closest: ${worst.label} ${sig(worst.sd, 2)} of ${targetText(worst.kind)}).`
+    ? `Ready${live ? ' (live estimate)' : ''}: ${sum.percent} % of the directions covered, every σ below its target (closest: ${worst.label} ${sig(worst.sd, 2)} of ${targetText(worst.kind)}).`
     : `Not ready yet — needs ${need.join('; ')}.`;
   return { ready, text, checks };
 }

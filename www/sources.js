@@ -214,6 +214,14 @@ const concat = (parts, k) => {
  * wait). Reconnecting continues the same capture. Watches the line: no valid line yet (a wrong
  * baud rate), no data for a while, a connection lost in the middle of a line.
  */
+/**
+ * The columns a serial capture keeps per sample (Float64Arrays, NaN where a line had none):
+ * x, y, z in nT; t, the time the sensor sent (as sent); arrivalS, when the sample's chunk arrived,
+ * Unix seconds on this computer's clock (the samples' times for the fits); temperatureC, the
+ * sensor's temperature key (°C).
+ */
+const CAPTURE_COLUMNS = ['x', 'y', 'z', 't', 'arrivalS', 'temperatureC'];
+
 export class SerialCapture {
   /**
    * @param {object} o
@@ -226,9 +234,7 @@ export class SerialCapture {
   constructor({ parseSerial, store, onUpdate, onStatus, onNotice = () => {} }) {
     Object.assign(this, { parseSerial, store, onUpdate, onStatus, onNotice });
     this.meta = null;
-    // t: the time the sensor sent (as sent, when it sends one); arrivalS: when each sample's chunk
-    // arrived, Unix seconds on this computer's clock (the samples' times for the fits)
-    this.cols = { x: new Column(), y: new Column(), z: new Column(), t: new Column(), arrivalS: new Column() };
+    this.cols = Object.fromEntries(CAPTURE_COLUMNS.map((k) => [k, new Column()]));
     this.rejected = [];
     this.pending = [];
     this.pendingCount = 0;
@@ -251,6 +257,7 @@ export class SerialCapture {
   get z() { return this.cols.z.view(); }
   get t() { return this.cols.t.view(); }
   get arrivalS() { return this.cols.arrivalS.view(); }
+  get temperatureC() { return this.cols.temperatureC.view(); }
 
   #notice(kind, text) {
     if (text) this.notices.add(kind); else if (!this.notices.delete(kind)) return;
@@ -264,9 +271,9 @@ export class SerialCapture {
     if (!got) return false;
     this.meta = got.meta;
     for (const b of got.batches) {
-      for (const k of ['x', 'y', 'z', 't']) this.cols[k].append(b[k]);
-      // a capture stored before arrival times were kept has none (NaN): it is fitted without times
-      this.cols.arrivalS.append(b.arrivalS || new Float64Array(b.x.length).fill(NaN));
+      // a capture stored before arrival times or temperatures were kept has none (NaN): it is
+      // fitted without them
+      for (const k of CAPTURE_COLUMNS) this.cols[k].append(b[k] || new Float64Array(b.x.length).fill(NaN));
     }
     this.rejected = got.meta.rejected || [];
     return true;
@@ -384,8 +391,8 @@ export class SerialCapture {
       this.#notice('no-valid', `no valid line has arrived yet (${s.rejected} lines rejected, ${s.bytes} bytes received). Text like this usually means the wrong baud rate: check that the sensor sends at ${m.settings.baudRate} baud, and the data bits, parity and stop bits.`);
     } else if (s.samples > 0) this.#notice('no-valid', null);
     if (this.paused || out.x.length === 0) { this.onUpdate(); return; }
-    const chunk = { x: out.x, y: out.y, z: out.z, t: out.t, arrivalS: new Float64Array(out.x.length).fill(Date.now() / 1000) };
-    for (const k of ['x', 'y', 'z', 't', 'arrivalS']) this.cols[k].append(chunk[k]);
+    const chunk = { x: out.x, y: out.y, z: out.z, t: out.t, arrivalS: new Float64Array(out.x.length).fill(Date.now() / 1000), temperatureC: out.temperatureC };
+    for (const k of CAPTURE_COLUMNS) this.cols[k].append(chunk[k]);
     this.pending.push(chunk);
     this.pendingCount += out.x.length;
     this.arrivals.push([performance.now(), out.x.length]);
@@ -414,7 +421,7 @@ export class SerialCapture {
     this.meta.updatedAt = Date.now();
     this.meta.rejected = this.rejected.slice(-200);
     if (!this.store) return;
-    const batch = parts.length ? { x: concat(parts, 'x'), y: concat(parts, 'y'), z: concat(parts, 'z'), t: concat(parts, 't'), arrivalS: concat(parts, 'arrivalS') } : null;
+    const batch = parts.length ? Object.fromEntries(CAPTURE_COLUMNS.map((k) => [k, concat(parts, k)])) : null;
     try {
       await this.store.append(this.meta, batch);
     } catch (e) {
@@ -455,6 +462,6 @@ export class SerialCapture {
 
   /** Copies of the samples so far. */
   columns() {
-    return { x: this.cols.x.copy(), y: this.cols.y.copy(), z: this.cols.z.copy(), t: this.cols.t.copy(), arrivalS: this.cols.arrivalS.copy() };
+    return Object.fromEntries(CAPTURE_COLUMNS.map((k) => [k, this.cols[k].copy()]));
   }
 }

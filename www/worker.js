@@ -3,7 +3,7 @@
 //   {type:'init', wasm?: Uint8Array}                 -> {type:'ready'} | {type:'init-failed', message}
 //   {id, fn, args, slim?}                            -> {id, ok, value | message, kind, step}   one wasm API call
 //   {id, op:'load', file, options, limits}           -> {id, progress, text}…, then {id, ok, value}
-//   {id, op:'put', x, y, z, timeS?, rejectedLines?} -> {id, ok, value}   samples from the page (transferred)
+//   {id, op:'put', x, y, z, timeS?, temperatureC?, rejectedLines?} -> {id, ok, value}   samples from the page (transferred)
 // A file's source keeps x, y, z, lines, rejectedLines, timeS, temperatureC (null without such a column) and unitsSource.
 //   {id, op:'columns', source, fields}               -> {id, ok, value}   copies of a stored source's columns
 //   {op:'release', source}                           (no reply)
@@ -38,7 +38,7 @@ self.onmessage = async (ev) => {
     await ready;
     let value;
     if (msg.op === 'load') value = await loadFile(id, msg.file, msg.options || {}, msg.limits || {});
-    else if (msg.op === 'put') value = putSource({ x: msg.x, y: msg.y, z: msg.z, timeS: msg.timeS || null, lines: null, rejectedLines: msg.rejectedLines || [] });
+    else if (msg.op === 'put') value = putSource({ x: msg.x, y: msg.y, z: msg.z, timeS: msg.timeS || null, temperatureC: msg.temperatureC || null, lines: null, rejectedLines: msg.rejectedLines || [] });
     else if (msg.op === 'columns') value = sourceColumns(msg.source, msg.fields);
     else {
       if (!allowed.has(msg.fn)) throw new Error(`the worker has no function ${msg.fn}`);

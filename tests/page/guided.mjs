@@ -99,9 +99,20 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
       console.log(`     ${size}: after all ${rec.all.length} samples: ${p2} % — "${h2}"`);
       assert.ok(p2 > p1 && p2 >= 80, `coverage grew to at least 80 %, got ${p2}`);
       assert.notEqual(h2, h1);
-      assert.match(h2, /fit now/);
-      assert.equal(await ready('serial'), 'false', 'ready before any fit');
-      assert.match(await inSection(page, 'serial', 'capture-ready').textContent(), /a fit of these samples/);
+      assert.match(h2, /fit now|^Enough: the coverage and every σ of the live estimate meet their targets/);
+      // before any fit, the capture's gate is judged on the live estimate and its σ
+      await page.waitForFunction(() => document.querySelector('#serial [data-testid="capture-ready"]').dataset.ready === 'true', null, { timeout: T });
+      const liveGate = await inSection(page, 'serial', 'capture-ready').textContent();
+      assert.match(liveGate, /^Ready \(live estimate\): \d+ % of the directions covered, every σ below its target/);
+      assert.equal(await ready('step-ortho'), 'false', 'step 1 is not ready before its fit');
+      const liveSd = Number(await text(page, 'live-alpha-sd'));
+      assert.ok(liveSd > 0 && liveSd < 0.005, `live σ(α) ${liveSd}`);
+      assert.match(await text(page, 'live-residual'), /^\d+\.\d\d$/);
+      assert.match(await text(page, 'live-more'), /kx 1\.\d{5} ± .*offsets .* nT/);
+      for (const id of ['chart-convergence-angles', 'chart-convergence-gains', 'chart-convergence-offsets']) {
+        assert.ok(await page.locator(`[data-testid="${id}"]`).isVisible(), `${id} is shown`);
+        assert.ok(Number(await page.locator(`[data-testid="${id}"]`).getAttribute('data-points')) >= 2, `${id} has a point per refresh`);
+      }
       await shotOf(page, '#serial', `10-guided-${size}-serial-full.png`);
 
       // the capture as step 1, fitted: both gates turn ready
@@ -123,6 +134,21 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
       await s.close();
     });
   }
+
+  await test('guided: "stop when ready" ends a long capture once the live gate opens, and step 1 takes it', async () => {
+    const long = [...rec.all, ...rec.all, ...rec.all, ...rec.all];
+    const s = await open(undefined, { init: partsSerial, initArg: { parts: [long], chunk: 96 } });
+    const { page } = s;
+    await page.check('[data-testid="serial-stop-ready"]');
+    await page.click('[data-testid="serial-connect"]');
+    await page.waitForFunction(() => /serial capture \(\d+ samples\)/.test(document.querySelector('[data-testid="ortho-source"]').textContent), null, { timeout: T });
+    await page.waitForFunction(() => document.querySelector('[data-testid="serial-status"]').dataset.state === 'disconnected', null, { timeout: T });
+    const n = Number(/serial capture \((\d+) samples\)/.exec(await text(page, 'ortho-source'))[1]);
+    console.log(`     stopped when ready after ${n} of ${long.length} samples`);
+    assert.ok(n >= 300 && n < long.length, `stopped at ${n}`);
+    assert.equal(await page.locator('#serial [data-testid="capture-ready"]').getAttribute('data-ready'), 'true');
+    await s.close();
+  });
 
   await test('guided: the planner shows the predicted σ of every parameter (30 simulated sessions in the worker)', async () => {
     for (const [size, viewport] of VIEWPORTS) {

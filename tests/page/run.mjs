@@ -533,6 +533,39 @@ await test('Web Serial: a capture carries its samples\' arrival times, so a sess
   await s.close();
 });
 
+await test('Web Serial: a sensor that sends its temperature gets temperature terms, and its capture keeps it', async () => {
+  // key-value records `X:… Y:… Z:… temp:…`; the X offset moves by 8 nT/°C as the temperature
+  // rises and falls between 10 and 30 °C; 2 nT noise
+  const pkg = await nodePkg();
+  const n = 1500, omegaX = 8;
+  const sim = pkg.simulate({ samples: n, orthogonality: { alphaDeg: 0.6, betaDeg: -0.8, gammaDeg: -0.1 }, noiseNt: 2, seed: 5 });
+  const lines = Array.from(sim.x, (x, i) => {
+    const temp = 20 + 10 * Math.sin(i / 90);
+    return `X:${(x + 100 + omegaX * (temp - 20)).toFixed(3)} Y:${sim.y[i].toFixed(3)} Z:${sim.z[i].toFixed(3)} temp:${temp.toFixed(3)}`;
+  });
+  const s = await open(server.url, { init: fakeSerial, initArg: { lines, chunkSizes: [300] } });
+  await s.page.selectOption('[data-testid="ortho-model"]', 'full');
+  await s.page.click('[data-testid="serial-connect"]');
+  await s.page.waitForFunction((want) => document.querySelector('[data-testid="serial-count"]').textContent === want
+    && document.querySelector('[data-testid="serial-status"]').dataset.state === 'disconnected', String(n), { timeout: T });
+  await s.page.click('[data-testid="serial-use-ortho"]');
+  await s.page.waitForFunction(() => /temperature: the sensor's temperature key/.test(document.querySelector('[data-testid="ortho-source"]').closest('section').textContent), null, { timeout: T });
+  await s.page.click('[data-testid="run"]');
+  await waitResults(s.page);
+  const omega = Number(await text(s.page, 'result-omega-x')), sd = Number(await text(s.page, 'result-omega-x-sd'));
+  assert.ok(sd > 0 && Math.abs(omega - omegaX) < 4 * sd + 0.05, `ωx ${omega} ± ${sd}, truth ${omegaX} nT/°C`);
+  // the offset is given at T0, the session's mean temperature
+  const t0 = Number(await text(s.page, 'result-t0')), ox = Number(await text(s.page, 'result-ox'));
+  assert.ok(Math.abs(ox - (100 + omegaX * (t0 - 20))) < 1, `ox ${ox} at T0 ${t0} °C`);
+  // the raw capture's download keeps the temperatures: loaded back as a file, its column is found
+  const raw = await downloadText(s.page, 'serial-download');
+  assert.match(raw.text, /^sample,utc,x_nt,y_nt,z_nt,temp_c$/m);
+  await s.page.setInputFiles('[data-testid="ortho-file"]', raw.file);
+  await s.page.waitForFunction((want) => document.querySelector('[data-testid="ortho-source"]').textContent.includes(`${want} samples`), String(n), { timeout: T });
+  assert.match(await text(s.page, 'ortho-detected'), /time: utc · temperature: temp_c/);
+  await s.close();
+});
+
 await test('Web Serial missing: the page says so and points to files', async () => {
   const s = await open(server.url, { init: () => { delete Navigator.prototype.serial; } });
   const note = s.page.locator('#serial-unsupported');
