@@ -471,6 +471,16 @@ export interface PaperTables {
 }
 
 /** LiveFit.estimate(): the algebraic estimate from the moments of the samples pushed so far. */
+export interface LiveTiltEstimate {
+    thetaDeg: number; thetaStdErrDeg: number;
+    phiDeg: number; phiStdErrDeg: number;
+    /** RMS of the corrected Bz about its mean at the fitted tilt (how level and still the base is), nT. */
+    bzStdNt: number;
+    /** Mean corrected Bz, nT. */
+    verticalNt: number;
+    samples: number;
+}
+
 export interface LiveEstimate {
     alphaDeg: number; betaDeg: number; gammaDeg: number;
     gains: [number, number, number]; offsetsNt: [number, number, number];
@@ -506,6 +516,40 @@ export class LiveFit {
      * None in practice (the result is plain numbers).
      */
     estimate(full: boolean): LiveEstimate | null;
+    /**
+     * An empty accumulator.
+     */
+    constructor();
+    /**
+     * Add samples (nT); non-finite ones are counted as rejected.
+     *
+     * # Errors
+     * Columns of different lengths.
+     */
+    push(x: Float64Array | number[], y: Float64Array | number[], z: Float64Array | number[]): void;
+    /**
+     * Samples pushed and accepted.
+     */
+    readonly samples: number;
+}
+
+/**
+ * A live tilt estimate while a level turn arrives: `push` costs O(1) per sample and keeps no
+ * samples (the turn's moments); `estimate(doc)` is the closed-form tilt of everything pushed so
+ * far through the document's orthogonality correction (a document or a `calibrate` result's
+ * `doc`; `null`: the raw samples): `{ thetaDeg, thetaStdErrDeg, phiDeg, phiStdErrDeg, bzStdNt,
+ * verticalNt, samples }`, or `null` while the turn does not determine the vertical.
+ */
+export class LiveTilt {
+    free(): void;
+    [Symbol.dispose](): void;
+    /**
+     * The tilt so far through the document's orthogonality correction.
+     *
+     * # Errors
+     * A document that cannot be read, or an orthogonality model outside its domain.
+     */
+    estimate(doc: CalibrationDocument | string | null | undefined): LiveTiltEstimate | null;
     /**
      * An empty accumulator.
      */
@@ -713,6 +757,7 @@ export type InitInput = RequestInfo | URL | Response | BufferSource | WebAssembl
 export interface InitOutput {
     readonly memory: WebAssembly.Memory;
     readonly __wbg_livefit_free: (a: number, b: number) => void;
+    readonly __wbg_livetilt_free: (a: number, b: number) => void;
     readonly __wbg_tablereader_free: (a: number, b: number) => void;
     readonly applyCalibration: (a: any, b: number, c: number, d: number, e: number, f: number, g: number, h: number, i: number) => [number, number, number];
     readonly calibrate: (a: any, b: any) => [number, number, number];
@@ -727,6 +772,10 @@ export interface InitOutput {
     readonly livefit_new: () => number;
     readonly livefit_push: (a: number, b: number, c: number, d: number, e: number, f: number, g: number) => [number, number];
     readonly livefit_samples: (a: number) => number;
+    readonly livetilt_estimate: (a: number, b: any) => [number, number, number];
+    readonly livetilt_new: () => number;
+    readonly livetilt_push: (a: number, b: number, c: number, d: number, e: number, f: number, g: number) => [number, number];
+    readonly livetilt_samples: (a: number) => number;
     readonly paperTables: () => [number, number, number];
     readonly parseCalibration: (a: number, b: number) => [number, number, number];
     readonly parseReferenceSeries: (a: number, b: number) => [number, number, number];

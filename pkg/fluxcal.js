@@ -83,6 +83,88 @@ export class LiveFit {
 if (Symbol.dispose) LiveFit.prototype[Symbol.dispose] = LiveFit.prototype.free;
 
 /**
+ * A live tilt estimate while a level turn arrives: `push` costs O(1) per sample and keeps no
+ * samples (the turn's moments); `estimate(doc)` is the closed-form tilt of everything pushed so
+ * far through the document's orthogonality correction (a document or a `calibrate` result's
+ * `doc`; `null`: the raw samples): `{ thetaDeg, thetaStdErrDeg, phiDeg, phiStdErrDeg, bzStdNt,
+ * verticalNt, samples }`, or `null` while the turn does not determine the vertical.
+ */
+export class LiveTilt {
+    __destroy_into_raw() {
+        const ptr = this.__wbg_ptr;
+        this.__wbg_ptr = 0;
+        LiveTiltFinalization.unregister(this);
+        return ptr;
+    }
+    free() {
+        const ptr = this.__destroy_into_raw();
+        wasm.__wbg_livetilt_free(ptr, 0);
+    }
+    /**
+     * The tilt so far through the document's orthogonality correction.
+     *
+     * # Errors
+     * A document that cannot be read, or an orthogonality model outside its domain.
+     * @param {CalibrationDocument | string | null | undefined} doc
+     * @returns {LiveTiltEstimate | null}
+     */
+    estimate(doc) {
+        const ret = wasm.livetilt_estimate(this.__wbg_ptr, doc);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * An empty accumulator.
+     */
+    constructor() {
+        const ret = wasm.livetilt_new();
+        this.__wbg_ptr = ret;
+        LiveTiltFinalization.register(this, this.__wbg_ptr, this);
+        return this;
+    }
+    /**
+     * Add samples (nT); non-finite ones are counted as rejected.
+     *
+     * # Errors
+     * Columns of different lengths.
+     * @param {Float64Array | number[]} x
+     * @param {Float64Array | number[]} y
+     * @param {Float64Array | number[]} z
+     */
+    push(x, y, z) {
+        let ptr0, len0, ptr1, len1, ptr2, len2;
+        try {
+            ptr0 = passArrayF64ToWasm0(x, wasm.__wbindgen_malloc);
+            len0 = WASM_VECTOR_LEN;
+            ptr1 = passArrayF64ToWasm0(y, wasm.__wbindgen_malloc);
+            len1 = WASM_VECTOR_LEN;
+            ptr2 = passArrayF64ToWasm0(z, wasm.__wbindgen_malloc);
+            len2 = WASM_VECTOR_LEN;
+        } catch (e) {
+            if (ptr2) { wasm.__wbindgen_free(ptr2, len2 * 8, 8); }
+            if (ptr1) { wasm.__wbindgen_free(ptr1, len1 * 8, 8); }
+            if (ptr0) { wasm.__wbindgen_free(ptr0, len0 * 8, 8); }
+            throw e;
+        }
+        const ret = wasm.livetilt_push(this.__wbg_ptr, ptr0, len0, ptr1, len1, ptr2, len2);
+        if (ret[1]) {
+            throw takeFromExternrefTable0(ret[0]);
+        }
+    }
+    /**
+     * Samples pushed and accepted.
+     * @returns {number}
+     */
+    get samples() {
+        const ret = wasm.livetilt_samples(this.__wbg_ptr);
+        return ret >>> 0;
+    }
+}
+if (Symbol.dispose) LiveTilt.prototype[Symbol.dispose] = LiveTilt.prototype.free;
+
+/**
  * The core's streaming table reader: `push` a file's bytes in slices of any size (a slice
  * may end inside a line or a character), then `finish()` for what `parseTable` returns.
  */
@@ -890,6 +972,9 @@ function wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___wasm_bin
 const LiveFitFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_livefit_free(ptr, 1));
+const LiveTiltFinalization = (typeof FinalizationRegistry === 'undefined')
+    ? { register: () => {}, unregister: () => {} }
+    : new FinalizationRegistry(ptr => wasm.__wbg_livetilt_free(ptr, 1));
 const TableReaderFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_tablereader_free(ptr, 1));

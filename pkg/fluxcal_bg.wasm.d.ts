@@ -2,6 +2,7 @@
 /* eslint-disable */
 export const memory: WebAssembly.Memory;
 export const __wbg_livefit_free: (a: number, b: number) => void;
+export const __wbg_livetilt_free: (a: number, b: number) => void;
 export const __wbg_tablereader_free: (a: number, b: number) => void;
 export const applyCalibration: (a: any, b: number, c: number, d: number, e: number, f: number, g: number, h: number, i: number) => [number, number, number];
 export const calibrate: (a: any, b: any) => [number, number, number];
@@ -16,6 +17,10 @@ export const livefit_estimate: (a: number, b: number) => [number, number, number
 export const livefit_new: () => number;
 export const livefit_push: (a: number, b: number, c: number, d: number, e: number, f: number, g: number) => [number, number];
 export const livefit_samples: (a: number) => number;
+export const livetilt_estimate: (a: number, b: any) => [number, number, number];
+export const livetilt_new: () => number;
+export const livetilt_push: (a: number, b: number, c: number, d: number, e: number, f: number, g: number) => [number, number];
+export const livetilt_samples: (a: number) => number;
 export const paperTables: () => [number, number, number];
 export const parseCalibration: (a: number, b: number) => [number, number, number];
 export const parseReferenceSeries: (a: number, b: number) => [number, number, number];

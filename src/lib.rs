@@ -102,6 +102,7 @@ pub use simulate::{simulate, RunKind, SimulationOptions};
 pub use solver::{Method, Termination};
 pub use stats::Spread;
 pub use tilt::{fit_tilt, TiltAngles, TiltFit, TiltOptions, TiltSeries, TiltStdErr};
+pub use tilt_closed_form::{LiveTilt, LiveTiltEstimate};
 
 /// Zip three component columns (nT) into vectors.
 ///

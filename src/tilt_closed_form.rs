@@ -122,7 +122,6 @@ impl TurnMoments {
     }
 
     /// Add one sample (Welford's update).
-    #[cfg_attr(not(test), allow(dead_code))]
     pub(crate) fn push(&mut self, v: Vector3<f64>) {
         self.n += 1;
         let n = self.n as f64;
@@ -295,6 +294,92 @@ pub(crate) fn tilt_from_moments(m: &TurnMoments) -> Result<ClosedFormTilt, FitEr
         min_variance_nt2: min_variance,
         vertical_nt: w.dot(&m.mean),
     })
+}
+
+/// A live tilt estimate while a level turn arrives: the turn's moments (O(1) per sample, no
+/// samples kept), and from them the closed-form tilt of eq. (3) through an orthogonality
+/// correction given at any time (the moments of `W·(B − o)` are those of `B` transformed).
+#[derive(Clone, Debug, Default)]
+pub struct LiveTilt {
+    moments: TurnMoments,
+    rejected: usize,
+}
+
+/// What [`LiveTilt::estimate`] gives.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct LiveTiltEstimate {
+    /// θ and its 1σ, degrees.
+    pub theta_deg: f64,
+    pub theta_std_err_deg: f64,
+    /// φ and its 1σ, degrees.
+    pub phi_deg: f64,
+    pub phi_std_err_deg: f64,
+    /// The spread (RMS) of the corrected Bz about its mean at the fitted tilt: how level and
+    /// still the base is, nT.
+    pub bz_std_nt: f64,
+    /// The mean corrected Bz, nT.
+    pub vertical_nt: f64,
+    /// Samples accumulated.
+    pub samples: usize,
+}
+
+impl LiveTilt {
+    /// No samples yet.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Add one sample (nT); one with a component that is not finite is counted in
+    /// [`LiveTilt::rejected`] and left out.
+    pub fn push(&mut self, x_nt: f64, y_nt: f64, z_nt: f64) {
+        if x_nt.is_finite() && y_nt.is_finite() && z_nt.is_finite() {
+            self.moments.push(Vector3::new(x_nt, y_nt, z_nt));
+        } else {
+            self.rejected += 1;
+        }
+    }
+
+    /// Samples accumulated.
+    #[must_use]
+    pub fn count(&self) -> usize {
+        self.moments.n
+    }
+
+    /// Samples refused (a component not finite).
+    #[must_use]
+    pub fn rejected(&self) -> usize {
+        self.rejected
+    }
+
+    /// The tilt of the turn so far, through `orthogonality` (the step-1 correction; `None`:
+    /// the raw samples).
+    ///
+    /// # Errors
+    /// As the closed-form tilt fit: too few samples, or a turn that does not yet determine the
+    /// vertical; an orthogonality model outside its domain.
+    pub fn estimate(
+        &self,
+        orthogonality: Option<&crate::OrthogonalityModel>,
+    ) -> Result<LiveTiltEstimate, FitError> {
+        let m = match orthogonality {
+            Some(model) => self.moments.transformed(
+                &model.correction_matrix()?,
+                &Vector3::from(model.offsets_nt),
+            ),
+            None => self.moments,
+        };
+        let t = tilt_from_moments(&m)?;
+        Ok(LiveTiltEstimate {
+            theta_deg: t.theta_deg(),
+            theta_std_err_deg: t.theta_std_err_deg(),
+            phi_deg: t.phi_deg(),
+            phi_std_err_deg: t.phi_std_err_deg(),
+            bz_std_nt: t.min_variance_nt2.max(0.0).sqrt(),
+            vertical_nt: t.vertical_nt,
+            samples: m.n,
+        })
+    }
 }
 
 #[cfg(test)]
@@ -547,5 +632,41 @@ mod tests {
             "10^6 samples: fit_tilt takes {:.1} times as long as the closed form",
             lm / closed
         );
+    }
+
+    #[test]
+    fn the_live_tilt_is_the_tilt_fit_of_the_same_turn() {
+        use crate::simulate::{simulate, RunKind, SimulationOptions};
+        use crate::tilt::{fit_tilt, TiltAngles, TiltOptions};
+        let ortho = crate::OrthogonalityModel::angles(0.6, -0.8, -0.1);
+        let raw = simulate(&SimulationOptions {
+            run: RunKind::LevelTurn,
+            samples: 360,
+            orthogonality: ortho,
+            tilt: TiltAngles {
+                theta_deg: 0.3,
+                phi_deg: -0.1,
+            },
+            noise_nt: 1.0,
+            seed: 5,
+            ..SimulationOptions::default()
+        })
+        .unwrap();
+        let mut live = LiveTilt::new();
+        for v in &raw {
+            live.push(v.x, v.y, v.z);
+        }
+        live.push(f64::NAN, 0.0, 0.0);
+        assert_eq!((live.count(), live.rejected()), (360, 1));
+        let e = live.estimate(Some(&ortho)).unwrap();
+        let fit = fit_tilt(&ortho.correct(&raw).unwrap(), &TiltOptions::default()).unwrap();
+        assert!((e.theta_deg - fit.angles.theta_deg).abs() < 1e-9, "{e:?}");
+        assert!((e.phi_deg - fit.angles.phi_deg).abs() < 1e-9);
+        assert!((e.theta_std_err_deg / fit.std_err.theta_deg - 1.0).abs() < 1e-6);
+        assert!(
+            (e.bz_std_nt / fit.report.after.std_nt - 1.0).abs() < 1e-6,
+            "{e:?}"
+        );
+        assert!(LiveTilt::new().estimate(None).is_err());
     }
 }

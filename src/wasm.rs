@@ -780,6 +780,78 @@ impl Default for LiveFitJs {
     }
 }
 
+/// A live tilt estimate while a level turn arrives: `push` costs O(1) per sample and keeps no
+/// samples (the turn's moments); `estimate(doc)` is the closed-form tilt of everything pushed so
+/// far through the document's orthogonality correction (a document or a `calibrate` result's
+/// `doc`; `null`: the raw samples): `{ thetaDeg, thetaStdErrDeg, phiDeg, phiStdErrDeg, bzStdNt,
+/// verticalNt, samples }`, or `null` while the turn does not determine the vertical.
+#[wasm_bindgen(js_name = LiveTilt)]
+pub struct LiveTiltJs {
+    inner: crate::LiveTilt,
+}
+
+#[wasm_bindgen(js_class = LiveTilt)]
+impl LiveTiltJs {
+    /// An empty accumulator.
+    #[wasm_bindgen(constructor)]
+    #[must_use]
+    pub fn new() -> LiveTiltJs {
+        LiveTiltJs {
+            inner: crate::LiveTilt::new(),
+        }
+    }
+
+    /// Add samples (nT); non-finite ones are counted as rejected.
+    ///
+    /// # Errors
+    /// Columns of different lengths.
+    pub fn push(&mut self, x: &[f64], y: &[f64], z: &[f64]) -> Result<(), JsValue> {
+        crate::check_column_lengths(x, y, z)
+            .map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
+        for ((x, y), z) in x.iter().zip(y).zip(z) {
+            self.inner.push(*x, *y, *z);
+        }
+        Ok(())
+    }
+
+    /// Samples pushed and accepted.
+    #[wasm_bindgen(getter)]
+    #[must_use]
+    pub fn samples(&self) -> usize {
+        self.inner.count()
+    }
+
+    /// The tilt so far through the document's orthogonality correction.
+    ///
+    /// # Errors
+    /// A document that cannot be read, or an orthogonality model outside its domain.
+    #[wasm_bindgen(unchecked_return_type = "LiveTiltEstimate | null")]
+    pub fn estimate(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "CalibrationDocument | string | null | undefined")]
+        doc: JsValue,
+    ) -> Result<JsValue, JsValue> {
+        let model = if doc.is_null() || doc.is_undefined() {
+            None
+        } else {
+            document_from_js(doc)?.orthogonality.map(|o| o.model())
+        };
+        match self.inner.estimate(model.as_ref()) {
+            Ok(e) => Ok(to_js(&e)?.into()),
+            Err(e @ crate::FitError::InvalidModel(_)) => {
+                Err(js_error(&e.to_string(), e.kind(), None))
+            }
+            Err(_) => Ok(JsValue::NULL),
+        }
+    }
+}
+
+impl Default for LiveTiltJs {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 // ---------------------------------------------------------------- documents
 
 fn document_error(e: &crate::DocumentError) -> JsValue {

@@ -469,6 +469,16 @@ export interface PaperTables {
 }
 
 /** LiveFit.estimate(): the algebraic estimate from the moments of the samples pushed so far. */
+export interface LiveTiltEstimate {
+  thetaDeg: number; thetaStdErrDeg: number;
+  phiDeg: number; phiStdErrDeg: number;
+  /** RMS of the corrected Bz about its mean at the fitted tilt (how level and still the base is), nT. */
+  bzStdNt: number;
+  /** Mean corrected Bz, nT. */
+  verticalNt: number;
+  samples: number;
+}
+
 export interface LiveEstimate {
   alphaDeg: number; betaDeg: number; gammaDeg: number;
   gains: [number, number, number]; offsetsNt: [number, number, number];

@@ -236,6 +236,10 @@ function drawCoverage(step) {
     const gate = guided.readiness(src ? c : null, step.fit);
     guided.renderGate($('ortho-ready'), gate);
     if (gate.ready) $('ortho-coverage-hint').textContent = guided.READY_HINT;
+    else if (src && c.fraction >= guided.TARGETS.coverage) {
+      const h = guided.sigmaHint(gate.checks, { fieldDown: field.down });
+      if (h) $('ortho-coverage-hint').textContent = h;
+    }
     $('ortho-coverage-text').textContent = src
       ? `${c.filled} of ${c.cells} equal-area cells hold a sample (a cell is the field's direction in the sensor's frame)${c.target ? '; the ring marks the emptiest region' : ''}.`
       : 'Directions covered appear here: the two halves of the sphere, 120 cells of equal area; a filled cell holds a sample.';
@@ -682,12 +686,15 @@ function queueSerialUi() {
 }
 
 /** Bin the directions of the samples not binned yet (at most 50 000 per redraw); true if more wait. */
+let liveSectors = new Uint32Array(guided.TURN_SECTORS); // samples per 30° of raw azimuth, for a level turn
 function advanceGrid() {
   const n = capture.count;
-  if (n < gridCount) { liveGrid = new charts.DirectionGrid(); gridCount = 0; }
+  if (n < gridCount) { liveGrid = new charts.DirectionGrid(); gridCount = 0; liveSectors = new Uint32Array(guided.TURN_SECTORS); }
   const to = Math.min(n, gridCount + 50000);
   if (to > gridCount) {
-    liveGrid.add(wasm.directions(capture.x.subarray(gridCount, to), capture.y.subarray(gridCount, to), capture.z.subarray(gridCount, to)));
+    const d = wasm.directions(capture.x.subarray(gridCount, to), capture.y.subarray(gridCount, to), capture.z.subarray(gridCount, to));
+    liveGrid.add(d);
+    for (const az of d.azimuthDeg) liveSectors[Math.min(guided.TURN_SECTORS - 1, Math.floor(az / (360 / guided.TURN_SECTORS)))]++;
     gridCount = to;
   }
   return to < n;
@@ -704,6 +711,9 @@ let livePushed = 0;
 let liveAt = 0;
 let liveHistory = [];
 let liveEstimate = null;
+let liveTilt = null;
+let liveTiltEstimate = null;
+const capturePurpose = () => $('serial-purpose').value; // 'ortho' or 'tilt'
 const LIVE_GROUPS = [
   ['angles', ['alpha_deg', 'beta_deg', 'gamma_deg'], 'degrees'],
   ['gains', ['kx', 'ky'], 'gain'],
@@ -720,15 +730,24 @@ function updateLiveFit() {
   const n = capture.count;
   if (!liveFit || n < livePushed) {
     if (liveFit) liveFit.free();
-    liveFit = new wasm.LiveFit(); livePushed = 0; liveHistory = []; liveEstimate = null;
+    if (liveTilt) liveTilt.free();
+    liveFit = new wasm.LiveFit(); liveTilt = new wasm.LiveTilt();
+    livePushed = 0; liveHistory = []; liveEstimate = null; liveTiltEstimate = null;
   }
   if (n > livePushed) {
-    liveFit.push(capture.x.subarray(livePushed, n), capture.y.subarray(livePushed, n), capture.z.subarray(livePushed, n));
+    const [x, y, z] = [capture.x.subarray(livePushed, n), capture.y.subarray(livePushed, n), capture.z.subarray(livePushed, n)];
+    liveFit.push(x, y, z);
+    liveTilt.push(x, y, z);
     livePushed = n;
   }
   const now = performance.now();
   if (capture.connected && now - liveAt < LIVE_REFRESH_MS) return;
   liveAt = now;
+  const turn = capturePurpose() === 'tilt';
+  $('live-fit').hidden = turn;
+  $('live-tilt').hidden = !turn;
+  $('live-convergence-box').hidden = turn || liveHistory.length === 0;
+  if (turn) { updateLiveTilt(); return; }
   const full = $('ortho-model').value !== 'angles';
   const e = liveFit.estimate(full) || (full ? liveFit.estimate(false) : null);
   liveEstimate = e;
@@ -750,6 +769,19 @@ function updateLiveFit() {
     if (liveHistory.length > LIVE_HISTORY_MAX) liveHistory = liveHistory.filter((_, i) => i % 2 === 1 || i === liveHistory.length - 1);
     drawConvergence(e.parameters);
   }
+}
+
+/** The live tilt of a level turn, through step 1's correction when a fit gave one. */
+function updateLiveTilt() {
+  const doc = result && result.doc && result.doc.orthogonality ? result.doc : null;
+  try { liveTiltEstimate = liveTilt.estimate(doc); } catch { liveTiltEstimate = null; }
+  const e = liveTiltEstimate;
+  $('live-theta').textContent = e ? e.thetaDeg.toFixed(4) : '—';
+  $('live-theta-sd').textContent = e ? sig(e.thetaStdErrDeg, 2) : '—';
+  $('live-phi').textContent = e ? e.phiDeg.toFixed(4) : '—';
+  $('live-phi-sd').textContent = e ? sig(e.phiStdErrDeg, 2) : '—';
+  $('live-bz-std').textContent = e ? e.bzStdNt.toFixed(2) : '—';
+  $('live-sectors').textContent = String(liveSectors.filter((c) => c > 0).length);
 }
 
 function drawConvergence(parameters) {
@@ -779,15 +811,28 @@ function renderSerialUi() {
     // the gate: this capture's coverage and the fit of step 1, if step 1 holds this capture
     const o = STEP.ortho.source;
     const mine = o && o.kind === 'serial' && capture.meta && o.captureId === capture.meta.id;
-    // judged on a fit of this capture in step 1 while it is up to date, else on the live estimate
+    // judged on a fit of this capture in step 1 while it is up to date, else on the live estimate;
+    // a level turn (step 2) on its sectors of azimuth, live tilt and Bz spread
+    const turn = capturePurpose() === 'tilt';
     const fresh = mine && STEP.ortho.fit && o.count === capture.count;
-    const gate = fresh ? guided.readiness(c, STEP.ortho.fit) : guided.readiness(c, liveSection(liveEstimate), false, { live: true });
+    let gate;
+    if (turn) {
+      gate = guided.turnReadiness(liveSectors, liveTiltEstimate);
+      $('serial-coverage-hint').textContent = gate.hint;
+      $('serial-coverage-text').textContent = `A level turn fills one ring of the sphere: it is judged by its ${liveSectors.filter((k) => k > 0).length} of ${guided.TURN_SECTORS} sectors of 30° of azimuth, not by the percentage.`;
+    } else {
+      gate = fresh ? guided.readiness(c, STEP.ortho.fit) : guided.readiness(c, liveSection(liveEstimate), false, { live: true });
+      if (gate.ready) $('serial-coverage-hint').textContent = fresh ? guided.READY_HINT : guided.LIVE_READY_HINT;
+      else if (c.fraction >= guided.TARGETS.coverage) {
+        const h = guided.sigmaHint(gate.checks, { fieldDown: field.down });
+        if (h) $('serial-coverage-hint').textContent = h;
+      }
+    }
     guided.renderGate($('serial-ready'), gate);
-    if (gate.ready) $('serial-coverage-hint').textContent = fresh ? guided.READY_HINT : guided.LIVE_READY_HINT;
     if (gate.ready && capture.connected && $('serial-stop-ready').checked && !stoppingWhenReady) {
       stoppingWhenReady = true;
       (async () => {
-        try { await capture.stop(); await useCapture(STEP.ortho); } finally { stoppingWhenReady = false; renderSerialUi(); }
+        try { await capture.stop(); await useCapture(turn ? STEP.tilt : STEP.ortho); } finally { stoppingWhenReady = false; renderSerialUi(); }
       })();
     }
   }
@@ -900,12 +945,14 @@ async function setupSerial() {
   });
   $('serial-pause').addEventListener('click', () => { capture.setPaused(!capture.paused); renderSerialUi(); });
   $('serial-stop').addEventListener('click', async () => { await capture.stop(); renderSerialUi(); });
+  $('serial-purpose').addEventListener('change', () => { liveAt = 0; renderSerialUi(); });
   $('serial-discard').addEventListener('click', async () => {
     await capture.discard();
     $('serial-status').textContent = 'not connected; the next connection starts a new capture';
     liveChart.update(new Float64Array(0), new Float64Array(0), new Float64Array(0));
     liveGrid = new charts.DirectionGrid();
     gridCount = 0;
+    liveSectors = new Uint32Array(guided.TURN_SECTORS);
     showCoverage('serial', charts.sphereCoverage($('serial-coverage'), liveGrid));
     $('serial-coverage-text').textContent = '';
     renderSerialUi();
@@ -1019,6 +1066,36 @@ function dateFromSamples(timeS) {
   updateFieldSense();
 }
 
+// The readiness targets: shown in the inputs, set in guided.TARGETS, kept in localStorage.
+const TARGET_INPUTS = [['target-angle', 'angleDeg', 1], ['target-gain', 'gain', 1], ['target-offset', 'offsetNt', 1], ['target-coverage', 'coverage', 100]];
+const TARGETS_KEY = 'fluxcal.targets';
+function showTargets() {
+  for (const [id, key, scale] of TARGET_INPUTS) $(id).value = String(+(guided.TARGETS[key] * scale).toPrecision(6));
+}
+function setupTargets() {
+  try {
+    const kept = JSON.parse(localStorage.getItem(TARGETS_KEY) || 'null');
+    if (kept) guided.setTargets(kept);
+  } catch { /* nothing kept, or not usable: the defaults */ }
+  showTargets();
+  const apply = (t) => {
+    try {
+      guided.setTargets(t);
+      $('targets-status').textContent = '';
+      try { localStorage.setItem(TARGETS_KEY, JSON.stringify(guided.TARGETS)); } catch { /* not remembered */ }
+    } catch (e) {
+      $('targets-status').textContent = `Target not changed: ${message(e)}.`;
+      showTargets();
+    }
+    renderSerialUi();
+    drawCoverage(STEP.ortho);
+  };
+  for (const [id, key, scale] of TARGET_INPUTS) {
+    $(id).addEventListener('change', () => apply({ [key]: Number($(id).value) / scale }));
+  }
+  $('targets-reset').addEventListener('click', () => { apply({ ...guided.DEFAULT_TARGETS }); showTargets(); });
+}
+
 function setupSiteAndDate() {
   $('session-date').addEventListener('input', () => { dateTouched = true; });
   $('session-date').addEventListener('change', () => { dateTouched = true; updateFieldSense(); });
@@ -1096,6 +1173,7 @@ async function setupGuided() {
   remember('sensor-name', 'fluxcal.sensor');
   remember('site', 'fluxcal.site');
   setupSiteAndDate();
+  setupTargets();
   setupReference();
   $('site').addEventListener('change', updateFieldSense);
   updateFieldSense();

@@ -8,10 +8,21 @@ import * as charts from './charts.js';
 import { download } from './exports.js';
 import { $, el, message, fixed, sig } from './dom.js';
 
-/** Coverage a capture needs before it is called ready: this share of the 120 equal-area cells. */
-export const COVERAGE_TARGET = 0.8;
-/** The 1σ each fitted parameter must be below for a capture to be ready (www/README.md). */
-export const SIGMA_TARGETS = { angleDeg: 0.005, gain: 1e-4, offsetNt: 1 };
+/**
+ * The readiness targets (www/README.md): the 1σ each fitted parameter must be below (angles in
+ * degrees, gains, offsets in nT) and the share of the 120 equal-area cells a capture must cover.
+ */
+export const DEFAULT_TARGETS = Object.freeze({ angleDeg: 0.005, gain: 1e-4, offsetNt: 1, coverage: 0.8 });
+/** The targets in use: the defaults, or what the user set (setTargets). */
+export const TARGETS = { ...DEFAULT_TARGETS };
+/** Set some targets; a value that is not a positive number (or a coverage above 1) is refused with the reason. */
+export function setTargets(t) {
+  for (const [k, v] of Object.entries(t)) {
+    if (!(k in DEFAULT_TARGETS)) throw new Error(`no target named ${k}`);
+    if (!(Number.isFinite(v) && v > 0 && (k !== 'coverage' || v <= 1))) throw new Error(`the ${k === 'coverage' ? 'coverage target must be a percentage above 0 and at most 100' : 'σ target must be a positive number'}, got ${v}`);
+  }
+  Object.assign(TARGETS, t);
+}
 /** Simulated sessions per plan (seeds 1..PLAN_RUNS). */
 export const PLAN_RUNS = 30;
 
@@ -33,14 +44,14 @@ export const PARAMS = {
   phi_deg: { label: 'φ', unit: '°', kind: 'angleDeg', digits: 5, value: (s) => s.phiDeg, sd: (s) => s.stdErr.phiDeg },
 };
 const fitted = (section) => section.correlation.parameters.filter((n) => PARAMS[n]);
-const targetText = (kind) => `${SIGMA_TARGETS[kind]}${kind === 'angleDeg' ? '°' : kind === 'offsetNt' ? ' nT' : ''}`;
+const targetText = (kind) => `${TARGETS[kind]}${kind === 'angleDeg' ? '°' : kind === 'offsetNt' ? ' nT' : ''}`;
 
 /** Each fitted parameter's σ (from the fit's stdErr) against its target. */
 export function sigmaChecks(section) {
   return fitted(section).map((name) => {
     const p = PARAMS[name];
     const sd = p.sd(section);
-    return { name, label: p.label, unit: p.unit, sd, target: SIGMA_TARGETS[p.kind], kind: p.kind, ok: Number.isFinite(sd) && sd < SIGMA_TARGETS[p.kind] };
+    return { name, label: p.label, unit: p.unit, sd, target: TARGETS[p.kind], kind: p.kind, ok: Number.isFinite(sd) && sd < TARGETS[p.kind] };
   });
 }
 
@@ -68,10 +79,10 @@ export function axisWords(v) {
 export function coverageHint(sum, { fieldDown = true } = {}) {
   const pct = sum.percent;
   if (!sum.filled) return 'Turn the sensor slowly through as many attitudes as you can: each axis up, down and level.';
-  const target = `${Math.round(COVERAGE_TARGET * 100)} %`;
+  const target = `${Math.round(TARGETS.coverage * 100)} %`;
   if (!sum.target) return `Every direction cell holds a sample (${pct} %): fit now.`;
   const where = axisWords(sum.target);
-  if (sum.fraction >= COVERAGE_TARGET) {
+  if (sum.fraction >= TARGETS.coverage) {
     return `Enough directions (${pct} % ≥ ${target}): fit now. ${sum.cells - sum.filled} cells are still empty, the most around ${where}.`;
   }
   let turn = '';
@@ -89,6 +100,68 @@ export function coverageHint(sum, { fieldDown = true } = {}) {
   return `Next: point ${where} ${fieldDown ? 'down' : 'up'}${turn}. ${sum.emptyNear} empty cells lie around there (${pct} % covered, ${target} wanted).`;
 }
 
+/** The attitudes that determine each parameter: the axes the field must lie along (or between). */
+const DETERMINED_BY = {
+  alpha_deg: [0, 2], beta_deg: [1, 2], gamma_deg: [0, 1],
+  kx: [0], ox_nt: [0], ky: [1], oy_nt: [1], kz: [2], oz_nt: [2],
+};
+
+/**
+ * The sentence once the coverage is enough but a σ is not: the parameter furthest above its
+ * target (`checks`, from readiness) and the attitudes that determine it (the field along an axis
+ * both ways for a gain or an offset; between two axes for the angle that couples them); null when
+ * every σ meets its target.
+ */
+export function sigmaHint(checks, { fieldDown = true } = {}) {
+  const bad = checks.filter((c) => !c.ok && DETERMINED_BY[c.name]);
+  if (!bad.length) return null;
+  const worst = bad.reduce((a, c) => (c.sd / c.target > a.sd / a.target ? c : a));
+  const axes = DETERMINED_BY[worst.name].map((i) => AXES[i]);
+  const way = fieldDown ? 'down' : 'up';
+  const motion = axes.length === 1
+    ? `point +${axes[0]} ${way}, then −${axes[0]} ${way}, and hold each a few seconds`
+    : `turn slowly through attitudes with the field between ${axes[0]} and ${axes[1]}: point +${axes[0]} and +${axes[1]} ${way} together (halfway), then +${axes[0]} and −${axes[1]}`;
+  const unit = worst.unit === '°' ? '°' : worst.unit ? ` ${worst.unit}` : '';
+  return `Next: ${motion} — ${worst.label} is not determined well enough yet (σ ${sig(worst.sd, 2)}${unit}, target ${targetText(worst.kind)}).`;
+}
+
+/** A level turn's corrected Bz may spread (RMS about its mean, at the fitted tilt) by at most this, nT: more means the base is not level and still. */
+export const LEVEL_BZ_STD_NT = 5;
+/** Sectors of azimuth a level turn is judged in (30° each). */
+export const TURN_SECTORS = 12;
+
+const sectorText = (k) => `${k * 30}–${(k + 1) * 30}°`;
+
+/**
+ * The gate and the hint for a serial capture of a level turn (step 2): every sector of azimuth
+ * filled (`sectorCounts`, samples per 30°), the live tilt's θ and φ σ below the angle target, and
+ * the corrected Bz spread below LEVEL_BZ_STD_NT. `e`: LiveTilt.estimate(), or null.
+ */
+export function turnReadiness(sectorCounts, e) {
+  const missing = [];
+  sectorCounts.forEach((c, k) => { if (!c) missing.push(k); });
+  const need = [];
+  let hint;
+  if (missing.length) {
+    need.push(`${missing.length} of ${TURN_SECTORS} sectors of azimuth`);
+    hint = `Next: keep turning — the azimuth sectors ${missing.slice(0, 6).map(sectorText).join(', ')}${missing.length > 6 ? ', …' : ''} are still empty.`;
+  }
+  if (!e) need.push('a live tilt (more of the turn)');
+  else {
+    const bad = [['θ', e.thetaStdErrDeg], ['φ', e.phiStdErrDeg]].filter(([, sd]) => !(sd < TARGETS.angleDeg));
+    if (bad.length) need.push(`σ below target: ${bad.map(([l, sd]) => `${l} ${sig(sd, 2)}° (target ${targetText('angleDeg')})`).join(', ')}`);
+    if (!(e.bzStdNt <= LEVEL_BZ_STD_NT)) {
+      need.push(`a level, still base (Bz spread ${e.bzStdNt.toFixed(1)} nT, at most ${LEVEL_BZ_STD_NT} nT)`);
+      hint ??= `The base is not level and still: the corrected Bz spreads ${e.bzStdNt.toFixed(1)} nT (at most ${LEVEL_BZ_STD_NT} nT). Level the base, keep it still, and turn again.`;
+    }
+  }
+  const ready = need.length === 0;
+  const text = ready
+    ? `Ready (live tilt): all ${TURN_SECTORS} sectors of azimuth, θ ± ${sig(e.thetaStdErrDeg, 2)}°, φ ± ${sig(e.phiStdErrDeg, 2)}°, Bz spread ${e.bzStdNt.toFixed(2)} nT.`
+    : `Not ready yet — needs ${need.join('; ')}.`;
+  return { ready, text, hint: ready ? 'Enough of the turn: stop the capture and use it for step 2.' : hint || 'Keep turning slowly on the level base.' };
+}
+
 // ------------------------------------------------------------------ readiness gate
 
 /** The hint once the gate is open. */
@@ -97,15 +170,15 @@ export const READY_HINT = 'Done: the coverage and every σ meet their targets. T
 export const LIVE_READY_HINT = 'Enough: the coverage and every σ of the live estimate meet their targets. Stop the capture and use it for step 1.';
 
 /**
- * Ready when the coverage reaches COVERAGE_TARGET and a fit of these samples gave every fitted
+ * Ready when the coverage reaches TARGETS.coverage and a fit of these samples gave every fitted
  * parameter a σ below its target. `fit`: the orthogonality result of these samples, or null;
  * `stale`: the samples grew since that fit; `live`: `fit` is the live estimate of a capture
  * (its σ from the moments), said in the text.
  */
 export function readiness(sum, fit, stale = false, { live = false } = {}) {
   const need = [];
-  const covOk = !!sum && sum.fraction >= COVERAGE_TARGET;
-  if (!covOk) need.push(`coverage ${sum ? sum.percent : 0} % of ${Math.round(COVERAGE_TARGET * 100)} %`);
+  const covOk = !!sum && sum.fraction >= TARGETS.coverage;
+  if (!covOk) need.push(`coverage ${sum ? sum.percent : 0} % of ${Math.round(TARGETS.coverage * 100)} %`);
   let checks = [];
   if (!fit) need.push(live ? 'more samples for a live estimate with σ' : 'a fit of these samples (Fit step 1)');
   else if (stale) need.push('a new fit: samples came after the last one');
@@ -206,7 +279,7 @@ function renderPlan(out, { samples, noiseNt, model, runs, refusals }) {
     const mean = v.reduce((a, b) => a + b, 0) / v.length;
     const spread = v.length > 1 ? Math.sqrt(v.reduce((a, b) => a + (b - mean) ** 2, 0) / (v.length - 1)) : NaN;
     const reported = s.reduce((a, b) => a + b, 0) / s.length;
-    const ok = Math.max(spread, reported) < SIGMA_TARGETS[p.kind];
+    const ok = Math.max(spread, reported) < TARGETS[p.kind];
     allOk &&= ok;
     const unit = p.unit ? (p.unit === '°' ? '°' : ` ${p.unit}`) : '';
     table.append(el('tr', { 'data-testid': `plan-row-${name}`, 'data-param': name },

@@ -150,6 +150,71 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     await s.close();
   });
 
+  await test('guided: the targets are settable and kept; a σ above its target gives a hint that names the parameter and the attitudes it needs', async () => {
+    const s = await open(undefined, { init: partsSerial, initArg: { parts: [rec.all], chunk: 96 } });
+    const { page } = s;
+    await page.click('#targets summary');
+    assert.equal(await page.inputValue('[data-testid="target-offset"]'), '1', 'the default offset target');
+    await page.fill('[data-testid="target-offset"]', '0.01');
+    await page.dispatchEvent('[data-testid="target-offset"]', 'change');
+    await page.click('[data-testid="serial-connect"]');
+    await page.waitForFunction((k) => document.querySelector('[data-testid="serial-count"]').textContent === String(k)
+      && document.querySelector('[data-testid="serial-status"]').dataset.state === 'disconnected', rec.all.length, { timeout: T });
+    await page.waitForFunction(() => /target 0\.01 nT/.test(document.querySelector('#serial [data-testid="capture-ready"]').textContent), null, { timeout: T });
+    assert.equal(await page.locator('#serial [data-testid="capture-ready"]').getAttribute('data-ready'), 'false');
+    const hint = await page.locator('#serial [data-testid="coverage-hint"]').textContent();
+    console.log(`     offsets to 0.01 nT: "${hint}"`);
+    assert.match(hint, /^Next: point \+([XYZ]) down, then −\1 down, and hold each a few seconds — o[xyz] is not determined well enough yet \(σ [\d.]+ nT, target 0\.01 nT\)\.$/);
+    // a value that is not a target is refused in words, and the target stays
+    await page.fill('[data-testid="target-coverage"]', '150');
+    await page.dispatchEvent('[data-testid="target-coverage"]', 'change');
+    assert.match(await text(page, 'targets-status'), /^Target not changed: the coverage target must be a percentage above 0 and at most 100, got 1\.5\.$/);
+    assert.equal(await page.inputValue('[data-testid="target-coverage"]'), '80');
+    // kept through a reload; the defaults restore the gate
+    await page.reload();
+    await page.waitForSelector('body[data-ready="true"]', { timeout: T });
+    assert.equal(await page.inputValue('[data-testid="target-offset"]'), '0.01');
+    await page.click('#targets summary');
+    await page.click('[data-testid="targets-reset"]');
+    assert.equal(await page.inputValue('[data-testid="target-offset"]'), '1');
+    await page.waitForFunction(() => document.querySelector('#serial [data-testid="capture-ready"]').dataset.ready === 'true', null, { timeout: T });
+    await s.close();
+  });
+
+  await test('guided: a level turn captured for step 2: the sectors fill, the hint names the empty ones, the live tilt and Bz spread, the gate', async () => {
+    const pkg = await nodePkg();
+    const truth = { thetaDeg: 0.3, phiDeg: -0.1 };
+    const sim = pkg.simulate({ run: 'level-turn', samples: 360, orthogonality: { alphaDeg: 0, betaDeg: 0, gammaDeg: 0 }, tilt: truth, noiseNt: 0.5, seed: 2 });
+    const lines = Array.from(sim.x, (x, i) => `${x.toFixed(3)},${sim.y[i].toFixed(3)},${sim.z[i].toFixed(3)}`);
+    const s = await open(undefined, { init: partsSerial, initArg: { parts: [lines.slice(0, 180), lines.slice(180)], chunk: 96 } });
+    const { page } = s;
+    await page.selectOption('[data-testid="serial-purpose"]', 'tilt');
+    const waitCount = (n) => page.waitForFunction((k) => document.querySelector('[data-testid="serial-count"]').textContent === String(k)
+      && document.querySelector('[data-testid="serial-status"]').dataset.state === 'disconnected', n, { timeout: T });
+    await page.click('[data-testid="serial-connect"]');
+    await waitCount(180);
+    await page.waitForFunction(() => document.querySelector('[data-testid="live-sectors"]').textContent !== '0', null, { timeout: T });
+    const half = Number(await text(page, 'live-sectors'));
+    const h1 = await page.locator('#serial [data-testid="coverage-hint"]').textContent();
+    console.log(`     half a turn: ${half} sectors — "${h1}"`);
+    assert.ok(half >= 6 && half <= 7, `half a turn fills 6 or 7 of 12 sectors, got ${half}`);
+    assert.match(h1, /^Next: keep turning — the azimuth sectors (\d+–\d+°, )*\d+–\d+° are still empty\.$/);
+    assert.equal(await page.locator('#serial [data-testid="capture-ready"]').getAttribute('data-ready'), 'false');
+    assert.ok(await page.locator('[data-testid="live-tilt"]').isVisible() && !(await page.locator('[data-testid="live-fit"]').isVisible()), 'the turn shows the live tilt, not the attitudes\' estimate');
+    await page.click('[data-testid="serial-connect"]');
+    await waitCount(360);
+    await page.waitForFunction(() => document.querySelector('#serial [data-testid="capture-ready"]').dataset.ready === 'true', null, { timeout: T });
+    assert.equal(await text(page, 'live-sectors'), '12');
+    assert.match(await page.locator('#serial [data-testid="capture-ready"]').textContent(), /^Ready \(live tilt\): all 12 sectors of azimuth/);
+    const theta = Number(await text(page, 'live-theta')), sd = Number(await text(page, 'live-theta-sd'));
+    const phi = Number(await text(page, 'live-phi')), psd = Number(await text(page, 'live-phi-sd'));
+    console.log(`     full turn: θ ${theta} ± ${sd}°, φ ${phi} ± ${psd}°, Bz spread ${await text(page, 'live-bz-std')} nT`);
+    assert.ok(Math.abs(theta - truth.thetaDeg) < 3 * sd + 1e-4 && Math.abs(phi - truth.phiDeg) < 3 * psd + 1e-4, 'the live tilt is the truth within 3σ');
+    assert.ok(Number(await text(page, 'live-bz-std')) < 1, 'the simulated base is level and still (0.5 nT noise)');
+    await shotOf(page, '#serial', '10-guided-turn-ready.png');
+    await s.close();
+  });
+
   await test('guided: the planner shows the predicted σ of every parameter (30 simulated sessions in the worker)', async () => {
     for (const [size, viewport] of VIEWPORTS) {
       const s = await open(undefined, { viewport });
