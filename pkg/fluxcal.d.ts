@@ -70,6 +70,8 @@ export interface TableReaderLike {
     push(bytes: Uint8Array): void;
     readonly samples: number;
     readonly lines: number;
+    /** The live estimate of the samples read so far (as LiveFit's). */
+    estimate(full: boolean): LiveEstimate | null;
     finish(): ParsedTable;
 }
 
@@ -575,6 +577,15 @@ export class TableReader {
     free(): void;
     [Symbol.dispose](): void;
     /**
+     * The live estimate (as `LiveFit.estimate`) of the samples read so far: a file's estimate
+     * as it streams in. Each sample is added to the moments once, at the first call after it
+     * was read.
+     *
+     * # Errors
+     * None in practice (the result is plain numbers).
+     */
+    estimate(full: boolean): LiveEstimate | null;
+    /**
      * The end of the file: the parsed table (as `parseTable` returns it).
      *
      * # Errors
@@ -784,6 +795,7 @@ export interface InitOutput {
     readonly serializeCalibration: (a: any) => [number, number, number, number];
     readonly simulate: (a: any) => [number, number, number];
     readonly start: () => void;
+    readonly tablereader_estimate: (a: number, b: number) => [number, number, number];
     readonly tablereader_finish: (a: number) => [number, number, number];
     readonly tablereader_lines: (a: number) => number;
     readonly tablereader_new: (a: any) => [number, number, number];

@@ -180,6 +180,23 @@ export class TableReader {
         wasm.__wbg_tablereader_free(ptr, 0);
     }
     /**
+     * The live estimate (as `LiveFit.estimate`) of the samples read so far: a file's estimate
+     * as it streams in. Each sample is added to the moments once, at the first call after it
+     * was read.
+     *
+     * # Errors
+     * None in practice (the result is plain numbers).
+     * @param {boolean} full
+     * @returns {LiveEstimate | null}
+     */
+    estimate(full) {
+        const ret = wasm.tablereader_estimate(this.__wbg_ptr, full);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
      * The end of the file: the parsed table (as `parseTable` returns it).
      *
      * # Errors

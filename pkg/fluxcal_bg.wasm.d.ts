@@ -29,6 +29,7 @@ export const parseTable: (a: number, b: number, c: any) => [number, number, numb
 export const serializeCalibration: (a: any) => [number, number, number, number];
 export const simulate: (a: any) => [number, number, number];
 export const start: () => void;
+export const tablereader_estimate: (a: number, b: number) => [number, number, number];
 export const tablereader_finish: (a: number) => [number, number, number];
 export const tablereader_lines: (a: number) => number;
 export const tablereader_new: (a: any) => [number, number, number];

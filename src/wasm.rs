@@ -279,6 +279,9 @@ pub fn parse_table_js(
 #[wasm_bindgen(js_name = TableReader)]
 pub struct TableReaderJs {
     inner: Option<crate::table::TableReader>,
+    /// The live estimate of the samples read so far, fed when `estimate` is called.
+    live: crate::LiveOrthogonality,
+    live_fed: usize,
 }
 
 #[wasm_bindgen(js_class = TableReader)]
@@ -294,7 +297,27 @@ impl TableReaderJs {
         let o: TableOptions = options(options_js, "TableReader options")?;
         Ok(TableReaderJs {
             inner: Some(crate::table::TableReader::new(o)),
+            live: crate::LiveOrthogonality::new(),
+            live_fed: 0,
         })
+    }
+
+    /// The live estimate (as `LiveFit.estimate`) of the samples read so far: a file's estimate
+    /// as it streams in. Each sample is added to the moments once, at the first call after it
+    /// was read.
+    ///
+    /// # Errors
+    /// None in practice (the result is plain numbers).
+    #[wasm_bindgen(unchecked_return_type = "LiveEstimate | null")]
+    pub fn estimate(&mut self, full: bool) -> Result<JsValue, JsValue> {
+        if let Some(r) = &self.inner {
+            let [x, y, z] = r.samples_nt_from(self.live_fed);
+            for ((x, y), z) in x.iter().zip(y).zip(z) {
+                self.live.push(*x, *y, *z);
+            }
+            self.live_fed += x.len();
+        }
+        live_estimate(&self.live, full)
     }
 
     /// Read the next bytes of the file.
@@ -752,24 +775,29 @@ impl LiveFitJs {
     /// None in practice (the result is plain numbers).
     #[wasm_bindgen(unchecked_return_type = "LiveEstimate | null")]
     pub fn estimate(&self, full: bool) -> Result<JsValue, JsValue> {
-        match self.inner.estimate_with_errors(full) {
-            None => Ok(JsValue::NULL),
-            Some((model, level, se)) => {
-                let obj = to_js(&serde_json::json!({
-                    "alpha_deg": model.alpha_deg,
-                    "beta_deg": model.beta_deg,
-                    "gamma_deg": model.gamma_deg,
-                    "gains": model.gains,
-                    "offsets_nt": model.offsets_nt,
-                    "field_nt": level,
-                    "samples": self.inner.count(),
-                    "parameters": crate::LiveOrthogonality::parameter_names(full),
-                    "std_err": se.map(|e| e.model),
-                    "field_std_err_nt": se.map(|e| e.field_nt),
-                    "residual_std_nt": se.map(|e| e.residual_std_nt),
-                }))?;
-                Ok(obj.into())
-            }
+        live_estimate(&self.inner, full)
+    }
+}
+
+/// A live orthogonality estimate as JS: `LiveEstimate`, or null while it is not determined.
+fn live_estimate(live: &crate::LiveOrthogonality, full: bool) -> Result<JsValue, JsValue> {
+    match live.estimate_with_errors(full) {
+        None => Ok(JsValue::NULL),
+        Some((model, level, se)) => {
+            let obj = to_js(&serde_json::json!({
+                "alpha_deg": model.alpha_deg,
+                "beta_deg": model.beta_deg,
+                "gamma_deg": model.gamma_deg,
+                "gains": model.gains,
+                "offsets_nt": model.offsets_nt,
+                "field_nt": level,
+                "samples": live.count(),
+                "parameters": crate::LiveOrthogonality::parameter_names(full),
+                "std_err": se.map(|e| e.model),
+                "field_std_err_nt": se.map(|e| e.field_nt),
+                "residual_std_nt": se.map(|e| e.residual_std_nt),
+            }))?;
+            Ok(obj.into())
         }
     }
 }

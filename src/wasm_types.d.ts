@@ -68,6 +68,8 @@ export interface TableReaderLike {
   push(bytes: Uint8Array): void;
   readonly samples: number;
   readonly lines: number;
+  /** The live estimate of the samples read so far (as LiveFit's). */
+  estimate(full: boolean): LiveEstimate | null;
   finish(): ParsedTable;
 }
 

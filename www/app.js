@@ -72,6 +72,18 @@ const nextTask = () => new Promise((r) => setTimeout(r, 0));
 const has = (s) => !!(s && s.count > 0);
 const srcRef = (src, field) => engine.ref(src.source, field);
 
+/** The live estimate of a file as it streams in (from the worker's TableReader, each slice). */
+function showFileLive(box, e, frac) {
+  const se = e.stdErr;
+  const pm = (v, s) => `${v.toFixed(4)}${se ? ` ± ${sig(s, 2)}` : ''}°`;
+  box.textContent = `Live estimate from the ${e.samples} samples read${frac < 1 ? ' so far' : ''} (the moments, ±1σ): `
+    + `α ${pm(e.alphaDeg, se && se.alphaDeg)}, β ${pm(e.betaDeg, se && se.betaDeg)}, γ ${pm(e.gammaDeg, se && se.gammaDeg)}`
+    + (Number.isFinite(e.residualStdNt) ? `; |B| residual ${e.residualStdNt.toFixed(2)} nT` : '') + '.';
+  box.dataset.updates = String(Number(box.dataset.updates) + 1);
+  box.dataset.samples = String(e.samples);
+  box.hidden = false;
+}
+
 /** Read a file (or pasted text as a File) into a step, in the worker, with progress. */
 function loadFile(step, file, options = {}) {
   const p = loadFileNow(step, file, options);
@@ -95,10 +107,14 @@ async function loadFileNow(step, file, options) {
   if (file.size > MAX_FILE_BYTES) { setSource(step, null); return fail(tooBigMessage(file.size)); }
   setProgress(step, 0, `reading ${name}… 0 %`);
   let got;
+  const liveBox = step.key === 'ortho' ? $('ortho-live') : null;
+  if (liveBox) { liveBox.hidden = true; liveBox.dataset.updates = '0'; }
   try {
-    got = await engine.load(file, options, (f) => {
-      if (step.token === token) setProgress(step, f, `reading ${name}… ${Math.floor(f * 100)} %`);
-    });
+    got = await engine.load(file, options, (f, e) => {
+      if (step.token !== token) return;
+      setProgress(step, f, `reading ${name}… ${Math.floor(f * 100)} %`);
+      if (liveBox && e) showFileLive(liveBox, e, f);
+    }, { live: liveBox ? ($('ortho-model').value === 'angles' ? 'angles' : 'full') : null });
   } catch (e) {
     if (step.token !== token) return false;
     if (options && Object.keys(options).length && step.source && step.source.file === file) {

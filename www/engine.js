@@ -60,7 +60,7 @@ export class Engine {
   #settle(msg) {
     const p = this.pending.get(msg.id);
     if (!p) return;
-    if ('progress' in msg) { if (p.onProgress) p.onProgress(msg.progress); return; }
+    if ('progress' in msg) { if (p.onProgress) p.onProgress(msg.progress, msg.live || null); return; }
     this.pending.delete(msg.id);
     if (msg.ok) p.resolve(msg.value);
     else p.reject(Object.assign(new Error(msg.message), { kind: msg.kind, step: msg.step }));
@@ -119,9 +119,9 @@ export class Engine {
    * head (the first 4 KB of text), first (5 samples), azimuthDeg, elevationDeg }. The source keeps
    * x, y, z, lines, rejectedLines, timeS and temperatureC (null without the column), unitsSource.
    */
-  load(file, options = {}, onProgress = () => {}) {
+  load(file, options = {}, onProgress = () => {}, { live = null } = {}) {
     if (file.size > MAX_FILE_BYTES) return Promise.reject(new Error(tooBigMessage(file.size)));
-    const limits = { sliceBytes: SLICE_BYTES, maxBytes: MAX_FILE_BYTES, maxSamples: MAX_SAMPLES, tooBigMessage: tooBigMessage(file.size), tooManyMessage };
+    const limits = { sliceBytes: SLICE_BYTES, maxBytes: MAX_FILE_BYTES, maxSamples: MAX_SAMPLES, tooBigMessage: tooBigMessage(file.size), tooManyMessage, live };
     if (this.worker) return this.#post({ op: 'load', file, options, limits }, [], onProgress);
     // inline: the whole file at once (no worker to read it in slices without pausing the page)
     return file.text().then((text) => this.#inline(() => {

@@ -2,7 +2,8 @@
 // Protocol (page -> worker; every reply carries the request's id):
 //   {type:'init', wasm?: Uint8Array}                 -> {type:'ready'} | {type:'init-failed', message}
 //   {id, fn, args, slim?}                            -> {id, ok, value | message, kind, step}   one wasm API call
-//   {id, op:'load', file, options, limits}           -> {id, progress, text}…, then {id, ok, value}
+//   {id, op:'load', file, options, limits}           -> {id, progress, live}…, then {id, ok, value}
+//     (limits.live 'full' | 'angles': each progress carries the live estimate of what was read)
 //   {id, op:'put', x, y, z, timeS?, temperatureC?, rejectedLines?} -> {id, ok, value}   samples from the page (transferred)
 // A file's source keeps x, y, z, lines, rejectedLines, timeS, temperatureC (null without such a column) and unitsSource.
 //   {id, op:'columns', source, fields}               -> {id, ok, value}   copies of a stored source's columns
@@ -146,7 +147,7 @@ async function loadFile(id, file, options, limits) {
   const maxSamples = limits.maxSamples || Infinity;
   const maxRejected = limits.maxRejected || 100000;
   if (file.size > maxBytes) throw new Error(limits.tooBigMessage || `the file is ${file.size} bytes, more than ${maxBytes}`);
-  const progress = (frac) => self.postMessage({ id, progress: frac });
+  const progress = (frac, live = null) => self.postMessage({ id, progress: frac, live });
   const reader = new api.TableReader(options);
   let head = '';
   let t;
@@ -159,7 +160,9 @@ async function loadFile(id, file, options, limits) {
       reader.push(bytes);
       pos = end;
       if (reader.samples > maxSamples) throw new Error(limits.tooManyMessage || `more than ${maxSamples} samples`);
-      progress(pos / file.size);
+      // the live estimate of what has been read (the moments of the new samples only)
+      const live = limits.live ? reader.estimate(limits.live === 'full') : null;
+      progress(pos / file.size, live);
     }
     t = reader.finish();
   } finally {

@@ -347,6 +347,18 @@ impl TableReader {
         self.out.x.len()
     }
 
+    /// The x, y, z of the samples read so far from sample `from` (0-based) on, nT; empty
+    /// before the columns are known.
+    #[must_use]
+    pub fn samples_nt_from(&self, from: usize) -> [&[f64]; 3] {
+        let from = from.min(self.out.x.len());
+        [
+            &self.out.x[from..],
+            &self.out.y[from..],
+            &self.out.z[from..],
+        ]
+    }
+
     /// Lines read so far (blank, comment and header lines included).
     #[must_use]
     pub fn lines(&self) -> usize {

@@ -62,6 +62,14 @@ export default async function large({ test, open, root, art, T, text, waitResult
     const pct = progress.map((p) => /(\d+) %/.exec(p)).filter(Boolean).map((m) => Number(m[1]));
     assert.ok(pct.some((p) => p > 0 && p < 100), `no progress between 0 and 100 % was shown: ${JSON.stringify(progress)}`);
     assert.match(await text(s.page, 'ortho-detected'), /bx, by, bz · units nT/);
+    // the live estimate followed the file as it streamed in: one per slice, the last of every sample
+    const live = s.page.locator('[data-testid="ortho-live"]');
+    const updates = Number(await live.getAttribute('data-updates'));
+    assert.ok(updates >= 3, `the live estimate was updated ${updates} times while the 24 MB file was read`);
+    assert.equal(await live.getAttribute('data-samples'), '1000000');
+    const liveText = await live.textContent();
+    console.log(`     ${liveText}`);
+    assert.match(liveText, /^Live estimate from the 1000000 samples read \(the moments, ±1σ\): α -?\d\.\d{4} ± [\d.e-]+°/);
     const afterRead = await s.page.evaluate(() => window.__main.report());
     const t1 = Date.now();
     await s.page.click('[data-testid="run"]');
