@@ -246,6 +246,50 @@ pub(crate) fn outlier_sentence(
 mod tests {
     use super::*;
 
+    /// The order statistics by sorting, for comparison.
+    fn sorted_median(v: &[f64]) -> f64 {
+        let mut s = v.to_vec();
+        s.sort_by(f64::total_cmp);
+        let n = s.len();
+        if n % 2 == 1 {
+            s[n / 2]
+        } else {
+            0.5 * (s[n / 2] + s[n / 2 - 1])
+        }
+    }
+
+    #[test]
+    fn the_histogram_selection_equals_a_sort() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for n in [1, 2, 3, 4095, 4096, 4097, 5000, 20_001, 100_000] {
+            for shape in 0..4 {
+                let v: Vec<f64> = (0..n)
+                    .map(|i| match shape {
+                        // Gaussian-like values
+                        0 => rng.random::<f64>() + rng.random::<f64>() - 1.0,
+                        // few distinct values (ties across bins and within them)
+                        1 => f64::from(rng.random_range(0..7u8)),
+                        // a tight cluster and a few huge spikes (one bin holds almost all)
+                        2 if i % 997 == 0 => 1e12,
+                        2 => 48_000.0 + 1e-6 * rng.random::<f64>(),
+                        // all equal
+                        _ => 5.0,
+                    })
+                    .collect();
+                let (m, s) = median_and_spread(&v, 0.0);
+                assert_eq!(m, sorted_median(&v), "median, n {n}, shape {shape}");
+                let dev: Vec<f64> = v.iter().map(|x| (x - m).abs()).collect();
+                let mad = sorted_median(&dev) * 1.482_602_218_505_602;
+                assert_eq!(s, mad, "spread, n {n}, shape {shape}");
+            }
+        }
+        // Non-finite values are not counted.
+        let (m, _) = median_and_spread(&[f64::NAN, 1.0, f64::INFINITY, 3.0, 2.0], 0.0);
+        assert_eq!(m, 2.0);
+        assert_eq!(median_and_spread(&[], 0.5), (0.0, 0.5));
+    }
+
     #[test]
     fn median_and_spread_of_known_values() {
         let (m, s) = median_and_spread(&[1.0, 2.0, 3.0, 4.0, 100.0], 0.0);
