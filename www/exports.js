@@ -17,9 +17,16 @@ export function download(name, text, type = 'text/plain') {
 
 const num = (v) => (Number.isFinite(v) ? String(v) : '');
 
+/** Unix seconds as ISO 8601 UTC with microseconds (`2026-12-16T16:06:05.613250Z`): a capture's arrival times keep their order. */
+export function isoMicros(seconds) {
+  const us = Math.round(seconds * 1e6);
+  const ms = Math.floor(us / 1000);
+  return `${new Date(ms).toISOString().slice(0, -1)}${String(us - ms * 1000).padStart(3, '0')}Z`;
+}
+
 /**
  * CSV of samples: `sample,<line?>,<utc?>,<t?>,x_nt,y_nt,z_nt[,total_nt][,temp_c]`; utc: Unix
- * seconds, written as ISO 8601 UTC; temperatureC: °C (read back as the temperature column).
+ * seconds, written as ISO 8601 UTC to the µs; temperatureC: °C (read back as the temperature column).
  */
 export function samplesCsv({ x, y, z, total = null, t = null, utc = null, lines = null, temperatureC = null }, comment = '', first = 1) {
   const head = ['sample'];
@@ -35,7 +42,7 @@ export function samplesCsv({ x, y, z, total = null, t = null, utc = null, lines 
   for (let i = 0; i < x.length; i++) {
     const row = [String(i + first)];
     if (lines) row.push(num(lines[i]));
-    if (utc) row.push(Number.isFinite(utc[i]) ? new Date(utc[i] * 1000).toISOString() : '');
+    if (utc) row.push(Number.isFinite(utc[i]) ? isoMicros(utc[i]) : '');
     if (t) row.push(num(t[i]));
     row.push(num(x[i]), num(y[i]), num(z[i]));
     if (total) row.push(num(total[i]));

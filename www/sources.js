@@ -221,6 +221,8 @@ const concat = (parts, k) => {
  * sensor's temperature key (°C).
  */
 const CAPTURE_COLUMNS = ['x', 'y', 'z', 't', 'arrivalS', 'temperatureC'];
+/** The samples of one chunk are taken to have arrived within this long before it, ms. */
+const ARRIVAL_SPREAD_MS = 250;
 
 export class SerialCapture {
   /**
@@ -258,6 +260,23 @@ export class SerialCapture {
   get t() { return this.cols.t.view(); }
   get arrivalS() { return this.cols.arrivalS.view(); }
   get temperatureC() { return this.cols.temperatureC.view(); }
+
+  /**
+   * The arrival times of the k samples of a chunk that arrived now, Unix seconds: spread evenly
+   * over the time since the previous chunk (they were sent in that interval; at most the last
+   * ARRIVAL_SPREAD_MS, as after a pause or a reconnection), so that they increase strictly, as a
+   * time column must (µs resolution; a sample at least 1 µs after the one before).
+   */
+  #arrivalTimes(k) {
+    const nowMs = performance.timeOrigin + performance.now();
+    const n = this.cols.arrivalS.length;
+    const last = n ? this.cols.arrivalS.view()[n - 1] * 1000 : NaN;
+    const prevMs = Number.isFinite(last) ? Math.max(last, nowMs - ARRIVAL_SPREAD_MS) : nowMs - Math.min(ARRIVAL_SPREAD_MS, k * 1e-3);
+    const endMs = Math.max(nowMs, prevMs + k * 1e-3);
+    const out = new Float64Array(k);
+    for (let j = 0; j < k; j++) out[j] = (prevMs + ((j + 1) * (endMs - prevMs)) / k) / 1000;
+    return out;
+  }
 
   #notice(kind, text) {
     if (text) this.notices.add(kind); else if (!this.notices.delete(kind)) return;
@@ -391,7 +410,7 @@ export class SerialCapture {
       this.#notice('no-valid', `no valid line has arrived yet (${s.rejected} lines rejected, ${s.bytes} bytes received). Text like this usually means the wrong baud rate: check that the sensor sends at ${m.settings.baudRate} baud, and the data bits, parity and stop bits.`);
     } else if (s.samples > 0) this.#notice('no-valid', null);
     if (this.paused || out.x.length === 0) { this.onUpdate(); return; }
-    const chunk = { x: out.x, y: out.y, z: out.z, t: out.t, arrivalS: new Float64Array(out.x.length).fill(Date.now() / 1000), temperatureC: out.temperatureC };
+    const chunk = { x: out.x, y: out.y, z: out.z, t: out.t, arrivalS: this.#arrivalTimes(out.x.length), temperatureC: out.temperatureC };
     for (const k of CAPTURE_COLUMNS) this.cols[k].append(chunk[k]);
     this.pending.push(chunk);
     this.pendingCount += out.x.length;

@@ -442,9 +442,12 @@ await test('Web Serial: a fake port streams Table 1 in uneven chunks; capture, f
   assert.equal(rows.length, 20);
   // sample, its arrival time (UTC, read back as the time column), the values as sent
   assert.match(raw.text, /^sample,utc,x_nt,y_nt,z_nt$/m);
-  const iso = '\\d{4}-\\d\\d-\\d\\dT\\d\\d:\\d\\d:\\d\\d\\.\\d{3}Z';
+  const iso = '\\d{4}-\\d\\d-\\d\\dT\\d\\d:\\d\\d:\\d\\d\\.\\d{6}Z';
   assert.match(rows[0], new RegExp(`^1,${iso},${lines[0]}$`));
   assert.match(rows[19], new RegExp(`^20,${iso},${lines[19]}$`));
+  // the arrival times increase strictly (µs), so the table reader takes every line back
+  const times = rows.map((r) => r.split(',')[1]);
+  assert.ok(times.every((t, i) => i === 0 || t > times[i - 1]), `arrival times: ${times.join(' ')}`);
   // use it for step 1, a file for step 2, fit
   await s.page.click('[data-testid="serial-use-ortho"]');
   await s.page.setInputFiles('[data-testid="tilt-file"]', data('paper_table2.csv'));
@@ -527,8 +530,11 @@ await test('Web Serial: a capture carries its samples\' arrival times, so a sess
   assert.ok(m[1] === '+' && Math.abs(Number(m[2]) - 80) < 25, `a change of about +80 nT: ${drift}`);
   // the raw capture's download keeps the times: loaded back as a file, its time column is found
   const raw = await downloadText(s.page, 'serial-download');
+  // every line comes back (the arrival times increase strictly, to the µs): none is rejected
+  assert.equal(raw.text.split('\n').filter((l) => /^\d/.test(l)).length, n);
   await s.page.setInputFiles('[data-testid="ortho-file"]', raw.file);
-  await s.page.waitForFunction((want) => document.querySelector('[data-testid="ortho-source"]').textContent.includes(`${want} samples`), String(n), { timeout: T });
+  await s.page.waitForFunction(([want, name]) => document.querySelector('[data-testid="ortho-source"]').textContent.includes(name), [String(n), path.basename(raw.file)], { timeout: T });
+  assert.match(await text(s.page, 'ortho-source'), new RegExp(`^${path.basename(raw.file).replace(/\./g, '\\.')}: ${n} samples`));
   assert.match(await text(s.page, 'ortho-detected'), /time: utc/);
   await s.close();
 });
@@ -560,8 +566,11 @@ await test('Web Serial: a sensor that sends its temperature gets temperature ter
   // the raw capture's download keeps the temperatures: loaded back as a file, its column is found
   const raw = await downloadText(s.page, 'serial-download');
   assert.match(raw.text, /^sample,utc,x_nt,y_nt,z_nt,temp_c$/m);
+  // every line comes back (the arrival times increase strictly, to the µs): none is rejected
+  assert.equal(raw.text.split('\n').filter((l) => /^\d/.test(l)).length, n);
   await s.page.setInputFiles('[data-testid="ortho-file"]', raw.file);
-  await s.page.waitForFunction((want) => document.querySelector('[data-testid="ortho-source"]').textContent.includes(`${want} samples`), String(n), { timeout: T });
+  await s.page.waitForFunction(([want, name]) => document.querySelector('[data-testid="ortho-source"]').textContent.includes(name), [String(n), path.basename(raw.file)], { timeout: T });
+  assert.match(await text(s.page, 'ortho-source'), new RegExp(`^${path.basename(raw.file).replace(/\./g, '\\.')}: ${n} samples`));
   assert.match(await text(s.page, 'ortho-detected'), /time: utc · temperature: temp_c/);
   await s.close();
 });
