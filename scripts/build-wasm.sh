@@ -7,10 +7,10 @@
 #                                              the tree at another path with another
 #                                              SOURCE_DATE_EPOCH) and compare sha256
 #
-# Steps: cargo build (profile wasm-release: release with opt-level "s"; wasm32, --lib
+# Steps: cargo build (profile wasm-release: release with opt-level 3, +simd128; wasm32, --lib
 # --no-default-features --features wasm)
 # by the route scripts/wasm-env.sh picks; wasm-bindgen --target web; the pinned
-# wasm-opt if present; pkg/package.json from scripts/pkg-package.json.
+# wasm-opt -O3 if present; pkg/package.json from scripts/pkg-package.json.
 #
 # Reproducibility: every absolute path that can reach the binary (panic
 # locations, debug strings) is remapped with --remap-path-prefix:
@@ -63,7 +63,8 @@ build_pkg() {
 
   local commit
   commit="$("$WASM_RUSTC" -vV | awk '/^commit-hash:/{print $2}')"
-  local -a flags=("--remap-path-prefix=$WASM_CARGO_HOME=/cargo")
+  # simd128 (fixed-width SIMD, in every current browser): the hot loops vectorise.
+  local -a flags=("-Ctarget-feature=+simd128" "--remap-path-prefix=$WASM_CARGO_HOME=/cargo")
   local p
   for p in /usr/lib/rustlib/src/rust "$(readlink -f /usr/lib/rustlib/src/rust 2>/dev/null || true)" \
            "$(dirname "${WASM_STD_SRC:-/nonexistent/x}")"; do
@@ -90,7 +91,7 @@ build_pkg() {
   RAW_SIZE=$(stat -c %s "$bg"); RAW_GZ=$(gzip -9c "$bg" | wc -c)
   opt="$(wasm_opt_find)"
   if [[ -n "$opt" ]]; then
-    "$opt" -Oz "${WASM_OPT_FEATURES[@]}" "$bg" -o "$bg.opt"
+    "$opt" -O3 "${WASM_OPT_FEATURES[@]}" "$bg" -o "$bg.opt"
     mv "$bg.opt" "$bg"
     WASM_OPT_USED="wasm-opt $FLUXCAL_BINARYEN_VERSION"
   else

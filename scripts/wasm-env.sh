@@ -123,7 +123,7 @@ FLUXCAL_BINARYEN_VERSION="${FLUXCAL_BINARYEN_VERSION:-132.0.0}"
 FLUXCAL_TOOLS="${FLUXCAL_TOOLS:-${XDG_CACHE_HOME:-$HOME/.cache}/fluxcal-tools}"
 WASM_OPT_FEATURES=(--enable-bulk-memory --enable-nontrapping-float-to-int
   --enable-sign-ext --enable-mutable-globals --enable-reference-types
-  --enable-multivalue)
+  --enable-multivalue --enable-simd)
 
 # Prints the path of the pinned wasm-opt, or nothing.
 wasm_opt_find() {
