@@ -97,6 +97,23 @@ largest=$(for n in $sizes; do echo "$n"; done | tail -1)
 rss_kb=$(sed -n 's/.*Maximum resident set size (kbytes): //p' "$out/raw/rss.txt")
 echo "{\"n\": $largest, \"max_rss_kb\": $rss_kb}" >"$out/raw/rss.json"
 
+step "native whole process: fluxcal fit-ortho --model full and fit-tilt (reading the CSV and fitting), best of 3"
+wall_ms() { # wall_ms CMD...: the best of 3 wall times of a command, ms
+  local best="" t0 t1 ms i
+  for i in 1 2 3; do
+    t0=$(date +%s%N); "$@" >/dev/null 2>&1 || return 1; t1=$(date +%s%N)
+    ms=$(( (t1 - t0) / 1000000 ))
+    if [ -z "$best" ] || [ "$ms" -lt "$best" ]; then best=$ms; fi
+  done
+  echo "$best"
+}
+"$bin" fit-ortho "$data/attitudes-$largest.csv" --model full --json >"$out/raw/ortho-doc.json"
+whole_ortho=$(wall_ms "$bin" fit-ortho "$data/attitudes-$largest.csv" --model full --json) \
+  || { echo "bench.sh: fit-ortho failed" >&2; exit 1; }
+whole_tilt=$(wall_ms "$bin" fit-tilt "$data/level-turn-$largest.csv" --calibration "$out/raw/ortho-doc.json") \
+  || { echo "bench.sh: fit-tilt failed" >&2; exit 1; }
+echo "{\"n\": $largest, \"ortho_full_ms\": $whole_ortho, \"tilt_ms\": $whole_tilt}" >"$out/raw/whole.json"
+
 {
   echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
   ps -eo pcpu,pid,comm --sort=-pcpu | sed -n '2,6p'
@@ -150,6 +167,8 @@ for r in jsonl("scipy.jsonl"):
     scipy[(r["case"], r["method"], r["label"])] = r
 with open(os.path.join(raw, "rss.json")) as f:
     rss = json.load(f)
+with open(os.path.join(raw, "whole.json")) as f:
+    whole = json.load(f)
 machine = dict(l.strip().split("=", 1) for l in open(os.path.join(raw, "machine.txt")) if "=" in l)
 load_before = open(os.path.join(raw, "load-before.txt")).read().strip()
 load_after = open(os.path.join(raw, "load-after.txt")).read().strip()
@@ -233,16 +252,25 @@ top = labels[-1]
 goals = []
 def goal(name, ok, detail):
     goals.append((name, "–" if ok is None else ("PASS" if ok else "FAIL"), detail))
-full6 = native.get(("ortho_full_plain", "1000000"))
-goal("10⁶-sample full-model fit ≤ 150 ms native", None if full6 is None else full6 <= 150,
-     "not measured (--quick: N ≤ 10⁵)" if full6 is None else f"{full6:.0f} ms")
+# The goals of "Close to the limit" (issue 12), at the largest N.
+nl = str(whole["n"])
+def scipy_best(case):
+    r = [scipy.get((case, m, nl)) for m in ("trf", "lm")]
+    r = [x["seconds"] * 1e3 for x in r if x]
+    return min(r) if r else None
+for case, title, key, want in (("ortho_full", "full model", "ortho_full_ms", 50), ("tilt", "tilt", "tilt_ms", 10)):
+    s_ms, w_ms = scipy_best(case), whole[key]
+    r = ratio(s_ms, w_ms)
+    goal(f"whole process ≥ {want}× faster than scipy's fit alone, {title} (CLI reading the CSV and fitting, N = {sizes_n[nl]})",
+         None if r is None else r >= want,
+         "–" if r is None else f"{r:.1f}× (CLI {w_ms} ms, best of 3 wall times; scipy {s_ms:.0f} ms)")
+for g, title, want in (("ortho_full_plain", "full model", 40), ("tilt", "tilt (robust, the default)", 10)):
+    v = native.get((g, "1000000"))
+    goal(f"10⁶-sample fit alone ≤ {want} ms native, {title}", None if v is None else v <= want,
+         "not measured (--quick: N ≤ 10⁵)" if v is None else f"{v:.0f} ms")
 big = [r for r in ratios_wasm if r[1] == top]
-worst = max(big, key=lambda r: r[2]) if big else None
-goal(f"wasm within 1.6× of native (every case, N = {sizes_n[top]})", None if not big else all(r[2] <= 1.6 for r in big),
+goal(f"wasm within 1.3× of native (every case, N = {sizes_n[top]})", None if not big else all(r[2] <= 1.3 for r in big),
      "–" if not big else "; ".join(f"{g} {r:.2f}×" for g, _, r in big))
-bigs = [r for r in ratios_scipy if r[1] == top]
-goal(f"≥ 20× faster than scipy (faster of trf/lm, N = {sizes_n[top]})", None if not bigs else all(r[2] >= 20 for r in bigs),
-     "–" if not bigs else "; ".join(f"{g} {r:.0f}×" for g, _, r in bigs))
 p6 = wasm.get(("parse", "1000000"))
 goal("parsing a 10⁶-line CSV ≤ 1 s in wasm", None if p6 is None else p6["seconds"] <= 1.0,
      "not measured (--quick)" if p6 is None else f"{p6['seconds']*1e3:.0f} ms (first, cold call in a fresh page: {memory['parseSeconds']*1e3:.0f} ms)" if memory and memory["n"] == 1000000 else f"{p6['seconds']*1e3:.0f} ms")
@@ -254,8 +282,8 @@ if memory:
     heap = memory["jsHeapPeakBytes"] / 1e6
     wmem = memory["wasmMemoryBytes"] / 1e6
     grow = memory["rendererPeakRssGrowthBytes"] / 1e6
-    budget_w = 4 * 24 * memory["n"] / 1e6
-    goal(f"page peak memory ≤ 4× raw samples (parse + full fit, N = {sizes_n[memory['label']]}, budget {budget_w:.1f} MB)",
+    budget_w = 2.5 * 24 * memory["n"] / 1e6
+    goal(f"page peak memory ≤ 2.5× raw samples (parse + full fit, N = {sizes_n[memory['label']]}, budget {budget_w:.1f} MB)",
          heap + wmem <= budget_w,
          f"JS heap {heap:.1f} MB + wasm memory {wmem:.1f} MB = {heap + wmem:.1f} MB; renderer peak RSS grew {grow:.1f} MB "
          f"(also counts the typed arrays outside the JS heap)")
