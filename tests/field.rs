@@ -318,6 +318,9 @@ fn a_drifting_field_is_warned_about_and_a_reference_series_takes_it_out() {
             .map(|(b, f)| b - f)
             .collect::<Vec<_>>(),
     );
+    println!(
+        "drifting session: \"{w}\"; with the reference series, |B| residual against it {rms:.3} nT"
+    );
     assert!(rms < 0.45, "residual against the reference {rms} nT");
     // The chart's residual is against the moving level too.
     let chart = absolute.chart_series(&raw, None).unwrap();
