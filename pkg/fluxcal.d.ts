@@ -78,7 +78,7 @@ export interface TableReaderLike {
 export interface SerialChunk extends Components {
     /** Leading time column where the lines had one, else NaN. */
     t: Float64Array;
-    /** The temperature key of key-value records (temp, temperature, temp_c, temp_k…), °C, else NaN. */
+    /** The temperature key of key-value records (temp, temperature, temp_c, temp_k…), °C; NaN where a record had none, or no finite number. */
     temperatureC: Float64Array;
     /** The unfinished last line: pass it back with the next chunk. */
     remainder: string;
@@ -472,7 +472,7 @@ export interface PaperTables {
     paperTilt: { thetaDeg: number; phiDeg: number };
 }
 
-/** LiveFit.estimate(): the algebraic estimate from the moments of the samples pushed so far. */
+/** LiveTilt.estimate(): the closed-form tilt from the moments of the turn pushed so far. */
 export interface LiveTiltEstimate {
     thetaDeg: number; thetaStdErrDeg: number;
     phiDeg: number; phiStdErrDeg: number;
@@ -483,6 +483,7 @@ export interface LiveTiltEstimate {
     samples: number;
 }
 
+/** LiveFit.estimate(): the algebraic estimate from the moments of the samples pushed so far. */
 export interface LiveEstimate {
     alphaDeg: number; betaDeg: number; gammaDeg: number;
     gains: [number, number, number]; offsetsNt: [number, number, number];

@@ -350,11 +350,6 @@ fn to_nt(sample: Sample, units: Units) -> Result<Sample, String> {
             return Err(format!("time is not finite ({})", non_finite(t)));
         }
     }
-    if let Some(c) = sample.temperature_c {
-        if !c.is_finite() {
-            return Err(format!("temperature is not finite ({})", non_finite(c)));
-        }
-    }
     let scale = units.nt_per_unit();
     let mut out = [0.0; 3];
     for ((slot, v), axis) in out.iter_mut().zip(sample.xyz).zip(["x", "y", "z"]) {
@@ -533,14 +528,11 @@ fn parse_key_value(text: &str) -> Result<Sample, String> {
         .iter()
         .find(|(k, v)| v.is_some() && TIME_KEYS.contains(&k.to_ascii_lowercase().as_str()))
         .and_then(|p| p.1);
-    let temperature_c = match detect_extra(&keys, ExtraKind::Temperature, &cols) {
-        Some((i, conversion)) => {
-            let (key, value) = pairs[i];
-            let v = value.ok_or_else(|| format!("key \"{key}\" has no number after it"))?;
-            Some(conversion.apply(v))
-        }
-        None => None,
-    };
+    // A temperature key without a finite number (a thermistor's glitch) leaves the sample
+    // without a temperature; its field is kept.
+    let temperature_c = detect_extra(&keys, ExtraKind::Temperature, &cols)
+        .and_then(|(i, conversion)| pairs[i].1.map(|v| conversion.apply(v)))
+        .filter(|c| c.is_finite());
     Ok(Sample {
         t,
         temperature_c,
@@ -687,17 +679,12 @@ mod tests {
         let c = p.push(
             "x=1 y=2 z=3 temp_k=294.65\nx=1 y=2 z=3 Temperature: -4.5\nx=1 y=2 z=3 t=7\nx=1 y=2 z=3 temp=nan\nx=1 y=2 z=3 temp=1e999\n",
         );
-        assert_eq!(c.temperature_c.len(), 3);
+        // A temperature key without a finite number keeps the sample, without a temperature.
+        assert_eq!(c.temperature_c.len(), 5);
         assert!((c.temperature_c[0].unwrap() - 21.5).abs() < 1e-9);
-        assert_eq!(c.temperature_c[1..], [Some(-4.5), None]);
+        assert_eq!(c.temperature_c[1..], [Some(-4.5), None, None, None]);
         assert_eq!(c.t[2], Some(7.0), "a bare t is the time");
-        assert_eq!(
-            rejected(&c),
-            vec![
-                (4, "key \"temp\" has no number after it"),
-                (5, "temperature is not finite (inf)")
-            ]
-        );
+        assert!(c.rejected_lines.is_empty(), "{:?}", c.rejected_lines);
     }
 
     #[test]

@@ -140,6 +140,7 @@ async function loadFileNow(step, file, options) {
     kind: 'file', name, file, options, parsed: got, source: got.source, count: got.count,
     rejectedLines: got.rejectedLines, rejectedCount: got.rejectedCount,
     hasTime: !!got.hasTime, hasTemperature: !!got.hasTemperature, unitsSource: got.unitsSource,
+    liveEstimateShown: !!(liveBox && !liveBox.hidden),
     ...coverage(got),
   });
   return true;
@@ -154,6 +155,8 @@ const textFile = (name, text) => new File([text], name, { type: 'text/plain' });
 
 function setSource(step, src) {
   if (step.source && step.source.source != null && (!src || src.source !== step.source.source)) engine.release(step.source.source);
+  // the live estimate of a file as it was read belongs to that file only
+  if (step.key === 'ortho' && !(src && src.liveEstimateShown)) $('ortho-live').hidden = true;
   step.source = src;
   step.fit = null;
   const label = $(`${step.key}-source`);
@@ -176,7 +179,7 @@ function renderPreview(step) {
   const src = step.source;
   if (!src || !src.parsed) {
     if (src && src.kind === 'serial') {
-      box.append(el('p', { class: 'muted', text: `From the serial capture (format ${src.detected || 'auto'}), nT · time: ${src.hasTime ? src.timeColumn : 'none'} · temperature: ${src.hasTemperature ? src.temperatureColumn : 'none'}.` }));
+      box.append(el('p', { class: 'muted', text: `From the serial capture (format ${src.detected || 'auto'}), nT · time: ${src.hasTime ? src.timeColumn : 'none'} · temperature: ${src.temperatureColumn || 'none'}.` }));
       box.hidden = false;
     } else box.hidden = true;
     return;
@@ -742,14 +745,23 @@ function liveSection(e) {
   return { ...e, correlation: { parameters: e.parameters } };
 }
 
+/** A new capture: the live estimates start again, and their numbers and charts are cleared. */
+function resetLive() {
+  if (liveFit) liveFit.free();
+  if (liveTilt) liveTilt.free();
+  liveFit = new wasm.LiveFit(); liveTilt = new wasm.LiveTilt();
+  livePushed = 0; liveHistory = []; liveEstimate = null; liveTiltEstimate = null; liveAt = 0;
+  for (const id of ['live-alpha', 'live-beta', 'live-gamma', 'live-alpha-sd', 'live-beta-sd', 'live-gamma-sd', 'live-residual',
+    'live-theta', 'live-theta-sd', 'live-phi', 'live-phi-sd', 'live-bz-std']) $(id).textContent = '—';
+  $('live-samples').textContent = '0';
+  $('live-sectors').textContent = '0';
+  $('live-more').textContent = '';
+  $('live-convergence-box').hidden = true;
+}
+
 function updateLiveFit() {
   const n = capture.count;
-  if (!liveFit || n < livePushed) {
-    if (liveFit) liveFit.free();
-    if (liveTilt) liveTilt.free();
-    liveFit = new wasm.LiveFit(); liveTilt = new wasm.LiveTilt();
-    livePushed = 0; liveHistory = []; liveEstimate = null; liveTiltEstimate = null;
-  }
+  if (!liveFit || n < livePushed) resetLive();
   if (n > livePushed) {
     const [x, y, z] = [capture.x.subarray(livePushed, n), capture.y.subarray(livePushed, n), capture.z.subarray(livePushed, n)];
     liveFit.push(x, y, z);
@@ -765,8 +777,11 @@ function updateLiveFit() {
   $('live-convergence-box').hidden = turn || liveHistory.length === 0;
   if (turn) { updateLiveTilt(); return; }
   const full = $('ortho-model').value !== 'angles';
-  const e = liveFit.estimate(full) || (full ? liveFit.estimate(false) : null);
-  liveEstimate = e;
+  // shown: the chosen model's estimate, or the angles' while the full one is not determined;
+  // the gate judges only the chosen model's
+  const chosen = liveFit.estimate(full);
+  const e = chosen || (full ? liveFit.estimate(false) : null);
+  liveEstimate = chosen;
   $('live-samples').textContent = String(liveFit.samples);
   const se = e && e.stdErr;
   for (const [id, key] of [['live-alpha', 'alphaDeg'], ['live-beta', 'betaDeg'], ['live-gamma', 'gammaDeg']]) {
@@ -845,10 +860,15 @@ function renderSerialUi() {
       }
     }
     guided.renderGate($('serial-ready'), gate);
+    // "stop when ready" fires once: it unticks itself, so that a reconnection to continue the
+    // capture is not stopped at once by the same open gate
     if (gate.ready && capture.connected && $('serial-stop-ready').checked && !stoppingWhenReady) {
       stoppingWhenReady = true;
+      $('serial-stop-ready').checked = false;
       (async () => {
-        try { await capture.stop(); await useCapture(turn ? STEP.tilt : STEP.ortho); } finally { stoppingWhenReady = false; renderSerialUi(); }
+        try { await capture.stop(); await useCapture(turn ? STEP.tilt : STEP.ortho); } catch (e) {
+          showError(`Stopping the capture when ready: ${message(e)}`);
+        } finally { stoppingWhenReady = false; renderSerialUi(); }
       })();
     }
   }
@@ -887,8 +907,11 @@ async function useCapture(step) {
   // the samples' times are their arrival on this computer's clock (for the drift check, the time
   // axis and a reference series); a capture restored from before they were kept has none
   const timeS = cols.arrivalS.length && cols.arrivalS.every(Number.isFinite) ? cols.arrivalS : null;
-  // the sensor's temperature (a temp key in its records) when every sample has one
-  const temperatureC = cols.temperatureC.length && cols.temperatureC.every(Number.isFinite) ? cols.temperatureC : null;
+  // the sensor's temperature (a temp key in its records) when every sample has one; else said
+  const withTemperature = cols.temperatureC.filter(Number.isFinite).length;
+  const temperatureC = cols.temperatureC.length && withTemperature === cols.temperatureC.length ? cols.temperatureC : null;
+  const temperatureNote = temperatureC ? 'the sensor\'s temperature key'
+    : withTemperature ? `none (only ${withTemperature} of ${cols.temperatureC.length} samples had one: temperature terms need every sample's)` : null;
   const firstTimeS = timeS ? [timeS[0]] : null; // put() moves the arrays to the worker
   const p = engine.put({ x: cols.x, y: cols.y, z: cols.z, timeS, temperatureC, rejectedLines });
   step.loading = p;
@@ -902,7 +925,7 @@ async function useCapture(step) {
       captureId: capture.meta ? capture.meta.id : null,
       rejectedLines, rejectedCount: rejectedLines.length, detected,
       hasTime: !!timeS, timeColumn: timeS ? 'arrival time (this computer\'s clock)' : null,
-      hasTemperature: !!temperatureC, temperatureColumn: temperatureC ? 'the sensor\'s temperature key' : null,
+      hasTemperature: !!temperatureC, temperatureColumn: temperatureNote,
       ...coverage(got),
     });
     if (step.key === 'ortho') dateFromSamples(firstTimeS);
@@ -969,6 +992,7 @@ async function setupSerial() {
     liveGrid = new charts.DirectionGrid();
     gridCount = 0;
     liveSectors = new Uint32Array(guided.TURN_SECTORS);
+    resetLive();
     showCoverage('serial', charts.sphereCoverage($('serial-coverage'), liveGrid));
     $('serial-coverage-text').textContent = '';
     renderSerialUi();

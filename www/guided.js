@@ -19,7 +19,11 @@ export const TARGETS = { ...DEFAULT_TARGETS };
 export function setTargets(t) {
   for (const [k, v] of Object.entries(t)) {
     if (!(k in DEFAULT_TARGETS)) throw new Error(`no target named ${k}`);
-    if (!(Number.isFinite(v) && v > 0 && (k !== 'coverage' || v <= 1))) throw new Error(`the ${k === 'coverage' ? 'coverage target must be a percentage above 0 and at most 100' : 'σ target must be a positive number'}, got ${v}`);
+    if (!(Number.isFinite(v) && v > 0 && (k !== 'coverage' || v <= 1))) {
+      throw new Error(k === 'coverage'
+        ? `the coverage target must be a percentage above 0 and at most 100, got ${+(v * 100).toPrecision(6)} %`
+        : `the σ target must be a positive number, got ${v}`);
+    }
   }
   Object.assign(TARGETS, t);
 }

@@ -209,12 +209,6 @@ const concat = (parts, k) => {
 };
 
 /**
- * A serial capture: reads the port, hands text to parseSerial, keeps the samples and stores
- * them in IndexedDB in batches (one write at a time: every 250 ms, or sooner once 2000 samples
- * wait). Reconnecting continues the same capture. Watches the line: no valid line yet (a wrong
- * baud rate), no data for a while, a connection lost in the middle of a line.
- */
-/**
  * The columns a serial capture keeps per sample (Float64Arrays, NaN where a line had none):
  * x, y, z in nT; t, the time the sensor sent (as sent); arrivalS, when the sample's chunk arrived,
  * Unix seconds on this computer's clock (the samples' times for the fits); temperatureC, the
@@ -224,6 +218,12 @@ const CAPTURE_COLUMNS = ['x', 'y', 'z', 't', 'arrivalS', 'temperatureC'];
 /** The samples of one chunk are taken to have arrived within this long before it, ms. */
 const ARRIVAL_SPREAD_MS = 250;
 
+/**
+ * A serial capture: reads the port, hands text to parseSerial, keeps the samples and stores
+ * them in IndexedDB in batches (one write at a time: every 250 ms, or sooner once 2000 samples
+ * wait). Reconnecting continues the same capture. Watches the line: no valid line yet (a wrong
+ * baud rate), no data for a while, a connection lost in the middle of a line.
+ */
 export class SerialCapture {
   /**
    * @param {object} o

@@ -147,6 +147,14 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     console.log(`     stopped when ready after ${n} of ${long.length} samples`);
     assert.ok(n >= 300 && n < long.length, `stopped at ${n}`);
     assert.equal(await page.locator('#serial [data-testid="capture-ready"]').getAttribute('data-ready'), 'true');
+    // it fired once: a reconnection to continue the capture is not stopped again at once
+    assert.equal(await page.isChecked('[data-testid="serial-stop-ready"]'), false);
+    // a new capture starts the live estimate again: its numbers and charts are cleared
+    await page.click('[data-testid="serial-discard"]');
+    await page.waitForFunction(() => document.querySelector('[data-testid="serial-count"]').textContent === '0', null, { timeout: T });
+    assert.equal(await text(page, 'live-alpha'), '—');
+    assert.equal(await text(page, 'live-samples'), '0');
+    assert.equal(await page.locator('[data-testid="live-convergence"]').isVisible(), false);
     await s.close();
   });
 
@@ -168,7 +176,7 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     // a value that is not a target is refused in words, and the target stays
     await page.fill('[data-testid="target-coverage"]', '150');
     await page.dispatchEvent('[data-testid="target-coverage"]', 'change');
-    assert.match(await text(page, 'targets-status'), /^Target not changed: the coverage target must be a percentage above 0 and at most 100, got 1\.5\.$/);
+    assert.match(await text(page, 'targets-status'), /^Target not changed: the coverage target must be a percentage above 0 and at most 100, got 150 %\.$/);
     assert.equal(await page.inputValue('[data-testid="target-coverage"]'), '80');
     // kept through a reload; the defaults restore the gate
     await page.reload();
