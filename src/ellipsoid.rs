@@ -322,20 +322,8 @@ impl QuadraticMoments {
             theta.extend_from_slice(&model.offsets_nt);
         }
         theta.push(field_nt);
-        // In readings scaled by their RMS distance L from the shift point the blocks of S are of
-        // one magnitude: φ(u/L) = D·φ(u), so φ(u)·p = φ(u/L)·(D⁻¹·p).
-        let scatter = self.full_scatter();
-        let n = scatter[(9, 9)];
-        let l = ((scatter[(0, 9)] + scatter[(1, 9)] + scatter[(2, 9)]) / n).sqrt();
-        if !(l.is_finite() && l > 0.0) {
-            return None;
-        }
-        let d = SVector::<f64, MONOMIALS>::from_fn(|i, _| match i {
-            0..=5 => l.powi(-2),
-            6..=8 => 1.0 / l,
-            _ => 1.0,
-        });
-        let scaled = Scatter::from_fn(|a, b| scatter[(a, b)] * d[a] * d[b]);
+        // In the scaled readings φ(u)·p = φ(u/L)·(D⁻¹·p).
+        let (d, scaled) = scaled_scatter(&self.full_scatter())?;
         let unscale = |p: [f64; MONOMIALS]| SVector::<f64, MONOMIALS>::from_fn(|i, _| p[i] / d[i]);
         let p0 = unscale(at(&theta)?);
         let mut jac = nalgebra::DMatrix::<f64>::zeros(MONOMIALS, k);
@@ -371,11 +359,10 @@ impl QuadraticMoments {
     }
 }
 
-/// The coefficients `p` of the smallest `pᵀ·S·p` with `‖M‖_F = 1`, as `(centre, shape)` about
-/// the shift point: `(u − o)ᵀ·shape·(u − o) = 1` on the surface.
-fn free_centre_fit(s: &Scatter) -> Option<(Vector3<f64>, Matrix3<f64>)> {
-    // Scale the readings by their RMS distance from the shift point so that the blocks of S are
-    // of one magnitude: φ(u/L) = D·φ(u), D = diag(L⁻² ×6, L⁻¹ ×3, 1).
+/// The scatter of the readings scaled by their RMS distance `L` from the shift point, so that
+/// its blocks are of one magnitude: `φ(u/L) = D·φ(u)`, `D = diag(L⁻² ×6, L⁻¹ ×3, 1)`; returns
+/// `D` and `D·S·D`. `None` without readings or with all of them at the shift point.
+fn scaled_scatter(s: &Scatter) -> Option<(SVector<f64, MONOMIALS>, Scatter)> {
     let n = s[(9, 9)];
     let l = ((s[(0, 9)] + s[(1, 9)] + s[(2, 9)]) / n).sqrt();
     if !(l.is_finite() && l > 0.0) {
@@ -387,6 +374,13 @@ fn free_centre_fit(s: &Scatter) -> Option<(Vector3<f64>, Matrix3<f64>)> {
         _ => 1.0,
     });
     let scaled = Scatter::from_fn(|a, b| s[(a, b)] * d[a] * d[b]);
+    Some((d, scaled))
+}
+
+/// The coefficients `p` of the smallest `pᵀ·S·p` with `‖M‖_F = 1`, as `(centre, shape)` about
+/// the shift point: `(u − o)ᵀ·shape·(u − o) = 1` on the surface.
+fn free_centre_fit(s: &Scatter) -> Option<(Vector3<f64>, Matrix3<f64>)> {
+    let (d, scaled) = scaled_scatter(s)?;
     let s11: SMatrix<f64, 6, 6> = scaled.fixed_view::<6, 6>(0, 0).into();
     let s12: SMatrix<f64, 6, 4> = scaled.fixed_view::<6, 4>(0, 6).into();
     let s22: SMatrix<f64, 4, 4> = scaled.fixed_view::<4, 4>(6, 6).into();

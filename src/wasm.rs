@@ -754,12 +754,7 @@ impl LiveFitJs {
     /// # Errors
     /// Columns of different lengths.
     pub fn push(&mut self, x: &[f64], y: &[f64], z: &[f64]) -> Result<(), JsValue> {
-        crate::check_column_lengths(x, y, z)
-            .map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
-        for ((x, y), z) in x.iter().zip(y).zip(z) {
-            self.inner.push(*x, *y, *z);
-        }
-        Ok(())
+        push_columns(x, y, z, |x, y, z| self.inner.push(x, y, z))
     }
 
     /// Samples pushed and accepted.
@@ -777,6 +772,21 @@ impl LiveFitJs {
     pub fn estimate(&self, full: bool) -> Result<JsValue, JsValue> {
         live_estimate(&self.inner, full)
     }
+}
+
+/// Hand each sample of three columns (nT) to `push`, after checking their lengths: what the
+/// live accumulators' `push` share.
+fn push_columns(
+    x: &[f64],
+    y: &[f64],
+    z: &[f64],
+    mut push: impl FnMut(f64, f64, f64),
+) -> Result<(), JsValue> {
+    crate::check_column_lengths(x, y, z).map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
+    for ((x, y), z) in x.iter().zip(y).zip(z) {
+        push(*x, *y, *z);
+    }
+    Ok(())
 }
 
 /// A live orthogonality estimate as JS: `LiveEstimate`, or null while it is not determined.
@@ -834,12 +844,7 @@ impl LiveTiltJs {
     /// # Errors
     /// Columns of different lengths.
     pub fn push(&mut self, x: &[f64], y: &[f64], z: &[f64]) -> Result<(), JsValue> {
-        crate::check_column_lengths(x, y, z)
-            .map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
-        for ((x, y), z) in x.iter().zip(y).zip(z) {
-            self.inner.push(*x, *y, *z);
-        }
-        Ok(())
+        push_columns(x, y, z, |x, y, z| self.inner.push(x, y, z))
     }
 
     /// Samples pushed and accepted.
