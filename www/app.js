@@ -254,11 +254,7 @@ function drawCoverage(step) {
     showCoverage('ortho', c);
     const gate = guided.readiness(src ? c : null, step.fit);
     guided.renderGate($('ortho-ready'), gate);
-    if (gate.ready) $('ortho-coverage-hint').textContent = guided.READY_HINT;
-    else if (src && c.fraction >= guided.TARGETS.coverage) {
-      const h = guided.sigmaHint(gate.checks, { fieldDown: field.down });
-      if (h) $('ortho-coverage-hint').textContent = h;
-    }
+    if (src) showGateHint('ortho', gate, c, guided.READY_HINT);
     $('ortho-coverage-text').textContent = src
       ? `${c.filled} of ${c.cells} equal-area cells hold a sample (a cell is the field's direction in the sensor's frame)${c.target ? '; the ring marks the emptiest region' : ''}.`
       : 'Directions covered appear here: the two halves of the sphere, 120 cells of equal area; a filled cell holds a sample.';
@@ -273,6 +269,16 @@ function drawCoverage(step) {
 }
 
 /** The percentage and the hint under a coverage map (`which`: 'ortho' or 'serial'). */
+/**
+ * The hint once the gate is judged: `readyHint` when it is open; with the coverage met and a σ
+ * above its target, the attitudes that σ needs; else the coverage hint stays.
+ */
+function showGateHint(which, gate, c, readyHint) {
+  const hint = gate.ready ? readyHint
+    : c.fraction >= guided.TARGETS.coverage ? guided.sigmaHint(gate.checks, { fieldDown: field.down }) : null;
+  if (hint) $(`${which}-coverage-hint`).textContent = hint;
+}
+
 function showCoverage(which, c) {
   $(`${which}-coverage-percent`).textContent = String(c.filled ? c.percent : 0);
   $(`${which}-coverage-hint`).textContent = guided.coverageHint(c, { fieldDown: field.down });
@@ -706,6 +712,7 @@ function queueSerialUi() {
 
 /** Bin the directions of the samples not binned yet (at most 50 000 per redraw); true if more wait. */
 let liveSectors = new Uint32Array(guided.TURN_SECTORS); // samples per 30° of raw azimuth, for a level turn
+const filledSectors = () => liveSectors.filter((k) => k > 0).length;
 function advanceGrid() {
   const n = capture.count;
   if (n < gridCount) { liveGrid = new charts.DirectionGrid(); gridCount = 0; liveSectors = new Uint32Array(guided.TURN_SECTORS); }
@@ -812,7 +819,7 @@ function updateLiveTilt() {
   $('live-phi').textContent = e ? e.phiDeg.toFixed(4) : '—';
   $('live-phi-sd').textContent = e ? sig(e.phiStdErrDeg, 2) : '—';
   $('live-bz-std').textContent = e ? e.bzStdNt.toFixed(2) : '—';
-  $('live-sectors').textContent = String(liveSectors.filter((c) => c > 0).length);
+  $('live-sectors').textContent = String(filledSectors());
 }
 
 function drawConvergence(parameters) {
@@ -850,14 +857,10 @@ function renderSerialUi() {
     if (turn) {
       gate = guided.turnReadiness(liveSectors, liveTiltEstimate);
       $('serial-coverage-hint').textContent = gate.hint;
-      $('serial-coverage-text').textContent = `A level turn fills one ring of the sphere: it is judged by its ${liveSectors.filter((k) => k > 0).length} of ${guided.TURN_SECTORS} sectors of 30° of azimuth, not by the percentage.`;
+      $('serial-coverage-text').textContent = `A level turn fills one ring of the sphere: it is judged by its ${filledSectors()} of ${guided.TURN_SECTORS} sectors of 30° of azimuth, not by the percentage.`;
     } else {
       gate = fresh ? guided.readiness(c, STEP.ortho.fit) : guided.readiness(c, liveSection(liveEstimate), false, { live: true });
-      if (gate.ready) $('serial-coverage-hint').textContent = fresh ? guided.READY_HINT : guided.LIVE_READY_HINT;
-      else if (c.fraction >= guided.TARGETS.coverage) {
-        const h = guided.sigmaHint(gate.checks, { fieldDown: field.down });
-        if (h) $('serial-coverage-hint').textContent = h;
-      }
+      showGateHint('serial', gate, c, fresh ? guided.READY_HINT : guided.LIVE_READY_HINT);
     }
     guided.renderGate($('serial-ready'), gate);
     // "stop when ready" fires once: it unticks itself, so that a reconnection to continue the
