@@ -310,7 +310,10 @@ pub(crate) fn check_samples(
     params: usize,
     limit_nt: f64,
 ) -> Result<(), FitError> {
-    check_values(samples, limit_nt)?;
+    let (all_within, any_zero) = survey_values(samples, limit_nt);
+    if !all_within {
+        check_values(samples, limit_nt)?;
+    }
     let need = params + 1;
     if samples.len() < need {
         return Err(FitError::TooFewSamples {
@@ -319,14 +322,32 @@ pub(crate) fn check_samples(
             got: samples.len(),
         });
     }
-    if let Some(i) = samples.iter().position(|s| *s == Vector3::zeros()) {
-        return Err(FitError::ZeroSample { index: i + 1 });
+    if any_zero {
+        if let Some(i) = samples.iter().position(|s| *s == Vector3::zeros()) {
+            return Err(FitError::ZeroSample { index: i + 1 });
+        }
     }
     Ok(())
 }
 
+/// One pass without a branch per sample (the passes over 10⁶ samples are bound by memory):
+/// whether every component is finite and within `limit_nt` (`|v| ≤ limit` fails for NaN and
+/// ±∞), and whether any sample is all zeros. The sample at fault is looked for only when there
+/// is one.
+fn survey_values(samples: &[Vector3<f64>], limit_nt: f64) -> (bool, bool) {
+    samples.iter().fold((true, false), |(ok, zero), s| {
+        (
+            ok & (s.x.abs() <= limit_nt) & (s.y.abs() <= limit_nt) & (s.z.abs() <= limit_nt),
+            zero | ((s.x == 0.0) & (s.y == 0.0) & (s.z == 0.0)),
+        )
+    })
+}
+
 /// Refuse non-finite samples and components beyond `limit_nt`.
 pub(crate) fn check_values(samples: &[Vector3<f64>], limit_nt: f64) -> Result<(), FitError> {
+    if survey_values(samples, limit_nt).0 {
+        return Ok(());
+    }
     for (i, s) in samples.iter().enumerate() {
         if let Some(&value) = s.iter().find(|v| !v.is_finite()) {
             return Err(FitError::NonFinite {

@@ -21,31 +21,114 @@ impl Spread {
         }
     }
     /// The spread of a series given as an iterator, in one pass without storing it
-    /// (Welford's running mean and sum of squares).
+    /// ([`SpreadSums`]).
     #[must_use]
     pub fn of_iter<I: Iterator<Item = f64>>(values: I) -> Spread {
-        let (mut count, mut mean, mut m2) = (0usize, 0.0, 0.0);
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for v in values {
-            count += 1;
-            let d = v - mean;
-            mean += d / count as f64;
-            m2 += d * (v - mean);
-            lo = lo.min(v);
-            hi = hi.max(v);
-        }
-        if count == 0 {
-            return Spread {
-                std_nt: 0.0,
-                ptp_nt: 0.0,
-            };
-        }
-        Spread {
-            std_nt: (m2 / count as f64).max(0.0).sqrt(),
-            ptp_nt: hi - lo,
+        let mut sums = SpreadSums::default();
+        values.for_each(|v| sums.push(v));
+        sums.spread()
+    }
+}
+
+/// The running sums of one series' spread, a value at a time.
+///
+/// Blocks of [`SPREAD_BLOCK`] values are summed about their first value (no division per
+/// value, unlike Welford's update, whose division chains the values one after another) and
+/// merged by Chan et al.'s pairwise update. As the shift is one of the block's values, the
+/// rounding error of a block's sum of squares is at most about `SPREAD_BLOCK` ulps of it,
+/// whatever the level of the values.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SpreadSums {
+    count: usize,
+    mean: f64,
+    m2: f64,
+    lo: f64,
+    hi: f64,
+    /// The open block: its shift, count, Σ(v − shift), Σ(v − shift)².
+    shift: f64,
+    block: usize,
+    s1: f64,
+    s2: f64,
+}
+
+impl Default for SpreadSums {
+    fn default() -> Self {
+        Self {
+            count: 0,
+            mean: 0.0,
+            m2: 0.0,
+            lo: f64::INFINITY,
+            hi: f64::NEG_INFINITY,
+            shift: 0.0,
+            block: 0,
+            s1: 0.0,
+            s2: 0.0,
         }
     }
 }
+
+impl SpreadSums {
+    #[inline]
+    pub(crate) fn push(&mut self, v: f64) {
+        if self.block == 0 {
+            self.shift = v;
+        }
+        let d = v - self.shift;
+        self.s1 += d;
+        self.s2 += d * d;
+        self.lo = self.lo.min(v);
+        self.hi = self.hi.max(v);
+        self.block += 1;
+        if self.block == SPREAD_BLOCK {
+            self.close_block();
+        }
+    }
+
+    fn close_block(&mut self) {
+        if self.block == 0 {
+            return;
+        }
+        let mb = self.block as f64;
+        let block_mean = self.shift + self.s1 / mb;
+        let block_m2 = (self.s2 - self.s1 * self.s1 / mb).max(0.0);
+        let total = (self.count + self.block) as f64;
+        let delta = block_mean - self.mean;
+        self.mean += delta * mb / total;
+        self.m2 += block_m2 + delta * delta * self.count as f64 * mb / total;
+        self.count += self.block;
+        (self.block, self.s1, self.s2) = (0, 0.0, 0.0);
+    }
+
+    /// The mean and the spread (population standard deviation, peak to peak) so far; zero for
+    /// no values.
+    pub(crate) fn mean_and_spread(mut self) -> (f64, Spread) {
+        self.close_block();
+        if self.count == 0 {
+            return (
+                0.0,
+                Spread {
+                    std_nt: 0.0,
+                    ptp_nt: 0.0,
+                },
+            );
+        }
+        (
+            self.mean,
+            Spread {
+                std_nt: (self.m2 / self.count as f64).max(0.0).sqrt(),
+                ptp_nt: self.hi - self.lo,
+            },
+        )
+    }
+
+    /// [`SpreadSums::mean_and_spread`]'s spread.
+    pub(crate) fn spread(self) -> Spread {
+        self.mean_and_spread().1
+    }
+}
+
+/// How many values [`Spread::of_iter`] sums about one shift.
+const SPREAD_BLOCK: usize = 1024;
 
 /// Arithmetic mean; zero for an empty series.
 #[must_use]
@@ -187,5 +270,34 @@ mod tests {
         assert!((t.std_nt - s.std_nt).abs() < 1e-15 && t.ptp_nt == s.ptp_nt);
         assert!((sample_std(&[1.0, 2.0, 3.0, 4.0]) - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
         assert!((rms(&[3.0, 4.0]) - 12.5f64.sqrt()).abs() < 1e-15);
+    }
+
+    /// The blocked one-pass spread equals the two-pass one, across block edges, on a high level
+    /// with a small spread (|B| ≈ 48000 nT ± 2 nT) and with a spike as a block's first value.
+    #[test]
+    fn the_one_pass_spread_equals_the_two_pass_one() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for n in [1, 2, 3, 1023, 1024, 1025, 2049, 300_001] {
+            for spike in [false, true] {
+                let v: Vec<f64> = (0..n)
+                    .map(|i| {
+                        if spike && i % SPREAD_BLOCK == 0 && i > 0 {
+                            1e9
+                        } else {
+                            48_000.0 + 2.0 * (rng.random::<f64>() - 0.5)
+                        }
+                    })
+                    .collect();
+                let (a, b) = (Spread::of(&v), Spread::of_iter(v.iter().copied()));
+                assert!(
+                    (a.std_nt - b.std_nt).abs() <= 1e-9 * a.std_nt.max(1e-300),
+                    "n {n} spike {spike}: {} vs {}",
+                    a.std_nt,
+                    b.std_nt
+                );
+                assert_eq!(a.ptp_nt, b.ptp_nt);
+            }
+        }
     }
 }
