@@ -140,6 +140,7 @@ impl QuadraticMoments {
     }
 
     /// Add one reading (nT): O(1), 55 multiply-adds.
+    #[inline]
     pub fn push(&mut self, sample: &Vector3<f64>) {
         let shift = *self.shift_nt.get_or_insert(*sample);
         let phi = monomials(&(sample - shift));

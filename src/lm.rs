@@ -121,26 +121,61 @@ fn pass_p<M: SpreadModel, const N: usize, const FREE: bool>(
         Level::Series(_) => unreachable!("pass() sends a series level to pass_series"),
     };
     let at = model.at(&x[..N])?;
-    let mut jtj = [[0.0; N]; N];
-    let mut jtr = [0.0; N];
-    let mut sum_g = [0.0; N];
-    let mut g = [0.0; N];
-    let (mut ssr, mut sum_r) = (0.0, 0.0);
-    for (i, s) in samples.iter().enumerate() {
-        let r = model.eval_at(&at, i, s, Some(&mut g)) - c;
-        ssr += r * r;
-        sum_r += r;
+    // Two samples at a time, each sum in two lanes (`[f64; 2]`: the even and the odd samples),
+    // so that the products and sums of a pair are one packed operation each (SSE2, wasm's
+    // simd128); the lanes are added at the end.
+    let mut jtj = [[[0.0; 2]; N]; N];
+    let mut jtr = [[0.0; 2]; N];
+    let mut sum_g = [[0.0; 2]; N];
+    let (mut ssr, mut sum_r) = ([0.0; 2], [0.0; 2]);
+    let (mut g0, mut g1) = ([0.0; N], [0.0; N]);
+    let pairs = samples.len() / 2;
+    for k in 0..pairs {
+        let (i, j) = (2 * k, 2 * k + 1);
+        let r = [
+            model.eval_at(&at, i, &samples[i], Some(&mut g0)) - c,
+            model.eval_at(&at, j, &samples[j], Some(&mut g1)) - c,
+        ];
+        let g: [[f64; 2]; N] = std::array::from_fn(|a| [g0[a], g1[a]]);
+        for l in 0..2 {
+            ssr[l] += r[l] * r[l];
+            sum_r[l] += r[l];
+        }
         for a in 0..N {
             let ga = g[a];
-            jtr[a] += ga * r;
-            if FREE {
-                sum_g[a] += ga;
+            for l in 0..2 {
+                jtr[a][l] += ga[l] * r[l];
+                if FREE {
+                    sum_g[a][l] += ga[l];
+                }
             }
             for b in a..N {
-                jtj[a][b] += ga * g[b];
+                for l in 0..2 {
+                    jtj[a][b][l] += ga[l] * g[b][l];
+                }
             }
         }
     }
+    if samples.len() % 2 == 1 {
+        let i = samples.len() - 1;
+        let r = model.eval_at(&at, i, &samples[i], Some(&mut g0)) - c;
+        ssr[0] += r * r;
+        sum_r[0] += r;
+        for a in 0..N {
+            jtr[a][0] += g0[a] * r;
+            if FREE {
+                sum_g[a][0] += g0[a];
+            }
+            for b in a..N {
+                jtj[a][b][0] += g0[a] * g0[b];
+            }
+        }
+    }
+    let lanes = |v: [f64; 2]| v[0] + v[1];
+    let (ssr, sum_r) = (lanes(ssr), lanes(sum_r));
+    let jtr = jtr.map(lanes);
+    let sum_g = sum_g.map(lanes);
+    let jtj = jtj.map(|row| row.map(lanes));
     let mut out = Pass {
         p: N + usize::from(FREE),
         jtj: [[0.0; MAX_PARAMS]; MAX_PARAMS],

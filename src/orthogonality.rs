@@ -25,7 +25,7 @@ use crate::sensor::{MagnitudeModel, OrthoParam};
 pub use crate::sensor::{OrthogonalityModel, OrthogonalityModelKind};
 use crate::solver::{Level, LevelSeries, Method};
 use crate::solver::{ParamKind, SpreadModel};
-use crate::stats::Spread;
+use crate::stats::{Spread, SpreadSums};
 use crate::thermal::{TemperatureTerms, ThermalModel};
 use crate::units::MAX_PLAUSIBLE_NT;
 
@@ -660,6 +660,10 @@ fn fit_in_session(
             &options.robust,
             |s| s.norm(),
             |kept| {
+                if kept.len() == samples.len() {
+                    // Nothing left out (`kept` is ascending): no copy of the samples.
+                    return fit_all(samples, series.as_ref(), dt.as_deref(), options).map(with_t0);
+                }
                 let (s, level, d) = subset(kept);
                 fit_all(&s, level.as_ref(), d.as_deref(), options).map(with_t0)
             },
@@ -872,9 +876,21 @@ fn fit_all(
     // before, the residual after.
     let known = |i: usize| series.map_or(0.0, |s| s.at(i, &[]));
     let moving = |i: usize| series.map_or(0.0, |s| s.at(i, &fit.level_terms));
-    let before = Spread::of_iter(samples.iter().enumerate().map(|(i, s)| s.norm() - known(i)));
-    let corrected = corrected_magnitudes(&fitted, temperature.as_ref(), samples, dt)?;
-    let after = Spread::of_iter(corrected.iter().enumerate().map(|(i, m)| m - moving(i)));
+    let before = match series {
+        None => flat.norm,
+        Some(_) => Spread::of_iter(samples.iter().enumerate().map(|(i, s)| s.norm() - known(i))),
+    };
+    let after = if temperature.is_none() && series.is_none() {
+        // The corrected |B| straight into the sums: no copy of 8 bytes a sample.
+        let (inv, o) = (
+            fitted.correction_matrix()?,
+            Vector3::from(fitted.offsets_nt),
+        );
+        Spread::of_iter(samples.iter().map(|s| (inv * (s - o)).norm()))
+    } else {
+        let corrected = corrected_magnitudes(&fitted, temperature.as_ref(), samples, dt)?;
+        Spread::of_iter(corrected.iter().enumerate().map(|(i, m)| m - moving(i)))
+    };
     let mut warnings = fit_warnings(&fitted, &fit, &names, samples.len(), n_params, options);
     warnings.extend(coverage_warning);
     if after.std_nt > options.little_improvement_ratio * before.std_nt && before.std_nt > 0.0 {
@@ -916,31 +932,43 @@ fn fit_all(
 
 /// The axes (0, 1, 2 = X, Y, Z) whose raw readings vary by less than `min_variation` of the
 /// mean |B|, with the variation of each axis.
-fn flat_axes(samples: &[Vector3<f64>], min_variation: f64) -> ([bool; 3], [f64; 3]) {
-    let n = samples.len().max(1) as f64;
-    let mean = samples.iter().fold(Vector3::zeros(), |a, s| a + s) / n;
-    let field = samples.iter().map(|s| s.norm()).sum::<f64>() / n;
-    let mut var = [0.0; 3];
+fn flat_axes(samples: &[Vector3<f64>], min_variation: f64) -> FlatAxes {
+    // One pass (the passes over 10⁶ samples are bound by memory): each axis and |B1|.
+    let mut sums = [SpreadSums::default(); 4];
     for s in samples {
-        for (j, v) in var.iter_mut().enumerate() {
-            *v += (s[j] - mean[j]).powi(2);
-        }
+        sums[0].push(s.x);
+        sums[1].push(s.y);
+        sums[2].push(s.z);
+        sums[3].push(s.norm());
     }
-    let variation = var.map(|v| (v / n).sqrt() / field.max(f64::MIN_POSITIVE));
-    (
-        variation.map(|v| v.is_nan() || v < min_variation),
+    let [x, y, z, norm] = sums.map(SpreadSums::mean_and_spread);
+    let field = norm.0;
+    let variation = [x, y, z].map(|(_, s)| s.std_nt / field.max(f64::MIN_POSITIVE));
+    FlatAxes {
+        flat: variation.map(|v| v.is_nan() || v < min_variation),
         variation,
-    )
+        norm: norm.1,
+    }
+}
+
+/// What [`flat_axes`] finds.
+struct FlatAxes {
+    /// The axes whose readings vary by less than the minimum variation.
+    flat: [bool; 3],
+    /// Each axis's standard deviation over the mean |B1|.
+    variation: [f64; 3],
+    /// The spread of the raw |B1|, nT.
+    norm: Spread,
 }
 
 /// The free gains a flat axis leaves undetermined: its own; and when Z (the gains' reference)
 /// is flat, every gain.
-fn gains_to_fix(model: &MagnitudeModel, flat: &([bool; 3], [f64; 3])) -> Vec<OrthoParam> {
+fn gains_to_fix(model: &MagnitudeModel, flat: &FlatAxes) -> Vec<OrthoParam> {
     model
         .free
         .iter()
         .copied()
-        .filter(|p| matches!(p, OrthoParam::Gain(i) if flat.0[*i] || flat.0[2]))
+        .filter(|p| matches!(p, OrthoParam::Gain(i) if flat.flat[*i] || flat.flat[2]))
         .collect()
 }
 
@@ -955,15 +983,15 @@ fn names_of(params: &[OrthoParam]) -> String {
 fn undetermined_gains_reason(
     model: &MagnitudeModel,
     to_fix: &[OrthoParam],
-    flat: &([bool; 3], [f64; 3]),
+    flat: &FlatAxes,
 ) -> String {
     let axes: Vec<String> = (0..3)
-        .filter(|&j| flat.0[j])
+        .filter(|&j| flat.flat[j])
         .map(|j| {
             format!(
                 "{} varied by only {:.1} % of |B|",
                 ["X", "Y", "Z"][j],
-                100.0 * flat.1[j]
+                100.0 * flat.variation[j]
             )
         })
         .collect();

@@ -137,13 +137,10 @@ pub(crate) fn trimmed_fit<F>(
         out.iter_mut().for_each(|o| *o = false);
     }
     let kept_of = |out: &[bool]| -> Vec<usize> {
-        out.iter()
-            .enumerate()
-            .filter(|(_, &o)| !o)
-            .map(|(i, _)| i)
-            .collect()
+        let mut kept = Vec::with_capacity(n);
+        kept.extend((0..n).filter(|&i| !out[i]));
+        kept
     };
-    let everything: Vec<usize> = (0..n).collect();
     let mut current = fit(&kept_of(&out))?;
     let mut warnings = Vec::new();
     let mut residuals: Vec<f64>;
@@ -173,7 +170,7 @@ pub(crate) fn trimmed_fit<F>(
                 100.0 * options.max_outlier_share
             ));
             out.iter_mut().for_each(|o| *o = false);
-            current = fit(&everything)?;
+            current = fit(&(0..n).collect::<Vec<usize>>())?;
             residuals = residuals_of(&current)?;
             break;
         }

@@ -389,6 +389,8 @@ impl SpreadModel for MagnitudeModel {
         })
     }
 
+    // Inlined into the solver's pass loop: a call per sample cost as much as the sums.
+    #[inline(always)]
     fn eval(&self, at: &MagnitudeAt, raw: &Vector3<f64>, grad: Option<&mut [f64]>) -> f64 {
         let b = at.inv * (raw - at.offsets);
         let n = b.norm();
@@ -397,7 +399,8 @@ impl SpreadModel for MagnitudeModel {
             // w = M⁻ᵀ·B/|B|. dM/dα = K·dA/dα has one non-zero row (0), dM/dβ and dM/dγ one
             // (row 1), and dM/dk_i = e_i·e_iᵀ·A, so each derivative is a dot product or less.
             // The layout is `for_kind`'s: α, β, γ, then the free gains, then the offsets.
-            let w = at.inv_t * (b / n);
+            // One division, not three.
+            let w = at.inv_t * (b * (1.0 / n));
             let bt = b.transpose();
             grad[0] = -w[0] * at.gains[0] * at.d_rows[0].dot(&bt);
             grad[1] = -w[1] * at.gains[1] * at.d_rows[1].dot(&bt);

@@ -22,6 +22,7 @@ pub(crate) trait SpreadModel {
     fn eval(&self, at: &Self::At, sample: &Vector3<f64>, grad: Option<&mut [f64]>) -> f64;
     /// The same for sample number `index` of the fit (models with per-sample data, such as a
     /// temperature, use it); by default [`SpreadModel::eval`].
+    #[inline(always)]
     fn eval_at(
         &self,
         at: &Self::At,

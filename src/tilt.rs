@@ -348,7 +348,8 @@ impl TurnSurvey {
             z_lo = z_lo.min(v.z);
             z_hi = z_hi.max(v.z);
             if h > 0.0 {
-                let (cos, sin) = (v.x / h, v.y / h);
+                let inv_h = 1.0 / h;
+                let (cos, sin) = (v.x * inv_h, v.y * inv_h);
                 sc += cos;
                 ss += sin;
                 scc += cos * cos;
