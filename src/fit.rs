@@ -335,9 +335,11 @@ pub(crate) fn check_samples(
 /// ±∞), and whether any sample is all zeros. The sample at fault is looked for only when there
 /// is one.
 fn survey_values(samples: &[Vector3<f64>], limit_nt: f64) -> (bool, bool) {
+    // An infinite limit must still refuse ±∞ (`∞ ≤ ∞` holds): compare with the largest finite.
+    let limit = limit_nt.min(f64::MAX);
     samples.iter().fold((true, false), |(ok, zero), s| {
         (
-            ok & (s.x.abs() <= limit_nt) & (s.y.abs() <= limit_nt) & (s.z.abs() <= limit_nt),
+            ok & (s.x.abs() <= limit) & (s.y.abs() <= limit) & (s.z.abs() <= limit),
             zero | ((s.x == 0.0) & (s.y == 0.0) & (s.z == 0.0)),
         )
     })
@@ -606,6 +608,35 @@ mod tests {
             Level::Free,
             &[0.0, 0.0],
             "tilt, Table 2",
+        );
+    }
+
+    /// The one-pass survey refuses what the sample-by-sample checks refuse, with the same
+    /// error and the first sample at fault, an infinite limit included.
+    #[test]
+    fn the_value_checks_name_the_first_sample_at_fault() {
+        let ok = Vector3::new(1.0, 2.0, 3.0);
+        for (bad, limit) in [
+            (Vector3::new(f64::NAN, 0.0, 1.0), 1e6),
+            (Vector3::new(0.0, f64::NEG_INFINITY, 1.0), 1e6),
+            (Vector3::new(0.0, f64::INFINITY, 1.0), f64::INFINITY),
+            (Vector3::new(0.0, 1.0, 2e6), 1e6),
+        ] {
+            let samples = [ok, ok, bad, ok, bad];
+            let err = check_values(&samples, limit).unwrap_err();
+            let index = match err {
+                FitError::NonFinite { index, .. } | FitError::ImplausibleValue { index, .. } => {
+                    index
+                }
+                other => panic!("{other:?}"),
+            };
+            assert_eq!(index, 3, "{bad:?}");
+        }
+        assert!(check_values(&[ok; 4], f64::INFINITY).is_ok());
+        let zero = check_samples(&[ok, ok, Vector3::zeros(), ok, ok], "m", 2, 1e6);
+        assert!(
+            matches!(zero, Err(FitError::ZeroSample { index: 3 })),
+            "{zero:?}"
         );
     }
 

@@ -34,9 +34,10 @@ impl Spread {
 ///
 /// Blocks of [`SPREAD_BLOCK`] values are summed about their first value (no division per
 /// value, unlike Welford's update, whose division chains the values one after another) and
-/// merged by Chan et al.'s pairwise update. As the shift is one of the block's values, the
-/// rounding error of a block's sum of squares is at most about `SPREAD_BLOCK` ulps of it,
-/// whatever the level of the values.
+/// merged by Chan et al.'s pairwise update. As the shift is one of the block's values,
+/// `(shift − mean)² ≤ M2` of the block, so `Σ(v − shift)² ≤ (m + 1)·M2` and the cancellation in
+/// `Σ(v − shift)² − (Σ(v − shift))²/m` costs at most about `SPREAD_BLOCK²` ulps of M2 (when the
+/// shift is an outlier), whatever the level of the values: far below the spreads reported.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SpreadSums {
     count: usize,
@@ -90,7 +91,10 @@ impl SpreadSums {
         }
         let mb = self.block as f64;
         let block_mean = self.shift + self.s1 / mb;
-        let block_m2 = (self.s2 - self.s1 * self.s1 / mb).max(0.0);
+        // Below zero only by rounding; a NaN (from an infinite value) is kept, so that the
+        // spread comes out as it does wherever the value falls.
+        let q = self.s2 - self.s1 * self.s1 / mb;
+        let block_m2 = if q < 0.0 { 0.0 } else { q };
         let total = (self.count + self.block) as f64;
         let delta = block_mean - self.mean;
         self.mean += delta * mb / total;
@@ -299,5 +303,13 @@ mod tests {
                 assert_eq!(a.ptp_nt, b.ptp_nt);
             }
         }
+        // An infinite value gives the same spread wherever it falls.
+        let mut late = vec![0.0; SPREAD_BLOCK];
+        late.extend([0.0, f64::INFINITY]);
+        let (a, b) = (
+            Spread::of_iter(late.into_iter()),
+            Spread::of_iter([1.0, f64::INFINITY].into_iter()),
+        );
+        assert_eq!(a.std_nt, b.std_nt);
     }
 }

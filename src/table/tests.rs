@@ -1014,6 +1014,11 @@ fn the_fast_number_path_gives_the_bits_str_parse_gives() {
         "\u{2212}1",
         "inf",
         "0x10",
+        "12\u{ca}3",
+        "1.2\u{e9}",
+        "123456789\u{cf}9",
+        "1234567:",
+        "12345678/",
     ] {
         assert_eq!(
             parse_plain_decimal(not_plain.as_bytes(), false),
