@@ -105,7 +105,16 @@ fn median(v: &mut [f64]) -> f64 {
 
 /// The median and the robust spread (1.4826 × MAD, the σ of Gaussian data) of `values`.
 pub(crate) fn median_and_spread(values: &[f64], min_spread: f64) -> (f64, f64) {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    median_and_spread_of(
+        values.iter().copied().filter(|x| x.is_finite()).collect(),
+        min_spread,
+    )
+}
+
+/// [`median_and_spread`] of values the caller no longer needs (reordered and overwritten: no
+/// copy of 10⁶ values).
+fn median_and_spread_of(mut v: Vec<f64>, min_spread: f64) -> (f64, f64) {
+    v.retain(|x| x.is_finite());
     let med = median(&mut v);
     for x in &mut v {
         *x = (*x - med).abs();
@@ -127,11 +136,15 @@ pub(crate) fn trimmed_fit<F>(
     options.check()?;
     let n = samples.len();
     let max_out = (options.max_outlier_share * n as f64).floor() as usize;
-    let raw: Vec<f64> = samples.iter().map(&screen).collect();
-    let (med, spread) = median_and_spread(&raw, options.min_spread_nt);
-    let mut out: Vec<bool> = raw
+    let (med, spread) =
+        median_and_spread_of(samples.iter().map(&screen).collect(), options.min_spread_nt);
+    // The screen's values again (cheaper than keeping a copy of them in order).
+    let mut out: Vec<bool> = samples
         .iter()
-        .map(|q| !q.is_finite() || (q - med).abs() > options.screen_sigmas * spread)
+        .map(|s| {
+            let q = screen(s);
+            !q.is_finite() || (q - med).abs() > options.screen_sigmas * spread
+        })
         .collect();
     if out.iter().filter(|&&o| o).count() > max_out {
         out.iter_mut().for_each(|o| *o = false);
@@ -155,7 +168,7 @@ pub(crate) fn trimmed_fit<F>(
             .map(|(r, _)| *r)
             .collect();
         // The fit levels the kept residuals at zero: their spread about zero is the scale.
-        let (_, s) = median_and_spread(&kept_r, options.min_spread_nt);
+        let (_, s) = median_and_spread_of(kept_r, options.min_spread_nt);
         spread_nt = s;
         let next: Vec<bool> = residuals
             .iter()
