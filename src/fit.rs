@@ -312,7 +312,7 @@ pub(crate) fn check_samples(
 ) -> Result<(), FitError> {
     let (all_within, any_zero) = survey_values(samples, limit_nt);
     if !all_within {
-        check_values(samples, limit_nt)?;
+        refuse_bad_value(samples, limit_nt)?;
     }
     let need = params + 1;
     if samples.len() < need {
@@ -350,6 +350,11 @@ pub(crate) fn check_values(samples: &[Vector3<f64>], limit_nt: f64) -> Result<()
     if survey_values(samples, limit_nt).0 {
         return Ok(());
     }
+    refuse_bad_value(samples, limit_nt)
+}
+
+/// The refusal of the first sample with a non-finite component or one beyond `limit_nt`.
+fn refuse_bad_value(samples: &[Vector3<f64>], limit_nt: f64) -> Result<(), FitError> {
     for (i, s) in samples.iter().enumerate() {
         if let Some(&value) = s.iter().find(|v| !v.is_finite()) {
             return Err(FitError::NonFinite {
@@ -494,8 +499,21 @@ mod tests {
     }
 
     fn check_jacobian<M: SpreadModel>(model: &M, level: Level<'_>, params: &[f64], what: &str) {
-        let samples = crate::paper::table1();
-        let mut problem = reference(model, &samples, level, params);
+        // Table 1's 20 samples, and 19 of them (the pass's last sample without a partner).
+        let table1 = crate::paper::table1();
+        for samples in [table1.clone(), table1[..19].to_vec()] {
+            check_jacobian_on(model, level, params, &samples, what);
+        }
+    }
+
+    fn check_jacobian_on<M: SpreadModel>(
+        model: &M,
+        level: Level<'_>,
+        params: &[f64],
+        samples: &[Vector3<f64>],
+        what: &str,
+    ) {
+        let mut problem = reference(model, samples, level, params);
         let analytic = problem.jacobian().unwrap();
         let numeric = levenberg_marquardt::differentiate_numerically(&mut problem).unwrap();
         for c in 0..analytic.ncols() {
@@ -507,7 +525,7 @@ mod tests {
             );
         }
         // And the one-pass sums are JᵀJ and Jᵀr of that Jacobian.
-        let sums = pass(model, &samples, level, problem.x.as_slice()).unwrap();
+        let sums = pass(model, samples, level, problem.x.as_slice()).unwrap();
         let jtj = analytic.transpose() * &analytic;
         let jtr = analytic.transpose() * problem.residuals().unwrap();
         for a in 0..sums.p {

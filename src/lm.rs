@@ -129,13 +129,18 @@ fn pass_p<M: SpreadModel, const N: usize, const FREE: bool>(
     let mut sum_g = [[0.0; 2]; N];
     let (mut ssr, mut sum_r) = ([0.0; 2], [0.0; 2]);
     let (mut g0, mut g1) = ([0.0; N], [0.0; N]);
-    let pairs = samples.len() / 2;
-    for k in 0..pairs {
+    // An odd count's last sample is paired with nothing: a lane of zeros, which adds nothing.
+    for k in 0..samples.len().div_ceil(2) {
         let (i, j) = (2 * k, 2 * k + 1);
-        let r = [
-            model.eval_at(&at, i, &samples[i], Some(&mut g0)) - c,
-            model.eval_at(&at, j, &samples[j], Some(&mut g1)) - c,
-        ];
+        let r0 = model.eval_at(&at, i, &samples[i], Some(&mut g0)) - c;
+        let r1 = match samples.get(j) {
+            Some(s) => model.eval_at(&at, j, s, Some(&mut g1)) - c,
+            None => {
+                g1 = [0.0; N];
+                0.0
+            }
+        };
+        let r = [r0, r1];
         let g: [[f64; 2]; N] = std::array::from_fn(|a| [g0[a], g1[a]]);
         for l in 0..2 {
             ssr[l] += r[l] * r[l];
@@ -153,21 +158,6 @@ fn pass_p<M: SpreadModel, const N: usize, const FREE: bool>(
                 for l in 0..2 {
                     jtj[a][b][l] += ga[l] * g[b][l];
                 }
-            }
-        }
-    }
-    if samples.len() % 2 == 1 {
-        let i = samples.len() - 1;
-        let r = model.eval_at(&at, i, &samples[i], Some(&mut g0)) - c;
-        ssr[0] += r * r;
-        sum_r[0] += r;
-        for a in 0..N {
-            jtr[a][0] += g0[a] * r;
-            if FREE {
-                sum_g[a][0] += g0[a];
-            }
-            for b in a..N {
-                jtj[a][b][0] += g0[a] * g0[b];
             }
         }
     }

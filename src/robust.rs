@@ -105,10 +105,7 @@ fn median(v: &mut [f64]) -> f64 {
 
 /// The median and the robust spread (1.4826 × MAD, the σ of Gaussian data) of `values`.
 pub(crate) fn median_and_spread(values: &[f64], min_spread: f64) -> (f64, f64) {
-    median_and_spread_of(
-        values.iter().copied().filter(|x| x.is_finite()).collect(),
-        min_spread,
-    )
+    median_and_spread_of(values.to_vec(), min_spread)
 }
 
 /// [`median_and_spread`] of values the caller no longer needs (reordered and overwritten: no
