@@ -73,6 +73,19 @@ export interface TableReaderLike {
     /** The live estimate of the samples read so far (as LiveFit's). */
     estimate(full: boolean): LiveEstimate | null;
     finish(): ParsedTable;
+    /** The end of the file, its samples kept in wasm memory (a SampleStore), no column copied out. */
+    finishStore(): StoredTable;
+}
+
+/** TableReader.finishStore()'s result: parseTable's fields but the per-sample columns, and the store. */
+export interface StoredTable extends Omit<ParsedTable, "x" | "y" | "z" | "lines" | "timeS" | "temperatureC" | "headingDeg"> {
+    /** The samples, in wasm memory: pass it as a step of calibrate(); free() it when done. */
+    store: SampleStore;
+    /** How many samples it holds. */
+    count: number;
+    hasTime: boolean; hasTemperature: boolean; hasHeading: boolean;
+    /** The columns of the first 5 samples (a preview); null for a column the file does not have. */
+    first: { lines: Float64Array; x: Float64Array; y: Float64Array; z: Float64Array; timeS: Float64Array | null; temperatureC: Float64Array | null; headingDeg: Float64Array | null };
 }
 
 export interface SerialChunk extends Components {
@@ -293,8 +306,9 @@ export interface ParsedReferenceSeries {
 }
 
 export interface CalibrationInput {
-    orthogonality?: StepSamples | null;
-    tilt?: StepSamples | null;
+    /** The samples in columns, or a SampleStore (read where it is, in wasm memory). */
+    orthogonality?: StepSamples | SampleStore | null;
+    tilt?: StepSamples | SampleStore | null;
     /** A scalar reference (parseReferenceSeries's timeS, totalNt), interpolated to the orthogonality samples' timeS. */
     referenceSeries?: { timeS: Float64Array; totalNt: Float64Array } | null;
     /** A saved document's orthogonality section, applied to the turn when no orthogonality samples are given. */
@@ -571,6 +585,73 @@ export class LiveTilt {
 }
 
 /**
+ * Samples (nT) kept in wasm memory, with what is known of their source: the file line of each
+ * sample, the rejected lines, the units' source, each sample's time, temperature and heading.
+ * Pass it as a step of `calibrate` (`{ orthogonality: store }`); call `free()` when done.
+ */
+export class SampleStore {
+    free(): void;
+    [Symbol.dispose](): void;
+    /**
+     * `applyCalibration` of a document to these samples, at their temperatures when the
+     * document has temperature terms and the samples have a temperature column.
+     *
+     * # Errors
+     * As `applyCalibration`.
+     */
+    applyCalibration(doc: CalibrationDocument | string): Components & { total: Float64Array };
+    /**
+     * A copy of one column, samples `start` to `end` (default all): `"x"`, `"y"`, `"z"` (nT),
+     * `"lines"`, `"timeS"`, `"temperatureC"`, `"headingDeg"`; `null` for a column the samples
+     * do not have.
+     *
+     * # Errors
+     * An unknown column name, or a store whose samples were released.
+     */
+    column(name: string, start?: number | null, end?: number | null): Float64Array | null;
+    /**
+     * The direction of each sample, as `directions` returns it.
+     *
+     * # Errors
+     * A store whose samples were released.
+     */
+    directions(): { azimuthDeg: Float64Array; elevationDeg: Float64Array };
+    /**
+     * Keep samples given in columns (nT) and, optionally, what is known of them:
+     * `extra = { rejectedLines?, lines?, unitsSource?, timeS?, temperatureC?, headingDeg? }`.
+     *
+     * # Errors
+     * Columns of different lengths, or a bad `extra`.
+     */
+    constructor(x: Float64Array, y: Float64Array, z: Float64Array, extra: Omit<StepSamples, 'x' | 'y' | 'z'> | undefined);
+    /**
+     * The rejected lines of the samples' file.
+     *
+     * # Errors
+     * A store whose samples were released.
+     */
+    rejectedLines(): RejectedLine[];
+    /**
+     * How many samples the store holds.
+     *
+     * # Errors
+     * A store whose samples were released.
+     */
+    readonly count: number;
+    /**
+     * Whether the samples have a time, a temperature, a heading column.
+     *
+     * # Errors
+     * A store whose samples were released.
+     */
+    readonly has: { timeS: boolean; temperatureC: boolean; headingDeg: boolean; lines: boolean };
+    /**
+     * The number that names this store's samples in the module (what `calibrate` reads).
+     */
+    readonly storeId: number;
+}
+
+/**
  * The core's streaming table reader: `push` a file's bytes in slices of any size (a slice
  * may end inside a line or a character), then `finish()` for what `parseTable` returns.
  */
@@ -586,6 +667,15 @@ export class TableReader {
      * None in practice (the result is plain numbers).
      */
     estimate(full: boolean): LiveEstimate | null;
+    /**
+     * The end of the file, its samples kept in wasm memory: `{ store, count, …parseTable's
+     * fields but its per-sample columns }`. The `SampleStore` goes to `calibrate` as a step;
+     * its `column()` gives copies. No column is copied out to JS.
+     *
+     * # Errors
+     * As `finish`.
+     */
+    finishStore(): StoredTable;
     /**
      * The end of the file: the parsed table (as `parseTable` returns it).
      *
@@ -770,6 +860,7 @@ export interface InitOutput {
     readonly memory: WebAssembly.Memory;
     readonly __wbg_livefit_free: (a: number, b: number) => void;
     readonly __wbg_livetilt_free: (a: number, b: number) => void;
+    readonly __wbg_samplestore_free: (a: number, b: number) => void;
     readonly __wbg_tablereader_free: (a: number, b: number) => void;
     readonly applyCalibration: (a: any, b: number, c: number, d: number, e: number, f: number, g: number, h: number, i: number) => [number, number, number];
     readonly calibrate: (a: any, b: any) => [number, number, number];
@@ -793,11 +884,20 @@ export interface InitOutput {
     readonly parseReferenceSeries: (a: number, b: number) => [number, number, number];
     readonly parseSerial: (a: number, b: number, c: number, d: number, e: any, f: number) => [number, number, number];
     readonly parseTable: (a: number, b: number, c: any) => [number, number, number];
+    readonly samplestore_applyCalibration: (a: number, b: any) => [number, number, number];
+    readonly samplestore_column: (a: number, b: number, c: number, d: number, e: number) => [number, number, number];
+    readonly samplestore_count: (a: number) => [number, number, number];
+    readonly samplestore_directions: (a: number) => [number, number, number];
+    readonly samplestore_has: (a: number) => [number, number, number];
+    readonly samplestore_new: (a: any, b: any, c: any, d: any) => [number, number, number];
+    readonly samplestore_rejectedLines: (a: number) => [number, number, number];
+    readonly samplestore_storeId: (a: number) => number;
     readonly serializeCalibration: (a: any) => [number, number, number, number];
     readonly simulate: (a: any) => [number, number, number];
     readonly start: () => void;
     readonly tablereader_estimate: (a: number, b: number) => [number, number, number];
     readonly tablereader_finish: (a: number) => [number, number, number];
+    readonly tablereader_finishStore: (a: number) => [number, number, number];
     readonly tablereader_lines: (a: number) => number;
     readonly tablereader_new: (a: any) => [number, number, number];
     readonly tablereader_push: (a: number, b: number, c: number) => void;

@@ -165,6 +165,154 @@ export class LiveTilt {
 if (Symbol.dispose) LiveTilt.prototype[Symbol.dispose] = LiveTilt.prototype.free;
 
 /**
+ * Samples (nT) kept in wasm memory, with what is known of their source: the file line of each
+ * sample, the rejected lines, the units' source, each sample's time, temperature and heading.
+ * Pass it as a step of `calibrate` (`{ orthogonality: store }`); call `free()` when done.
+ */
+export class SampleStore {
+    static __wrap(ptr) {
+        const obj = Object.create(SampleStore.prototype);
+        obj.__wbg_ptr = ptr;
+        SampleStoreFinalization.register(obj, obj.__wbg_ptr, obj);
+        return obj;
+    }
+    __destroy_into_raw() {
+        const ptr = this.__wbg_ptr;
+        this.__wbg_ptr = 0;
+        SampleStoreFinalization.unregister(this);
+        return ptr;
+    }
+    free() {
+        const ptr = this.__destroy_into_raw();
+        wasm.__wbg_samplestore_free(ptr, 0);
+    }
+    /**
+     * `applyCalibration` of a document to these samples, at their temperatures when the
+     * document has temperature terms and the samples have a temperature column.
+     *
+     * # Errors
+     * As `applyCalibration`.
+     * @param {CalibrationDocument | string} doc
+     * @returns {Components & { total: Float64Array }}
+     */
+    applyCalibration(doc) {
+        const ret = wasm.samplestore_applyCalibration(this.__wbg_ptr, doc);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * A copy of one column, samples `start` to `end` (default all): `"x"`, `"y"`, `"z"` (nT),
+     * `"lines"`, `"timeS"`, `"temperatureC"`, `"headingDeg"`; `null` for a column the samples
+     * do not have.
+     *
+     * # Errors
+     * An unknown column name, or a store whose samples were released.
+     * @param {string} name
+     * @param {number | null} [start]
+     * @param {number | null} [end]
+     * @returns {Float64Array | null}
+     */
+    column(name, start, end) {
+        const val2 = +(isLikeNone(start) ? Number.MAX_SAFE_INTEGER : (start) >>> 0);
+        const val3 = +(isLikeNone(end) ? Number.MAX_SAFE_INTEGER : (end) >>> 0);
+        const ptr0 = passStringToWasm0(name, wasm.__wbindgen_malloc, wasm.__wbindgen_realloc);
+        const len0 = WASM_VECTOR_LEN;
+        const ret = wasm.samplestore_column(this.__wbg_ptr, ptr0, len0, val2, val3);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * How many samples the store holds.
+     *
+     * # Errors
+     * A store whose samples were released.
+     * @returns {number}
+     */
+    get count() {
+        const ret = wasm.samplestore_count(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return ret[0] >>> 0;
+    }
+    /**
+     * The direction of each sample, as `directions` returns it.
+     *
+     * # Errors
+     * A store whose samples were released.
+     * @returns {{ azimuthDeg: Float64Array; elevationDeg: Float64Array }}
+     */
+    directions() {
+        const ret = wasm.samplestore_directions(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * Whether the samples have a time, a temperature, a heading column.
+     *
+     * # Errors
+     * A store whose samples were released.
+     * @returns {{ timeS: boolean; temperatureC: boolean; headingDeg: boolean; lines: boolean }}
+     */
+    get has() {
+        const ret = wasm.samplestore_has(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * Keep samples given in columns (nT) and, optionally, what is known of them:
+     * `extra = { rejectedLines?, lines?, unitsSource?, timeS?, temperatureC?, headingDeg? }`.
+     *
+     * # Errors
+     * Columns of different lengths, or a bad `extra`.
+     * @param {Float64Array} x
+     * @param {Float64Array} y
+     * @param {Float64Array} z
+     * @param {Omit<StepSamples, 'x' | 'y' | 'z'> | undefined} extra
+     */
+    constructor(x, y, z, extra) {
+        const ret = wasm.samplestore_new(x, y, z, extra);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        this.__wbg_ptr = ret[0];
+        SampleStoreFinalization.register(this, this.__wbg_ptr, this);
+        return this;
+    }
+    /**
+     * The rejected lines of the samples' file.
+     *
+     * # Errors
+     * A store whose samples were released.
+     * @returns {RejectedLine[]}
+     */
+    rejectedLines() {
+        const ret = wasm.samplestore_rejectedLines(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * The number that names this store's samples in the module (what `calibrate` reads).
+     * @returns {number}
+     */
+    get storeId() {
+        const ret = wasm.samplestore_storeId(this.__wbg_ptr);
+        return ret >>> 0;
+    }
+}
+if (Symbol.dispose) SampleStore.prototype[Symbol.dispose] = SampleStore.prototype.free;
+
+/**
  * The core's streaming table reader: `push` a file's bytes in slices of any size (a slice
  * may end inside a line or a character), then `finish()` for what `parseTable` returns.
  */
@@ -191,6 +339,22 @@ export class TableReader {
      */
     estimate(full) {
         const ret = wasm.tablereader_estimate(this.__wbg_ptr, full);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * The end of the file, its samples kept in wasm memory: `{ store, count, …parseTable's
+     * fields but its per-sample columns }`. The `SampleStore` goes to `calibrate` as a step;
+     * its `column()` gives copies. No column is copied out to JS.
+     *
+     * # Errors
+     * As `finish`.
+     * @returns {StoredTable}
+     */
+    finishStore() {
+        const ret = wasm.tablereader_finishStore(this.__wbg_ptr);
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }
@@ -839,6 +1003,16 @@ function __wbg_get_imports() {
             const ret = result;
             return ret;
         },
+        __wbg_instanceof_Float64Array_4acace5b49aaf791: function(arg0) {
+            let result;
+            try {
+                result = arg0 instanceof Float64Array;
+            } catch (_) {
+                result = false;
+            }
+            const ret = result;
+            return ret;
+        },
         __wbg_instanceof_Uint8Array_d7aeb0dcb3108fea: function(arg0) {
             let result;
             try {
@@ -866,6 +1040,10 @@ function __wbg_get_imports() {
             return ret;
         },
         __wbg_length_186163212ffe79c3: function(arg0) {
+            const ret = arg0.length;
+            return ret;
+        },
+        __wbg_length_5a8bb8abe1e54e15: function(arg0) {
             const ret = arg0.length;
             return ret;
         },
@@ -912,6 +1090,13 @@ function __wbg_get_imports() {
         __wbg_prototypesetcall_13162965d1fe7aa3: function(arg0, arg1, arg2) {
             Uint8Array.prototype.set.call(getArrayU8FromWasm0(arg0, arg1), arg2);
         },
+        __wbg_prototypesetcall_a366c038a3918afa: function(arg0, arg1, arg2) {
+            Float64Array.prototype.set.call(getArrayF64FromWasm0(arg0, arg1), arg2);
+        },
+        __wbg_samplestore_new: function(arg0) {
+            const ret = SampleStore.__wrap(arg0);
+            return ret;
+        },
         __wbg_set_2793479888329cb6: function() { return handleError(function (arg0, arg1, arg2) {
             const ret = Reflect.set(arg0, arg1, arg2);
             return ret;
@@ -942,7 +1127,7 @@ function __wbg_get_imports() {
             return ret;
         },
         __wbindgen_generic_0000000000000001: function(arg0, arg1) {
-            // Cast intrinsic for `Closure(Closure { owned: true, function: Function { arguments: [Externref, Externref], shim_idx: 12, ret: Externref, inner_ret: Some(Externref) }, mutable: false }) -> Externref`.
+            // Cast intrinsic for `Closure(Closure { owned: true, function: Function { arguments: [Externref, Externref], shim_idx: 14, ret: Externref, inner_ret: Some(Externref) }, mutable: false }) -> Externref`.
             const ret = makeClosure(arg0, arg1, wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__true_);
             return ret;
         },
@@ -992,6 +1177,9 @@ const LiveFitFinalization = (typeof FinalizationRegistry === 'undefined')
 const LiveTiltFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_livetilt_free(ptr, 1));
+const SampleStoreFinalization = (typeof FinalizationRegistry === 'undefined')
+    ? { register: () => {}, unregister: () => {} }
+    : new FinalizationRegistry(ptr => wasm.__wbg_samplestore_free(ptr, 1));
 const TableReaderFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_tablereader_free(ptr, 1));

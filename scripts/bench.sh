@@ -156,10 +156,13 @@ for est in glob.glob(os.path.join(out, "criterion", "*", "*", "new", "estimates.
 nfit = {}
 for r in jsonl("native.jsonl"):
     nfit[(r["case"], label_of(r["n"], r["case"]))] = r
-wasm, memory = {}, None
+wasm, memory, memory_columns = {}, None, None
 for r in jsonl("wasm.jsonl"):
     if r["case"] == "memory":
-        memory = r
+        if r.get("route", "store") == "store":
+            memory = r
+        else:
+            memory_columns = r
     elif r["case"] != "browser":
         wasm[(r["case"], r["label"])] = r
 scipy = {}
@@ -273,7 +276,7 @@ goal(f"wasm within 1.3× of native (every case, N = {sizes_n[top]})", None if no
      "–" if not big else "; ".join(f"{g} {r:.2f}×" for g, _, r in big))
 p6 = wasm.get(("parse", "1000000"))
 goal("parsing a 10⁶-line CSV ≤ 1 s in wasm", None if p6 is None else p6["seconds"] <= 1.0,
-     "not measured (--quick)" if p6 is None else f"{p6['seconds']*1e3:.0f} ms (first, cold call in a fresh page: {memory['parseSeconds']*1e3:.0f} ms)" if memory and memory["n"] == 1000000 else f"{p6['seconds']*1e3:.0f} ms")
+     "not measured (--quick)" if p6 is None else f"{p6['seconds']*1e3:.0f} ms (in a fresh page: parseTable's first, cold call {memory_columns['parseSeconds']*1e3:.0f} ms; the file in slices of 4 MiB into a SampleStore {memory['parseSeconds']*1e3:.0f} ms)" if memory and memory_columns and memory["n"] == 1000000 else f"{p6['seconds']*1e3:.0f} ms")
 n_mem = rss["n"]
 budget = 4 * 24 * n_mem / 1e6  # MB, 4× the raw samples (3 × f64 each)
 goal(f"native peak RSS ≤ 4× raw samples (fit-ortho --model full, N = {sizes_n[str(n_mem)]}, budget {budget:.1f} MB)",
@@ -283,10 +286,14 @@ if memory:
     wmem = memory["wasmMemoryBytes"] / 1e6
     grow = memory["rendererPeakRssGrowthBytes"] / 1e6
     budget_w = 2.5 * 24 * memory["n"] / 1e6
-    goal(f"page peak memory ≤ 2.5× raw samples (parse + full fit, N = {sizes_n[memory['label']]}, budget {budget_w:.1f} MB)",
+    cols = ""
+    if memory_columns:
+        ch, cw = memory_columns["jsHeapPeakBytes"] / 1e6, memory_columns["wasmMemoryBytes"] / 1e6
+        cols = f"; the JS API on columns (parseTable of the text, fitOrthogonality): {ch:.1f} + {cw:.1f} = {ch + cw:.1f} MB"
+    goal(f"page peak memory ≤ 2.5× raw samples (the page's route: the file in slices into a SampleStore, calibrate, full model, N = {sizes_n[memory['label']]}, budget {budget_w:.1f} MB)",
          heap + wmem <= budget_w,
          f"JS heap {heap:.1f} MB + wasm memory {wmem:.1f} MB = {heap + wmem:.1f} MB; renderer peak RSS grew {grow:.1f} MB "
-         f"(also counts the typed arrays outside the JS heap)")
+         f"(also counts the typed arrays outside the JS heap){cols}")
 
 g_lines = ["| goal | result | measured |", "|---|---|---|"] + [f"| {a} | {b} | {c} |" for a, b, c in goals]
 mach = (f"Machine: {machine.get('nproc')} cores ({machine.get('cpu')}); {machine.get('rustc')}; "

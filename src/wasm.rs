@@ -9,6 +9,8 @@
 //! - Failures throw a JS `Error` whose message is the core's message, with `kind` (a stable
 //!   machine-readable name) and, for the pipeline, `step` ("orthogonality" or "tilt").
 
+use std::rc::Rc;
+
 use js_sys::{Float64Array, Object, Reflect};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -23,6 +25,9 @@ use crate::{
     OrthogonalityOptions, OrthogonalitySection, SimulationOptions, StepInput, TiltFit, TiltOptions,
     Vector3,
 };
+
+mod store;
+pub use store::SampleStoreJs;
 
 #[wasm_bindgen(typescript_custom_section)]
 const TS_TYPES: &'static str = include_str!("wasm_types.d.ts");
@@ -226,8 +231,9 @@ fn samples(x: &[f64], y: &[f64], z: &[f64]) -> Result<Vec<Vector3<f64>>, JsValue
 
 // ---------------------------------------------------------------- parsing
 
-fn table_result(table: &Table) -> Result<Object, JsValue> {
-    let obj = to_js(&serde_json::json!({
+/// What `parseTable` says of a table besides its per-sample columns.
+fn table_meta(table: &Table) -> Result<Object, JsValue> {
+    to_js(&serde_json::json!({
         "columns": table.columns,
         "units": table.units,
         "units_source": table.units_source,
@@ -240,7 +246,11 @@ fn table_result(table: &Table) -> Result<Object, JsValue> {
         "time_column": table.time_column,
         "temperature_column": table.temperature_column,
         "heading_column": table.heading_column,
-    }))?;
+    }))
+}
+
+fn table_result(table: &Table) -> Result<Object, JsValue> {
+    let obj = table_meta(table)?;
     for (key, column) in [
         ("timeS", &table.time_s),
         ("temperatureC", &table.temperature_c),
@@ -356,6 +366,21 @@ impl TableReaderJs {
             .take()
             .ok_or_else(|| js_error("this TableReader has finished already", "finished", None))?;
         table_result(&r.finish().map_err(|e| table_error(&e))?)
+    }
+
+    /// The end of the file, its samples kept in wasm memory: `{ store, count, …parseTable's
+    /// fields but its per-sample columns }`. The `SampleStore` goes to `calibrate` as a step;
+    /// its `column()` gives copies. No column is copied out to JS.
+    ///
+    /// # Errors
+    /// As `finish`.
+    #[wasm_bindgen(js_name = finishStore, unchecked_return_type = "StoredTable")]
+    pub fn finish_store(&mut self) -> Result<Object, JsValue> {
+        let r = self
+            .inner
+            .take()
+            .ok_or_else(|| js_error("this TableReader has finished already", "finished", None))?;
+        store::finish_into_store(r.finish())
     }
 }
 
@@ -528,35 +553,10 @@ pub fn fit_tilt(
     )
 }
 
-/// One step's samples as JS passes them: `{ x, y, z, rejectedLines? }`.
-#[derive(Deserialize)]
-#[serde(rename_all = "camelCase")]
-struct JsStep {
-    x: Vec<f64>,
-    y: Vec<f64>,
-    z: Vec<f64>,
-    #[serde(default)]
-    rejected_lines: Vec<RejectedLine>,
-    /// The file line of each sample (`parseTable`'s `lines`), for outliers by line.
-    #[serde(default)]
-    lines: Option<Vec<f64>>,
-    /// `parseTable`'s `unitsSource`: unless the units were given, a field that is not an
-    /// Earth's field in nT is warned about.
-    #[serde(default)]
-    units_source: Option<crate::table::UnitsSource>,
-    /// Each sample's time, s (`parseTable`'s `timeS`).
-    #[serde(default)]
-    time_s: Option<Vec<f64>>,
-    /// Each sample's temperature, °C (`parseTable`'s `temperatureC`).
-    #[serde(default)]
-    temperature_c: Option<Vec<f64>>,
-    /// Each sample's reference heading, degrees (`parseTable`'s `headingDeg`).
-    #[serde(default)]
-    heading_deg: Option<Vec<f64>>,
-}
-
-/// A step's samples, the rejected lines of their file, the samples' lines and the units source.
-struct StepData {
+/// A step's samples, the rejected lines of their file, the samples' lines and the units
+/// source: what a [`SampleStore`](store::SampleStoreJs) keeps in wasm memory, or what a step
+/// given as columns is read into for one call.
+pub(crate) struct StepData {
     samples: Vec<Vector3<f64>>,
     rejected_lines: Vec<RejectedLine>,
     lines: Option<Vec<usize>>,
@@ -566,22 +566,77 @@ struct StepData {
     heading_deg: Option<Vec<f64>>,
 }
 
-fn step_of(input: &JsValue, key: &str) -> Result<Option<StepData>, JsValue> {
+impl StepData {
+    fn input(&self) -> StepInput<'_> {
+        StepInput {
+            samples: &self.samples,
+            rejected_lines: &self.rejected_lines,
+            lines: self.lines.as_deref(),
+            units_source: self.units_source,
+            time_s: self.time_s.as_deref(),
+            temperature_c: self.temperature_c.as_deref(),
+            heading_deg: self.heading_deg.as_deref(),
+        }
+    }
+}
+
+/// An optional per-sample column of a JS object: a `Float64Array` (copied in bulk) or an
+/// array of numbers; `undefined` and `null` are none.
+fn f64_field(obj: &JsValue, key: &str, what: &str) -> Result<Option<Vec<f64>>, JsValue> {
+    let v = Reflect::get(obj, &key.into()).unwrap_or(JsValue::UNDEFINED);
+    if v.is_undefined() || v.is_null() {
+        return Ok(None);
+    }
+    if let Some(a) = v.dyn_ref::<Float64Array>() {
+        return Ok(Some(a.to_vec()));
+    }
+    serde_wasm_bindgen::from_value(v)
+        .map(Some)
+        .map_err(|e| option_error(&format!("{what} {key}"), e))
+}
+
+/// One step's samples as JS passes them in columns: `{ x, y, z, rejectedLines?, lines?,
+/// unitsSource?, timeS?, temperatureC?, headingDeg? }` (`parseTable`'s result will do).
+fn step_from_columns(v: &JsValue, what: &str) -> Result<StepData, JsValue> {
+    let column = |key: &str| {
+        f64_field(v, key, what)?.ok_or_else(|| option_error(what, format!("missing field `{key}`")))
+    };
+    let (x, y, z) = (column("x")?, column("y")?, column("z")?);
+    let get = |key: &str| Reflect::get(v, &key.into()).unwrap_or(JsValue::UNDEFINED);
+    let rejected = get("rejectedLines");
+    let rejected_lines = if rejected.is_undefined() || rejected.is_null() {
+        Vec::new()
+    } else {
+        serde_wasm_bindgen::from_value(rejected).map_err(|e| option_error(what, e))?
+    };
+    let units = get("unitsSource");
+    let units_source = if units.is_undefined() || units.is_null() {
+        None
+    } else {
+        Some(serde_wasm_bindgen::from_value(units).map_err(|e| option_error(what, e))?)
+    };
+    Ok(StepData {
+        samples: samples(&x, &y, &z)?,
+        rejected_lines,
+        lines: f64_field(v, "lines", what)?.map(|l| l.iter().map(|&v| v as usize).collect()),
+        units_source,
+        time_s: f64_field(v, "timeS", what)?,
+        temperature_c: f64_field(v, "temperatureC", what)?,
+        heading_deg: f64_field(v, "headingDeg", what)?,
+    })
+}
+
+/// `input[key]`: a [`SampleStore`](store::SampleStoreJs) (its samples are read where they
+/// are) or a step in columns (read into wasm memory for this call).
+fn step_of(input: &JsValue, key: &str) -> Result<Option<Rc<StepData>>, JsValue> {
     let v = Reflect::get(input, &key.into()).unwrap_or(JsValue::UNDEFINED);
     if v.is_undefined() || v.is_null() {
         return Ok(None);
     }
-    let s: JsStep = serde_wasm_bindgen::from_value(v)
-        .map_err(|e| option_error(&format!("calibrate {key}"), e))?;
-    Ok(Some(StepData {
-        samples: samples(&s.x, &s.y, &s.z)?,
-        rejected_lines: s.rejected_lines,
-        lines: s.lines.map(|l| l.iter().map(|&v| v as usize).collect()),
-        units_source: s.units_source,
-        time_s: s.time_s,
-        temperature_c: s.temperature_c,
-        heading_deg: s.heading_deg,
-    }))
+    if let Some(stored) = store::stored_step(&v)? {
+        return Ok(Some(stored));
+    }
+    step_from_columns(&v, &format!("calibrate {key}")).map(|d| Some(Rc::new(d)))
 }
 
 /// The pipeline: `input = { orthogonality?: {x, y, z, rejectedLines?}, tilt?: {…},
@@ -636,21 +691,10 @@ pub fn calibrate(
     };
     let shell = shell_keys(&options_js, "calibrate options")?;
     let o: CalibrateOptions = options(shell.rest, "calibrate options")?;
-    fn step(s: &Option<StepData>) -> Option<StepInput<'_>> {
-        s.as_ref().map(|d| StepInput {
-            samples: &d.samples,
-            rejected_lines: &d.rejected_lines,
-            lines: d.lines.as_deref(),
-            units_source: d.units_source,
-            time_s: d.time_s.as_deref(),
-            temperature_c: d.temperature_c.as_deref(),
-            heading_deg: d.heading_deg.as_deref(),
-        })
-    }
     let cal = core_calibrate(
         &CalibrationInput {
-            orthogonality: step(&ortho),
-            tilt: step(&turn),
+            orthogonality: ortho.as_deref().map(StepData::input),
+            tilt: turn.as_deref().map(StepData::input),
             prior_orthogonality: prior.as_ref(),
             reference_series: reference.as_ref(),
         },
@@ -674,11 +718,14 @@ pub fn calibrate(
     let tilt_js = match (&cal.document.tilt, &cal.tilt, &turn) {
         (Some(section), Some(fit), Some(d)) => {
             let raw = &d.samples;
+            // the correction the turn was fitted through: the fitted or prior section's, else
+            // the one the tilt options name
             let applied = cal
                 .document
                 .orthogonality
                 .as_ref()
-                .map(OrthogonalitySection::model);
+                .map(OrthogonalitySection::model)
+                .or(o.tilt.orthogonality);
             tilt_result(section, fit, applied.as_ref(), series.then_some(&raw[..]))?.into()
         }
         _ => JsValue::NULL,
@@ -931,23 +978,36 @@ pub fn apply_calibration(
     z: &[f64],
     temperature_c: Option<Vec<f64>>,
 ) -> Result<Object, JsValue> {
-    let doc = document_from_js(doc)?;
     let fail = |e: crate::FitError| js_error(&e.to_string(), e.kind(), None);
-    let [cx, cy, cz, total] = match temperature_c {
-        Some(t) => {
-            let raw = samples(x, y, z)?;
-            let b = doc.apply_at(&raw, Some(&t)).map_err(fail)?;
-            let [cx, cy, cz] = crate::columns_from_vectors(&b);
-            let total = b.iter().map(|v| v.norm()).collect();
-            [cx, cy, cz, total]
-        }
-        None => doc.apply_to_columns(x, y, z).map_err(fail)?,
-    };
+    if let Some(t) = temperature_c {
+        return apply_to(doc, &samples(x, y, z)?, Some(&t));
+    }
+    let [cx, cy, cz, total] = document_from_js(doc)?
+        .apply_to_columns(x, y, z)
+        .map_err(fail)?;
+    corrected_object([&cx, &cy, &cz, &total])
+}
+
+/// A document applied to raw samples (nT), at their temperatures (°C) when given.
+fn apply_to(
+    doc: JsValue,
+    raw: &[Vector3<f64>],
+    temperature_c: Option<&[f64]>,
+) -> Result<Object, JsValue> {
+    let b = document_from_js(doc)?
+        .apply_at(raw, temperature_c)
+        .map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
+    let [cx, cy, cz] = crate::columns_from_vectors(&b);
+    let total: Vec<f64> = b.iter().map(|v| v.norm()).collect();
+    corrected_object([&cx, &cy, &cz, &total])
+}
+
+/// `{ x, y, z, total }`, nT.
+fn corrected_object(columns: [&[f64]; 4]) -> Result<Object, JsValue> {
     let obj = Object::new();
-    set(&obj, "x", &f64_array(&cx))?;
-    set(&obj, "y", &f64_array(&cy))?;
-    set(&obj, "z", &f64_array(&cz))?;
-    set(&obj, "total", &f64_array(&total))?;
+    for (key, c) in ["x", "y", "z", "total"].into_iter().zip(columns) {
+        set(&obj, key, &f64_array(c))?;
+    }
     Ok(obj)
 }
 

@@ -71,6 +71,19 @@ export interface TableReaderLike {
   /** The live estimate of the samples read so far (as LiveFit's). */
   estimate(full: boolean): LiveEstimate | null;
   finish(): ParsedTable;
+  /** The end of the file, its samples kept in wasm memory (a SampleStore), no column copied out. */
+  finishStore(): StoredTable;
+}
+
+/** TableReader.finishStore()'s result: parseTable's fields but the per-sample columns, and the store. */
+export interface StoredTable extends Omit<ParsedTable, "x" | "y" | "z" | "lines" | "timeS" | "temperatureC" | "headingDeg"> {
+  /** The samples, in wasm memory: pass it as a step of calibrate(); free() it when done. */
+  store: SampleStore;
+  /** How many samples it holds. */
+  count: number;
+  hasTime: boolean; hasTemperature: boolean; hasHeading: boolean;
+  /** The columns of the first 5 samples (a preview); null for a column the file does not have. */
+  first: { lines: Float64Array; x: Float64Array; y: Float64Array; z: Float64Array; timeS: Float64Array | null; temperatureC: Float64Array | null; headingDeg: Float64Array | null };
 }
 
 export interface SerialChunk extends Components {
@@ -291,8 +304,9 @@ export interface ParsedReferenceSeries {
 }
 
 export interface CalibrationInput {
-  orthogonality?: StepSamples | null;
-  tilt?: StepSamples | null;
+  /** The samples in columns, or a SampleStore (read where it is, in wasm memory). */
+  orthogonality?: StepSamples | SampleStore | null;
+  tilt?: StepSamples | SampleStore | null;
   /** A scalar reference (parseReferenceSeries's timeS, totalNt), interpolated to the orthogonality samples' timeS. */
   referenceSeries?: { timeS: Float64Array; totalNt: Float64Array } | null;
   /** A saved document's orthogonality section, applied to the turn when no orthogonality samples are given. */

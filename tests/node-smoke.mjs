@@ -1,7 +1,7 @@
 // Node smoke test of the committed pkg/: import it as a package, fit Table 1 and Table 2.
 // Run: node tests/node-smoke.mjs   (prints "N passed, N failed")
 import { readFile } from 'node:fs/promises';
-import init, { paperTables, fitOrthogonality, fitTilt, calibrate, serializeCalibration, parseCalibration, version, TableReader } from '../pkg/fluxcal.js';
+import init, { paperTables, fitOrthogonality, fitTilt, calibrate, serializeCalibration, parseCalibration, version, TableReader, SampleStore, applyCalibration } from '../pkg/fluxcal.js';
 
 const wasm = await readFile(new URL('../pkg/fluxcal_bg.wasm', import.meta.url));
 await init({ module_or_path: wasm });
@@ -39,6 +39,27 @@ for (const [a, b] of [[0, 4], [4, 23], [23, bytes.length]]) reader.push(bytes.su
 const parsed = reader.finish();
 reader.free();
 check('TableReader in slices', parsed.x.length === 2 && parsed.x[1] === 21000 && parsed.lines[1] === 3, JSON.stringify([...parsed.x]));
+// Samples kept in wasm memory: a TableReader's store and a store of columns give calibrate the
+// same fit as the columns themselves, and nothing is copied out unless asked for.
+const csv = ['x,y,z', ...Array.from(t.table1.x, (x, i) => `${x},${t.table1.y[i]},${t.table1.z[i]}`)].join('\n');
+const r2 = new TableReader();
+r2.push(new TextEncoder().encode(csv));
+const stored = r2.finishStore();
+r2.free();
+check('finishStore keeps the samples in a store', stored.store instanceof SampleStore && stored.count === 20 && stored.store.count === 20 && !('x' in stored) && stored.first.x.length === 5 && stored.first.lines[0] === 2, JSON.stringify(Object.keys(stored)));
+const fromStore = calibrate({ orthogonality: stored.store, tilt: new SampleStore(t.table2.x, t.table2.y, t.table2.z) });
+check('calibrate on stores equals calibrate on columns', fromStore.document.orthogonality.alphaDeg === both.document.orthogonality.alphaDeg && fromStore.document.tilt.thetaDeg === both.document.tilt.thetaDeg, `${fromStore.document.orthogonality.alphaDeg} vs ${both.document.orthogonality.alphaDeg}`);
+const col = stored.store.column('y');
+check('a store column is a copy of the samples', col instanceof Float64Array && col.length === 20 && col[3] === t.table1.y[3] && stored.store.column('lines', 2, 4)[0] === 4 && stored.store.column('timeS') === null);
+const applied = stored.store.applyCalibration(both.document), appliedCols = applyCalibration(both.document, t.table1.x, t.table1.y, t.table1.z);
+check('applyCalibration on a store equals it on columns', applied.total.every((v, i) => Math.abs(v - appliedCols.total[i]) < 1e-9), `${applied.total[0]} vs ${appliedCols.total[0]}`);
+stored.store.free();
+try {
+  calibrate({ orthogonality: stored.store });
+  check('a freed store is refused', false);
+} catch (e) {
+  check('a freed store is refused in words', e.message === 'these samples were released (the SampleStore was freed); load them again', e.message);
+}
 try {
   calibrate({ tilt: t.table1 });
   check('calibrate refusal', false);

@@ -70,7 +70,6 @@ function setProgress(step, frac, text) {
 
 const nextTask = () => new Promise((r) => setTimeout(r, 0));
 const has = (s) => !!(s && s.count > 0);
-const srcRef = (src, field) => engine.ref(src.source, field);
 
 /** The live estimate of a file as it streams in (from the worker's TableReader, each slice). */
 function showFileLive(box, e, frac) {
@@ -322,12 +321,8 @@ const tiltOptions = () => ({ method: $('tilt-method').value });
  * (outliers are named by line), the units' source, and the times and temperatures where the file had them.
  */
 function stepInput(src) {
-  if (!src) return null;
-  const s = { x: srcRef(src, 'x'), y: srcRef(src, 'y'), z: srcRef(src, 'z'), rejectedLines: srcRef(src, 'rejectedLines') };
-  if (src.kind === 'file') { s.lines = srcRef(src, 'lines'); s.unitsSource = src.unitsSource; }
-  if (src.hasTime) s.timeS = srcRef(src, 'timeS');
-  if (src.hasTemperature) s.temperatureC = srcRef(src, 'temperatureC');
-  return s;
+  // the source's SampleStore in the worker: its samples, lines, rejected lines, units source, times and temperatures
+  return src ? engine.step(src.source) : null;
 }
 
 /** The site check's options (site and date), or a note on why there is none. */
@@ -384,7 +379,7 @@ async function run() {
       if (res.tilt) {
         const tm = otherMethod(to.method, 'tilt');
         try {
-          res.tiltOther = await engine.callSlim('fitTilt', srcRef(t, 'x'), srcRef(t, 'y'), srcRef(t, 'z'), { ...to, method: tm, orthogonality: res.ortho ? orthoParams(res.ortho) : null });
+          res.tiltOther = (await engine.callSlim('calibrate', { tilt: stepInput(t) }, { tilt: { ...to, method: tm, orthogonality: res.ortho ? orthoParams(res.ortho) : null } })).tilt;
         } catch (e) { notes.push(`step 2 with ${methodName(tm)}: ${message(e)}`); }
       }
     }
@@ -648,7 +643,7 @@ async function exportCorrected(step) {
   const src = step.source;
   try {
     // at each sample's temperature, when the document has temperature terms and the file a temperature column
-    const a = await engine.call('applyCalibration', result.doc, srcRef(src, 'x'), srcRef(src, 'y'), srcRef(src, 'z'), src.hasTemperature ? srcRef(src, 'temperatureC') : null);
+    const a = await engine.apply(src.source, result.doc);
     const { lines } = src.kind === 'file' ? await engine.columns(src.source, ['lines']) : { lines: null };
     const blob = await samplesCsvBlob({ ...a, lines }, `${step.label} samples from ${src.name}, corrected with the fitted calibration (fluxcal ${wasm.version()}), nT`);
     download(`fluxcal-corrected-${step.key === 'ortho' ? 'step1' : 'step2'}.csv`, blob, 'text/csv');
@@ -683,7 +678,7 @@ async function applyToFile(file) {
     if (file.size > MAX_FILE_BYTES) throw new Error(tooBigMessage(file.size));
     $('apply-status').textContent = `reading ${file.name}…`;
     got = await engine.load(file, {}, (f) => { $('apply-status').textContent = `reading ${file.name}… ${Math.floor(f * 100)} %`; });
-    const a = await engine.call('applyCalibration', doc, engine.ref(got.source, 'x'), engine.ref(got.source, 'y'), engine.ref(got.source, 'z'), got.hasTemperature ? engine.ref(got.source, 'temperatureC') : null);
+    const a = await engine.apply(got.source, doc);
     const { lines } = await engine.columns(got.source, ['lines']);
     const blob = await samplesCsvBlob({ ...a, lines }, `${file.name} corrected with ${loadedDoc ? 'a loaded' : 'the fitted'} calibration (fluxcal ${wasm.version()}), nT`);
     applied = { name: file.name, blob };

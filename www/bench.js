@@ -1,7 +1,7 @@
 // The wasm benchmarks, on the page's main thread, over the JS API of pkg/ (what www/ calls).
 // tests/page/bench.mjs serves the datasets under /bench-data/ (a Playwright route) and calls
 // window.fluxcalBench.size(...) and .memory(...); each returns plain data.
-import init, { parseTable, fitOrthogonality, fitTilt, applyCalibration, calibrate } from '../pkg/fluxcal.js';
+import init, { parseTable, fitOrthogonality, fitTilt, applyCalibration, calibrate, TableReader } from '../pkg/fluxcal.js';
 
 const wasm = await init();
 const out = document.getElementById('out');
@@ -89,22 +89,49 @@ async function size({ label, fa, ft, runs }) {
   return rows;
 }
 
-/** Memory of parse + full fit of one file, in a fresh page: JS heap and wasm linear memory, bytes. */
-async function memory({ fa }) {
+/**
+ * Memory of reading + full fit of one file, in a fresh page: JS heap and wasm linear memory, bytes.
+ * route 'store' is the page's: the file (a Blob) read in slices of 4 MiB into a TableReader whose
+ * samples stay in wasm memory (finishStore), and calibrate on that store, with the chart series.
+ * route 'columns' is the JS API on columns: the whole text, parseTable, fitOrthogonality.
+ */
+async function memory({ fa, route = 'store' }) {
   const heap = () => performance.memory?.usedJSHeapSize ?? NaN;
   const wasmBytes = () => wasm.memory.buffer.byteLength;
   const points = [{ at: 'start', heap: heap(), wasm: wasmBytes() }];
-  const ta = await text(fa);
-  points.push({ at: 'text', heap: heap(), wasm: wasmBytes() });
-  const t0 = performance.now();
-  const a = parseTable(ta);
-  const t1 = performance.now();
-  points.push({ at: 'parse', heap: heap(), wasm: wasmBytes() });
-  const r = fitOrthogonality(a.x, a.y, a.z, { model: 'full' });
+  let n, r, t0, t1;
+  if (route === 'store') {
+    const r0 = await fetch(`/bench-data/${fa}`);
+    if (!r0.ok) throw new Error(`/bench-data/${fa}: HTTP ${r0.status}`);
+    const blob = await r0.blob();
+    points.push({ at: 'blob', heap: heap(), wasm: wasmBytes() });
+    t0 = performance.now();
+    const reader = new TableReader();
+    for (let pos = 0; pos < blob.size; pos += 4 << 20) {
+      reader.push(new Uint8Array(await blob.slice(pos, Math.min(blob.size, pos + (4 << 20))).arrayBuffer()));
+      if (pos === 8 << 20) points.push({ at: 'reading', heap: heap(), wasm: wasmBytes() });
+    }
+    const t = reader.finishStore();
+    reader.free();
+    t1 = performance.now();
+    n = t.count;
+    points.push({ at: 'parse', heap: heap(), wasm: wasmBytes() });
+    r = calibrate({ orthogonality: t.store }, { orthogonality: { model: 'full' } }).orthogonality;
+    t.store.free();
+  } else {
+    const ta = await text(fa);
+    points.push({ at: 'text', heap: heap(), wasm: wasmBytes() });
+    t0 = performance.now();
+    const a = parseTable(ta);
+    t1 = performance.now();
+    n = a.x.length;
+    points.push({ at: 'parse', heap: heap(), wasm: wasmBytes() });
+    r = fitOrthogonality(a.x, a.y, a.z, { model: 'full' });
+  }
   const t2 = performance.now();
   points.push({ at: 'fit', heap: heap(), wasm: wasmBytes() });
-  out.textContent += `memory: ${JSON.stringify(points)}\n`;
-  return { n: a.x.length, parseSeconds: (t1 - t0) / 1000, fitSeconds: (t2 - t1) / 1000, iterations: r.iterations, points };
+  out.textContent += `memory (${route}): ${JSON.stringify(points)}\n`;
+  return { n, route, parseSeconds: (t1 - t0) / 1000, fitSeconds: (t2 - t1) / 1000, iterations: r.iterations, points };
 }
 
 window.fluxcalBench = { size, memory };

@@ -1,6 +1,7 @@
 // Runs the heavy wasm calls (reading and parsing files, directions, fits) in a module Web Worker;
 // falls back to the page's own wasm instance (run inline, after yielding to the UI) where a worker
-// cannot start. Samples stay in the worker as "sources"; a call names them with engine.ref(id, 'x').
+// cannot start. Samples stay in the worker as "sources" (SampleStores, in wasm memory); a call
+// names a source's samples with engine.step(id), a copy of one of its columns with engine.ref(id, 'x').
 
 /** Files above this are refused before reading: see LIMITS in www/README.md. */
 export const MAX_FILE_BYTES = 150 * 1000 * 1000;
@@ -82,23 +83,31 @@ export class Engine {
     });
   }
 
-  /** A stored source's column, as an argument of call(). */
+  /** A copy of a stored source's column, as an argument of call(). */
   ref(source, field) { return { $source: source, field }; }
+
+  /** A stored source's samples (its SampleStore, in wasm memory), as a step of calibrate(). */
+  step(source) { return { $step: source }; }
+
+  #source(id) {
+    const s = this.local.get(id);
+    if (!s) throw new Error('the samples of this source are gone (the file was replaced); load it again');
+    return s;
+  }
 
   #resolve(v) {
     if (Array.isArray(v)) return v.map((x) => this.#resolve(x));
     if (v && typeof v === 'object' && !ArrayBuffer.isView(v)) {
-      if ('$source' in v) {
-        const s = this.local.get(v.$source);
-        if (!s) throw new Error('the samples of this source are gone (the file was replaced); load it again');
-        return s[v.field];
-      }
+      if ('$step' in v) return this.#source(v.$step).store;
+      if ('$source' in v) return this.#column(this.#source(v.$source), v.field);
       const o = {};
       for (const [k, x] of Object.entries(v)) o[k] = this.#resolve(x);
       return o;
     }
     return v;
   }
+
+  #column(s, field) { return field === 'rejectedLines' ? s.store.rejectedLines() : s.store.column(field); }
 
   /** Call a wasm API function by name; resolves with its result or rejects with its Error. */
   call(fn, ...args) {
@@ -113,43 +122,39 @@ export class Engine {
   }
 
   /**
-   * Read and parse a File (in slices, in the worker), keep its samples as a source.
-   * Resolves to { source, count, columns, units, delimiter, hasHeader, unitsSource, hasTime,
-   * hasTemperature, timeColumn, temperatureColumn, rejectedLines (the first 200), rejectedCount,
-   * head (the first 4 KB of text), first (5 samples), azimuthDeg, elevationDeg }. The source keeps
-   * x, y, z, lines, rejectedLines, timeS and temperatureC (null without the column), unitsSource.
+   * Read and parse a File (in slices, in the worker), keep its samples as a source (a SampleStore
+   * in wasm memory). Resolves to { source, count, columns, units, delimiter, hasHeader,
+   * unitsSource, hasTime, hasTemperature, hasHeading, timeColumn, temperatureColumn, rejectedLines
+   * (the first 200), rejectedCount, head (the first 4 KB of text), first (5 samples), and the
+   * coverage: grid and azimuthDegrees (worker) or azimuthDeg and elevationDeg (inline) }.
    */
   load(file, options = {}, onProgress = () => {}, { live = null } = {}) {
     if (file.size > MAX_FILE_BYTES) return Promise.reject(new Error(tooBigMessage(file.size)));
     const limits = { sliceBytes: SLICE_BYTES, maxBytes: MAX_FILE_BYTES, maxSamples: MAX_SAMPLES, tooBigMessage: tooBigMessage(file.size), tooManyMessage, live };
     if (this.worker) return this.#post({ op: 'load', file, options, limits }, [], onProgress);
     // inline: the whole file at once (no worker to read it in slices without pausing the page)
-    return file.text().then((text) => this.#inline(() => {
-      const p = this.api.parseTable(text, options);
-      if (p.x.length > MAX_SAMPLES) throw new Error(tooManyMessage);
-      const value = this.#putLocal({
-        x: p.x, y: p.y, z: p.z, lines: p.lines, t: null, rejectedLines: p.rejectedLines,
-        timeS: p.timeS || null, temperatureC: p.temperatureC || null, unitsSource: p.unitsSource,
-      });
-      const k = Math.min(5, p.x.length);
-      return {
-        ...value, columns: p.columns, units: p.units, delimiter: p.delimiter, hasHeader: p.hasHeader,
-        unitsSource: p.unitsSource, hasTime: !!p.timeS, hasTemperature: !!p.temperatureC,
-        timeColumn: p.timeColumn || null, temperatureColumn: p.temperatureColumn || null,
-        rejectedCount: p.rejectedLines.length, rejectedLines: p.rejectedLines.slice(0, 200), head: text.slice(0, 4096),
-        first: {
-          lines: p.lines.slice(0, k), x: p.x.slice(0, k), y: p.y.slice(0, k), z: p.z.slice(0, k),
-          timeS: p.timeS ? p.timeS.slice(0, k) : null, temperatureC: p.temperatureC ? p.temperatureC.slice(0, k) : null,
-        },
-      };
+    return file.arrayBuffer().then((buf) => this.#inline(() => {
+      const bytes = new Uint8Array(buf);
+      const reader = new this.api.TableReader(options);
+      let t;
+      try {
+        reader.push(bytes);
+        t = reader.finishStore();
+      } finally {
+        reader.free();
+      }
+      const { store, ...table } = t;
+      if (table.count > MAX_SAMPLES) { store.free(); throw new Error(tooManyMessage); }
+      const head = new TextDecoder('utf-8').decode(bytes.subarray(0, 4096));
+      return { ...this.#putLocal(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200), head };
     }));
   }
 
-  #putLocal(s) {
+  #putLocal(store) {
     const id = this.nextLocal++;
-    this.local.set(id, s);
-    const d = this.api.directions(s.x, s.y, s.z);
-    return { source: id, count: s.x.length, azimuthDeg: d.azimuthDeg, elevationDeg: d.elevationDeg };
+    this.local.set(id, { store });
+    const d = store.directions();
+    return { source: id, count: store.count, azimuthDeg: d.azimuthDeg, elevationDeg: d.elevationDeg };
   }
 
   /**
@@ -159,22 +164,31 @@ export class Engine {
   put({ x, y, z, timeS = null, temperatureC = null, rejectedLines = [] }) {
     const moved = [x, y, z, timeS, temperatureC].filter(Boolean).map((a) => a.buffer);
     if (this.worker) return this.#post({ op: 'put', x, y, z, timeS, temperatureC, rejectedLines }, moved);
-    return this.#inline(() => this.#putLocal({ x, y, z, timeS, temperatureC, lines: null, rejectedLines }));
+    return this.#inline(() => this.#putLocal(new this.api.SampleStore(x, y, z, { timeS, temperatureC, rejectedLines })));
   }
 
   /** Copies of a source's columns (e.g. ['lines']). */
   columns(source, fields) {
     if (this.worker) return this.#post({ op: 'columns', source, fields });
     return this.#inline(() => {
-      const s = this.local.get(source);
-      if (!s) throw new Error('the samples of this source are gone; load it again');
-      return Object.fromEntries(fields.map((f) => [f, s[f] ?? null]));
+      const s = this.#source(source);
+      return Object.fromEntries(fields.map((f) => [f, this.#column(s, f)]));
     });
+  }
+
+  /** applyCalibration of a document to a stored source's samples (at their temperatures, when they have them). */
+  apply(source, doc) {
+    if (this.worker) return this.#post({ op: 'apply', source, doc });
+    return this.#inline(() => this.#source(source).store.applyCalibration(doc));
   }
 
   release(source) {
     if (source == null) return;
     if (this.worker) this.worker.postMessage({ op: 'release', source });
-    else this.local.delete(source);
+    else {
+      const s = this.local.get(source);
+      if (s) s.store.free();
+      this.local.delete(source);
+    }
   }
 }

@@ -5,13 +5,16 @@
 //   {id, op:'load', file, options, limits}           -> {id, progress, live}…, then {id, ok, value}
 //     (limits.live 'full' | 'angles': each progress carries the live estimate of what was read)
 //   {id, op:'put', x, y, z, timeS?, temperatureC?, rejectedLines?} -> {id, ok, value}   samples from the page (transferred)
-// A file's source keeps x, y, z, lines, rejectedLines, timeS, temperatureC (null without such a column) and unitsSource.
 //   {id, op:'columns', source, fields}               -> {id, ok, value}   copies of a stored source's columns
+//   {id, op:'apply', source, doc}                    -> {id, ok, value}   applyCalibration to a stored source
 //   {op:'release', source}                           (no reply)
-// A stored source stays here, so fits on a million samples do not ship them back and forth: an
-// argument {$source: id, field: 'x'} stands for that source's column. Float64Arrays in replies are
-// transferred (moved, not copied). No number about the data is computed here and nothing is parsed
-// here: the file's slices go to the wasm API's TableReader, fits and directions are the wasm API's.
+// A source's samples live in wasm memory, in a SampleStore (the file's slices go from the
+// TableReader straight into it; its x, y, z, lines, rejected lines, timeS, temperatureC and
+// heading stay there), so that a million samples are held once and fits do not ship them back
+// and forth: an argument {$step: id} stands for the source's store (a step of calibrate),
+// {$source: id, field: 'x'} for a copy of one of its columns. Float64Arrays in replies are
+// transferred (moved, not copied). No number about the data is computed here and nothing is
+// parsed here: parsing, fits and directions are the wasm API's.
 import init, * as api from '../pkg/fluxcal.js';
 
 const allowed = new Set(['parseTable', 'parseReferenceSeries', 'fitOrthogonality', 'fitTilt', 'calibrate', 'leaveOneOut', 'applyCalibration', 'directions', 'simulate', 'version']);
@@ -33,14 +36,15 @@ self.onmessage = async (ev) => {
     }
     return;
   }
-  if (msg.op === 'release') { sources.delete(msg.source); return; }
+  if (msg.op === 'release') { release(msg.source); return; }
   const { id } = msg;
   try {
     await ready;
     let value;
     if (msg.op === 'load') value = await loadFile(id, msg.file, msg.options || {}, msg.limits || {});
-    else if (msg.op === 'put') value = putSource({ x: msg.x, y: msg.y, z: msg.z, timeS: msg.timeS || null, temperatureC: msg.temperatureC || null, lines: null, rejectedLines: msg.rejectedLines || [] });
+    else if (msg.op === 'put') value = putColumns(msg);
     else if (msg.op === 'columns') value = sourceColumns(msg.source, msg.fields);
+    else if (msg.op === 'apply') value = source(msg.source).store.applyCalibration(msg.doc);
     else {
       if (!allowed.has(msg.fn)) throw new Error(`the worker has no function ${msg.fn}`);
       value = api[msg.fn](...resolve(msg.args));
@@ -60,16 +64,28 @@ function source(id) {
   return s;
 }
 
-/** Replace {$source, field} markers in plain objects and arrays by the stored columns. */
+/** A copy of a stored source's column (x, y, z, lines, timeS, temperatureC, headingDeg) or its rejected lines. */
+function columnOf(s, field) {
+  return field === 'rejectedLines' ? s.store.rejectedLines() : s.store.column(field);
+}
+
+/** Replace {$step} markers by the sources' stores and {$source, field} markers by copies of their columns. */
 function resolve(v) {
   if (Array.isArray(v)) return v.map(resolve);
   if (v && typeof v === 'object' && !ArrayBuffer.isView(v)) {
-    if ('$source' in v) return source(v.$source)[v.field];
+    if ('$step' in v) return source(v.$step).store;
+    if ('$source' in v) return columnOf(source(v.$source), v.field);
     const o = {};
     for (const [k, x] of Object.entries(v)) o[k] = resolve(x);
     return o;
   }
   return v;
+}
+
+function release(id) {
+  const s = sources.get(id);
+  if (s) s.store.free();
+  sources.delete(id);
 }
 
 /** A result without its per-sample series (a second fit kept for its trace only). */
@@ -100,8 +116,8 @@ function transferables(v, out = new Set(), depth = 0) {
  * whose 120 equal-area cells are unions of these bins) and which 1° of azimuth holds a sample, so
  * that the page draws a million samples without receiving or looping over them.
  */
-function coverageBins(s) {
-  const d = api.directions(s.x, s.y, s.z);
+function coverageBins(store) {
+  const d = store.directions();
   const grid = new Uint32Array(180 * 120), degrees = new Uint8Array(360);
   const az = d.azimuthDeg, el = d.elevationDeg;
   for (let i = 0; i < az.length; i++) {
@@ -113,39 +129,38 @@ function coverageBins(s) {
   return { grid, azimuthDegrees: degrees };
 }
 
-function putSource(s) {
+/** Keep a store as a source (its samples stay in wasm memory); the page gets the coverage bins. */
+function putSource(store) {
   const id = nextSource++;
-  sources.set(id, s);
-  return { source: id, count: s.x.length, ...coverageBins(s) };
+  sources.set(id, { store });
+  return { source: id, count: store.count, ...coverageBins(store) };
+}
+
+/** Samples the page sent (a serial capture), kept in a store. */
+function putColumns(m) {
+  const store = new api.SampleStore(m.x, m.y, m.z, { timeS: m.timeS || null, temperatureC: m.temperatureC || null, rejectedLines: m.rejectedLines || [] });
+  return putSource(store);
 }
 
 function sourceColumns(id, fields) {
   const s = source(id);
   const out = {};
-  for (const f of fields) out[f] = s[f] && ArrayBuffer.isView(s[f]) ? s[f].slice() : s[f] ?? null;
+  for (const f of fields) out[f] = columnOf(s, f);
   return out;
 }
 
 // ------------------------------------------------------------------ reading a file in slices
 
-/** What the page needs to know of a table's time and temperature columns (their names, whether present). */
-function sessionColumns(t) {
-  return {
-    unitsSource: t.unitsSource, hasTime: !!t.timeS, hasTemperature: !!t.temperatureC,
-    timeColumn: t.timeColumn || null, temperatureColumn: t.temperatureColumn || null,
-  };
-}
-
 /**
  * Read a File in slices into the core's streaming TableReader (which does all the parsing:
- * line ends, a line or a character cut between slices, columns, units, rejected lines), then
- * keep its samples as a source. Only the slicing and the progress are here.
+ * line ends, a line or a character cut between slices, columns, units, rejected lines), whose
+ * samples go into a SampleStore in wasm memory, kept as a source. Only the slicing and the
+ * progress are here; no column of the file is ever in JS.
  */
 async function loadFile(id, file, options, limits) {
   const sliceBytes = limits.sliceBytes || (4 << 20);
   const maxBytes = limits.maxBytes || Infinity;
   const maxSamples = limits.maxSamples || Infinity;
-  const maxRejected = limits.maxRejected || 100000;
   if (file.size > maxBytes) throw new Error(limits.tooBigMessage || `the file is ${file.size} bytes, more than ${maxBytes}`);
   const progress = (frac, live = null) => self.postMessage({ id, progress: frac, live });
   const reader = new api.TableReader(options);
@@ -164,24 +179,10 @@ async function loadFile(id, file, options, limits) {
       const live = limits.live ? reader.estimate(limits.live === 'full') : null;
       progress(pos / file.size, live);
     }
-    t = reader.finish();
+    t = reader.finishStore();
   } finally {
     reader.free();
   }
-  const rejectedCount = t.rejectedLines.length;
-  const s = {
-    x: t.x, y: t.y, z: t.z, lines: t.lines, t: null, rejectedLines: t.rejectedLines.slice(0, maxRejected),
-    timeS: t.timeS || null, temperatureC: t.temperatureC || null, unitsSource: t.unitsSource,
-  };
-  const value = putSource(s);
-  const k = Math.min(5, s.x.length);
-  return {
-    ...value,
-    columns: t.columns, units: t.units, delimiter: t.delimiter, hasHeader: t.hasHeader, ...sessionColumns(t),
-    rejectedCount, rejectedLines: t.rejectedLines.slice(0, 200), head,
-    first: {
-      lines: s.lines.slice(0, k), x: s.x.slice(0, k), y: s.y.slice(0, k), z: s.z.slice(0, k),
-      timeS: s.timeS ? s.timeS.slice(0, k) : null, temperatureC: s.temperatureC ? s.temperatureC.slice(0, k) : null,
-    },
-  };
+  const { store, ...table } = t;
+  return { ...putSource(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200), head };
 }

@@ -7,8 +7,9 @@
 // paper-cg) over the CSV files of DATA_DIR. The files reach the page by fetch('/bench-data/F'),
 // answered by a Playwright route from DATA_DIR (serve.mjs itself never serves them).
 // Prints one JSON line per case: {case, n, label, seconds (median of K batches), …}, then a
-// {case: "memory"} line for the largest attitudes file, parsed and fitted (full model) in a
-// fresh page: the JS heap (performance.memory, precise), the wasm linear memory (it only
+// {case: "memory", route} line for each route (the page's: slices into a TableReader's store, then
+// calibrate on it; the columns': parseTable of the text, fitOrthogonality) of the largest attitudes
+// file, read and fitted (full model) in a fresh page: the JS heap (performance.memory, precise), the wasm linear memory (it only
 // grows, so its last size is its peak) and the renderer process's peak RSS (VmHWM) growth.
 // CHROMIUM=/path/to/chromium overrides /usr/bin/chromium. Exits 1 if anything cannot run.
 import { startServer, launchChromium } from './harness.mjs';
@@ -85,13 +86,13 @@ try {
     return { context, page, problems };
   };
 
-  // Memory first, in a fresh page: the largest attitudes file, parse + full fit.
+  // Memory first, each route in a fresh page: the largest attitudes file, read + full fit.
   const largest = [...sizes].reverse().find(([label, fa]) => label !== 'paper' && existsSync(path.join(dataDir, fa)));
-  if (largest) {
+  for (const route of largest ? ['store', 'columns'] : []) {
     const before = renderers(browserPid);
     const { context, page, problems } = await open();
     const base = renderers(browserPid);
-    const m = await page.evaluate((a) => window.fluxcalBench.memory(a), { fa: largest[1] });
+    const m = await page.evaluate((a) => window.fluxcalBench.memory(a), { fa: largest[1], route });
     const after = renderers(browserPid);
     let growth = 0, rss = 0;
     for (const [pid, hwm] of Object.entries(after)) {
@@ -101,7 +102,7 @@ try {
     const heapPeak = Math.max(...m.points.map((p) => p.heap));
     const wasmPeak = Math.max(...m.points.map((p) => p.wasm));
     console.log(JSON.stringify({
-      case: 'memory', n: m.n, label: largest[0], parseSeconds: m.parseSeconds, fitSeconds: m.fitSeconds,
+      case: 'memory', route, n: m.n, label: largest[0], parseSeconds: m.parseSeconds, fitSeconds: m.fitSeconds,
       jsHeapPeakBytes: heapPeak, jsHeapStartBytes: m.points[0].heap, wasmMemoryBytes: wasmPeak,
       rendererPeakRssBytes: rss, rendererPeakRssGrowthBytes: growth, points: m.points,
     }));

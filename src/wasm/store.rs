@@ -1,0 +1,282 @@
+//! Samples kept in wasm memory (`SampleStore`): a file's samples go from the table reader
+//! into the store as they are parsed, and the fits, `directions` and `applyCalibration` read
+//! them where they are, so that a page holds one copy of a million samples instead of
+//! columns in JS and a copy per call in wasm. JS gets copies of a column only when it asks.
+//!
+//! `calibrate` takes a store in place of a step's columns. A JS object cannot lend a Rust
+//! struct to a function that receives it inside another object, so the stores' data live in a
+//! registry of this (single-threaded) module, named by the store's `storeId`; the
+//! `SampleStore` object owns its entry and removes it when it is freed.
+
+use std::cell::{Cell, RefCell};
+use std::collections::HashMap;
+use std::rc::Rc;
+
+use js_sys::{Object, Reflect};
+use wasm_bindgen::prelude::*;
+
+use super::{
+    apply_to, f64_array, js_error, option_error, samples, set, step_from_columns, table_error,
+    table_meta, to_js, StepData,
+};
+use crate::table::Table;
+
+thread_local! {
+    static STORES: RefCell<HashMap<u32, Rc<StepData>>> = RefCell::new(HashMap::new());
+    static NEXT_ID: Cell<u32> = const { Cell::new(1) };
+}
+
+/// The message of a store used after `free()`.
+const FREED: &str = "these samples were released (the SampleStore was freed); load them again";
+
+/// Samples (nT) kept in wasm memory, with what is known of their source: the file line of each
+/// sample, the rejected lines, the units' source, each sample's time, temperature and heading.
+/// Pass it as a step of `calibrate` (`{ orthogonality: store }`); call `free()` when done.
+#[wasm_bindgen(js_name = SampleStore)]
+pub struct SampleStoreJs {
+    id: u32,
+}
+
+impl Drop for SampleStoreJs {
+    fn drop(&mut self) {
+        let _ = STORES.try_with(|s| s.borrow_mut().remove(&self.id));
+    }
+}
+
+impl SampleStoreJs {
+    pub(crate) fn keep(data: StepData) -> Self {
+        let id = NEXT_ID.with(|n| {
+            let id = n.get();
+            n.set(id.wrapping_add(1).max(1));
+            id
+        });
+        STORES.with(|s| s.borrow_mut().insert(id, Rc::new(data)));
+        Self { id }
+    }
+
+    fn data(&self) -> Result<Rc<StepData>, JsValue> {
+        by_id(self.id)
+    }
+
+    /// A parsed table's samples in a store, and what `parseTable` says of the table besides
+    /// its columns. The three columns are turned into vectors and then dropped.
+    pub(crate) fn from_table(table: Table) -> Result<(Self, Object), JsValue> {
+        let meta = table_meta(&table)?;
+        let samples = samples(&table.x_nt, &table.y_nt, &table.z_nt)?;
+        let Table {
+            lines,
+            rejected_lines,
+            units_source,
+            time_s,
+            temperature_c,
+            heading_deg,
+            ..
+        } = table;
+        let store = Self::keep(StepData {
+            samples,
+            rejected_lines,
+            lines: Some(lines),
+            units_source: Some(units_source),
+            time_s,
+            temperature_c,
+            heading_deg,
+        });
+        Ok((store, meta))
+    }
+}
+
+fn by_id(id: u32) -> Result<Rc<StepData>, JsValue> {
+    STORES
+        .with(|s| s.borrow().get(&id).cloned())
+        .ok_or_else(|| js_error(FREED, "released", None))
+}
+
+/// The step a JS value names when it is a `SampleStore` (it has a numeric `storeId`), else
+/// `None`.
+pub(crate) fn stored_step(v: &JsValue) -> Result<Option<Rc<StepData>>, JsValue> {
+    if !v.is_object() {
+        return Ok(None);
+    }
+    // a freed store's getter throws (its pointer is gone)
+    let id = Reflect::get(v, &"storeId".into()).map_err(|_| js_error(FREED, "released", None))?;
+    match id.as_f64() {
+        Some(id) => by_id(id as u32).map(Some),
+        None => Ok(None),
+    }
+}
+
+#[wasm_bindgen(js_class = SampleStore)]
+impl SampleStoreJs {
+    /// Keep samples given in columns (nT) and, optionally, what is known of them:
+    /// `extra = { rejectedLines?, lines?, unitsSource?, timeS?, temperatureC?, headingDeg? }`.
+    ///
+    /// # Errors
+    /// Columns of different lengths, or a bad `extra`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        x: js_sys::Float64Array,
+        y: js_sys::Float64Array,
+        z: js_sys::Float64Array,
+        #[wasm_bindgen(unchecked_param_type = "Omit<StepSamples, 'x' | 'y' | 'z'> | undefined")]
+        extra: JsValue,
+    ) -> Result<SampleStoreJs, JsValue> {
+        let step = if extra.is_object() {
+            Object::assign(&Object::new(), extra.unchecked_ref())
+        } else {
+            Object::new()
+        };
+        set(&step, "x", &x)?;
+        set(&step, "y", &y)?;
+        set(&step, "z", &z)?;
+        Ok(Self::keep(step_from_columns(&step, "SampleStore")?))
+    }
+
+    /// The number that names this store's samples in the module (what `calibrate` reads).
+    #[wasm_bindgen(getter, js_name = storeId)]
+    #[must_use]
+    pub fn store_id(&self) -> u32 {
+        self.id
+    }
+
+    /// How many samples the store holds.
+    ///
+    /// # Errors
+    /// A store whose samples were released.
+    #[wasm_bindgen(getter)]
+    pub fn count(&self) -> Result<usize, JsValue> {
+        Ok(self.data()?.samples.len())
+    }
+
+    /// Whether the samples have a time, a temperature, a heading column.
+    ///
+    /// # Errors
+    /// A store whose samples were released.
+    #[wasm_bindgen(
+        getter,
+        unchecked_return_type = "{ timeS: boolean; temperatureC: boolean; headingDeg: boolean; lines: boolean }"
+    )]
+    pub fn has(&self) -> Result<Object, JsValue> {
+        let d = self.data()?;
+        let obj = Object::new();
+        set(&obj, "timeS", &d.time_s.is_some().into())?;
+        set(&obj, "temperatureC", &d.temperature_c.is_some().into())?;
+        set(&obj, "headingDeg", &d.heading_deg.is_some().into())?;
+        set(&obj, "lines", &d.lines.is_some().into())?;
+        Ok(obj)
+    }
+
+    /// A copy of one column, samples `start` to `end` (default all): `"x"`, `"y"`, `"z"` (nT),
+    /// `"lines"`, `"timeS"`, `"temperatureC"`, `"headingDeg"`; `null` for a column the samples
+    /// do not have.
+    ///
+    /// # Errors
+    /// An unknown column name, or a store whose samples were released.
+    #[wasm_bindgen(unchecked_return_type = "Float64Array | null")]
+    pub fn column(
+        &self,
+        name: &str,
+        start: Option<usize>,
+        end: Option<usize>,
+    ) -> Result<JsValue, JsValue> {
+        let d = self.data()?;
+        let n = d.samples.len();
+        let end = end.unwrap_or(n).min(n);
+        let start = start.unwrap_or(0).min(end);
+        let part = &d.samples[start..end];
+        let floats = |c: &Option<Vec<f64>>| c.as_ref().map(|c| f64_array(&c[start..end]));
+        let value = match name {
+            "x" | "y" | "z" => {
+                let axis = usize::from(name == "y") + 2 * usize::from(name == "z");
+                Some(f64_array(&part.iter().map(|v| v[axis]).collect::<Vec<_>>()))
+            }
+            "lines" => d
+                .lines
+                .as_ref()
+                .map(|l| f64_array(&l[start..end].iter().map(|&v| v as f64).collect::<Vec<_>>())),
+            "timeS" => floats(&d.time_s),
+            "temperatureC" => floats(&d.temperature_c),
+            "headingDeg" => floats(&d.heading_deg),
+            other => {
+                return Err(option_error(
+                    "SampleStore.column",
+                    format!(
+                        "no column {other:?} (x, y, z, lines, timeS, temperatureC, headingDeg)"
+                    ),
+                ))
+            }
+        };
+        Ok(value.unwrap_or(JsValue::NULL))
+    }
+
+    /// The rejected lines of the samples' file.
+    ///
+    /// # Errors
+    /// A store whose samples were released.
+    #[wasm_bindgen(js_name = rejectedLines, unchecked_return_type = "RejectedLine[]")]
+    pub fn rejected_lines(&self) -> Result<JsValue, JsValue> {
+        Ok(to_js(&self.data()?.rejected_lines)?.into())
+    }
+
+    /// The direction of each sample, as `directions` returns it.
+    ///
+    /// # Errors
+    /// A store whose samples were released.
+    #[wasm_bindgen(
+        unchecked_return_type = "{ azimuthDeg: Float64Array; elevationDeg: Float64Array }"
+    )]
+    pub fn directions(&self) -> Result<Object, JsValue> {
+        let (azimuth, elevation) = crate::directions_deg(&self.data()?.samples);
+        let obj = Object::new();
+        set(&obj, "azimuthDeg", &f64_array(&azimuth))?;
+        set(&obj, "elevationDeg", &f64_array(&elevation))?;
+        Ok(obj)
+    }
+
+    /// `applyCalibration` of a document to these samples, at their temperatures when the
+    /// document has temperature terms and the samples have a temperature column.
+    ///
+    /// # Errors
+    /// As `applyCalibration`.
+    #[wasm_bindgen(js_name = applyCalibration, unchecked_return_type = "Components & { total: Float64Array }")]
+    pub fn apply_calibration(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "CalibrationDocument | string")] doc: JsValue,
+    ) -> Result<Object, JsValue> {
+        let d = self.data()?;
+        apply_to(doc, &d.samples, d.temperature_c.as_deref())
+    }
+}
+
+/// How many samples a stored table's `first` shows.
+const FIRST_SAMPLES: usize = 5;
+
+/// The end of a `TableReader`: the table's samples in a store, `{ store, count, hasTime,
+/// hasTemperature, hasHeading, first, …parseTable's fields but its per-sample columns }`, where
+/// `first` holds the columns of the first samples (for a preview).
+pub(crate) fn finish_into_store(
+    table: Result<Table, crate::table::TableError>,
+) -> Result<Object, JsValue> {
+    let table = table.map_err(|e| table_error(&e))?;
+    let (store, meta) = SampleStoreJs::from_table(table)?;
+    let d = store.data()?;
+    set(&meta, "count", &d.samples.len().into())?;
+    set(&meta, "hasTime", &d.time_s.is_some().into())?;
+    set(&meta, "hasTemperature", &d.temperature_c.is_some().into())?;
+    set(&meta, "hasHeading", &d.heading_deg.is_some().into())?;
+    let first = Object::new();
+    let k = Some(FIRST_SAMPLES);
+    for name in [
+        "lines",
+        "x",
+        "y",
+        "z",
+        "timeS",
+        "temperatureC",
+        "headingDeg",
+    ] {
+        set(&first, name, &store.column(name, None, k)?)?;
+    }
+    set(&meta, "first", &first)?;
+    set(&meta, "store", &store.into())?;
+    Ok(meta)
+}
