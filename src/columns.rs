@@ -55,15 +55,26 @@ const EXACT_POWERS_OF_TEN: [f64; 23] = [
 /// division rounds correctly (Clinger's fast path).
 #[inline]
 pub(crate) fn parse_plain_decimal(bytes: &[u8], decimal_comma: bool) -> Option<f64> {
+    match parse_plain_decimal_prefix(bytes, decimal_comma) {
+        Some((v, used)) if used == bytes.len() => Some(v),
+        _ => None,
+    }
+}
+
+/// [`parse_plain_decimal`] of the longest plain decimal at the start of `bytes`: the value and
+/// how many bytes it took (the caller checks what follows: a separator, the end). `None` for
+/// no digits, too many digits, or a mantissa beyond 2⁵³.
+#[inline]
+pub(crate) fn parse_plain_decimal_prefix(
+    bytes: &[u8],
+    decimal_comma: bool,
+) -> Option<(f64, usize)> {
     // Without branches on the sign (half the numbers are negative: a branch mispredicts).
     let first = *bytes.first()?;
     let negative = first == b'-';
-    let digits = &bytes[usize::from(negative || first == b'+')..];
+    let sign = usize::from(negative || first == b'+');
+    let digits = &bytes[sign..];
     let n = digits.len();
-    // The digits and a point: longer cannot be read exactly here.
-    if n > MAX_FAST_DIGITS + 1 {
-        return None;
-    }
     // Wrapping: 20 digits may overflow, and are refused by their count below.
     let mut mantissa: u64 = 0;
     let mut i = 0;
@@ -75,11 +86,7 @@ pub(crate) fn parse_plain_decimal(bytes: &[u8], decimal_comma: bool) -> Option<f
     }
     let whole_digits = i;
     let mut fraction_digits = 0;
-    if i < n {
-        let point = digits[i];
-        if point != b'.' && !(decimal_comma && point == b',') {
-            return None;
-        }
+    if i < n && (digits[i] == b'.' || (decimal_comma && digits[i] == b',')) {
         i += 1;
         let start = i;
         while i < n && digits[i].is_ascii_digit() {
@@ -88,9 +95,6 @@ pub(crate) fn parse_plain_decimal(bytes: &[u8], decimal_comma: bool) -> Option<f
                 .wrapping_add(u64::from(digits[i] - b'0'));
             i += 1;
         }
-        if i < n {
-            return None;
-        }
         fraction_digits = i - start;
     }
     let count = whole_digits + fraction_digits;
@@ -98,7 +102,10 @@ pub(crate) fn parse_plain_decimal(bytes: &[u8], decimal_comma: bool) -> Option<f
         return None;
     }
     let v = mantissa as f64 / *EXACT_POWERS_OF_TEN.get(fraction_digits)?;
-    Some(f64::from_bits(v.to_bits() | (u64::from(negative) << 63)))
+    Some((
+        f64::from_bits(v.to_bits() | (u64::from(negative) << 63)),
+        sign + i,
+    ))
 }
 
 /// The axis a header name stands for, and the rest of the name (its "prefix"),

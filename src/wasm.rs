@@ -211,18 +211,19 @@ fn f64_array(v: &[f64]) -> JsValue {
     Float64Array::from(v).into()
 }
 
+/// The components of `b` as three `Float64Array`s, one column at a time (a million samples
+/// need 8 MB of wasm memory for the copy out, not 24).
 fn set_columns(obj: &Object, prefix: &str, b: &[Vector3<f64>]) -> Result<(), JsValue> {
-    let [x, y, z] = crate::columns_from_vectors(b);
-    let name = |axis: &str| {
-        if prefix.is_empty() {
-            axis.to_string()
+    for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {
+        let key = if prefix.is_empty() {
+            name.to_string()
         } else {
-            format!("{prefix}{}", axis.to_uppercase())
-        }
-    };
-    set(obj, &name("x"), &f64_array(&x))?;
-    set(obj, &name("y"), &f64_array(&y))?;
-    set(obj, &name("z"), &f64_array(&z))
+            format!("{prefix}{}", name.to_uppercase())
+        };
+        let column: Vec<f64> = b.iter().map(|v| v[axis]).collect();
+        set(obj, &key, &f64_array(&column))?;
+    }
+    Ok(())
 }
 
 fn samples(x: &[f64], y: &[f64], z: &[f64]) -> Result<Vec<Vector3<f64>>, JsValue> {

@@ -5,7 +5,8 @@
 use super::{quote_header, ColumnSelector, Delimiter, TableError, TableOptions, UnitsSource};
 use crate::columns::{
     detect_columns, detect_extra, extra_conversion, name_key, non_finite, parse_iso8601,
-    parse_number, quote_limited, units_in_header, Conversion, ExtraKind, MAX_QUOTED_CHARS,
+    parse_number, parse_plain_decimal_prefix, quote_limited, units_in_header, Conversion,
+    ExtraKind, MAX_QUOTED_CHARS,
 };
 use crate::units::{Units, MAX_PLAUSIBLE_NT};
 
@@ -354,6 +355,51 @@ impl Layout {
                 quote_limited(text, MAX_QUOTED_CHARS)
             )),
         }
+    }
+
+    /// The fast path of [`read_row`](Self::read_row) for the usual line of a delimited file
+    /// with no time, temperature or heading column: the field count the file's, the x, y, z
+    /// fields plain decimals ([`parse_plain_decimal_prefix`]) and plausible, no quote. It
+    /// reads the line's bytes once, separators and digits together, and gives exactly what
+    /// `read_row` would; `None` sends the line to `read_row` (which also words the refusal).
+    #[inline]
+    pub(super) fn read_plain_row(&self, line: &[u8]) -> Option<[f64; 3]> {
+        if self.time.is_some() || self.temperature.is_some() || self.heading.is_some() {
+            return None;
+        }
+        let d = delimiter_byte(self.delimiter)?;
+        let mut out = [0.0; 3];
+        let mut pos = 0;
+        for field in 0..self.fields_per_row {
+            if field > 0 {
+                // the separator before this field
+                if line.get(pos) != Some(&d) {
+                    return None;
+                }
+                pos += 1;
+            }
+            let rest = &line[pos..];
+            match self.cols.iter().position(|&c| c == field) {
+                Some(slot) => {
+                    let (v, used) = parse_plain_decimal_prefix(rest, self.decimal_comma)?;
+                    let nt = v * self.scale;
+                    if !nt.is_finite() || nt.abs() > MAX_PLAUSIBLE_NT {
+                        return None;
+                    }
+                    out[slot] = nt;
+                    pos += used;
+                }
+                None => {
+                    let used = rest.iter().position(|&b| b == d).unwrap_or(rest.len());
+                    if rest[..used].contains(&b'"') {
+                        return None;
+                    }
+                    pos += used;
+                }
+            }
+        }
+        // exactly the file's field count: no more separators, nothing after the last field
+        (pos == line.len()).then_some(out)
     }
 
     /// A field that must be a finite number: the one rule (and message) of every column.

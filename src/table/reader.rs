@@ -44,6 +44,9 @@ pub struct TableReader {
     out: Columns,
     /// Samples read so far (for progress).
     data_lines: usize,
+    /// Plain rows go through [`Layout::read_plain_row`] first (off only in the test that
+    /// checks it against the general path).
+    plain_rows: bool,
 }
 
 /// A line held until the layout is decided: its text, or why it is not UTF-8.
@@ -281,6 +284,16 @@ impl TableReader {
             records: Records::new(Delimiter::Comma),
             out: Columns::default(),
             data_lines: 0,
+            plain_rows: true,
+        }
+    }
+
+    /// A reader that sends every row through the general path (for the test of the fast one).
+    #[cfg(test)]
+    pub(super) fn without_plain_rows(options: TableOptions) -> Self {
+        TableReader {
+            plain_rows: false,
+            ..Self::new(options)
         }
     }
 
@@ -608,6 +621,12 @@ impl TableReader {
             }
             self.data_lines += 1;
         }
+        if self.plain_rows && self.records.open_since.is_none() {
+            if let Some(v) = layout.read_plain_row(text.as_bytes()) {
+                self.out.push_sample(v, n);
+                return;
+            }
+        }
         match self.records.feed(text, n) {
             Fed::Plain(line) => {
                 let fields = Fields::new(text, &self.records.bounds);
@@ -650,7 +669,12 @@ impl Columns {
         if let Some(h) = row.heading_deg {
             self.heading_deg.push(h);
         }
-        let [x, y, z] = row.field_nt;
+        self.push_sample(row.field_nt, line);
+    }
+
+    /// A sample (nT) and its line.
+    #[inline]
+    fn push_sample(&mut self, [x, y, z]: [f64; 3], line: usize) {
         self.x.push(x);
         self.y.push(y);
         self.z.push(z);

@@ -1027,3 +1027,111 @@ fn the_fast_number_path_gives_the_bits_str_parse_gives() {
         );
     }
 }
+
+/// The fused fast path of plain rows gives exactly what the general path gives: the same
+/// samples (to the bit), lines and rejected lines with their reasons, over lines that are
+/// plain, nearly plain and not plain at all, in comma, semicolon (decimal comma) and tab
+/// files, with the x, y, z columns in any place among text columns.
+#[test]
+fn the_plain_row_fast_path_equals_the_general_path() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+    let numbers = [
+        "-21080.5",
+        "21080",
+        "+5",
+        "0.25",
+        ".5",
+        "5.",
+        "-0",
+        "12345678901234567890",
+        "1e3",
+        "1E-2",
+        " 7",
+        "7 ",
+        "nan",
+        "inf",
+        "-",
+        ".",
+        "",
+        "1.2.3",
+        "12a",
+        "\u{2212}3.5",
+        "\"4\"",
+        "9007199254740993",
+        "123456789012345678",
+        "0.000000000000000000000001",
+        "1e30",
+        "48000.123456789",
+        "-0.0000001",
+        "9000000000000000",
+        "-4000000000000.25",
+        "1000000001",
+    ];
+    for (delimiter, decimal_comma) in [(",", false), (";", true), ("\t", false)] {
+        for layout in 0..3 {
+            // the header: x, y, z among text columns, at different places
+            let header: Vec<&str> = match layout {
+                0 => vec!["x", "y", "z"],
+                1 => vec!["status", "bz", "note", "bx", "by"],
+                _ => vec!["z [uT]", "y [uT]", "x [uT]", "flag"],
+            };
+            let mut text = header.join(delimiter) + "\n";
+            for line in 0..400 {
+                let mut fields: Vec<String> = header
+                    .iter()
+                    .map(|h| {
+                        if h.len() > 2 && !h.contains('[') {
+                            // a quoted text, one over two lines
+                            ["ok", "", "a b", "\"q,\"", "3", "\"two\nlines\""]
+                                [rng.random_range(0..6)]
+                            .to_string()
+                        } else if rng.random_range(0..4) == 0 {
+                            numbers[rng.random_range(0..numbers.len())].to_string()
+                        } else {
+                            let v: f64 = rng.random_range(-60000.0..60000.0);
+                            let digits = rng.random_range(0..7);
+                            let s = format!("{v:.digits$}");
+                            if decimal_comma {
+                                s.replace('.', ",")
+                            } else {
+                                s
+                            }
+                        }
+                    })
+                    .collect();
+                match line % 37 {
+                    0 => fields.push(String::new()),
+                    1 => fields.push("extra".into()),
+                    2 => {
+                        fields.pop();
+                    }
+                    _ => {}
+                }
+                text += &fields.join(delimiter);
+                text += if line % 11 == 0 { "\r\n" } else { "\n" };
+            }
+            let read = |mut r: TableReader| {
+                for chunk in text.as_bytes().chunks(997) {
+                    r.push(chunk);
+                }
+                r.finish()
+            };
+            let fast = read(TableReader::new(TableOptions::default()));
+            let general = read(TableReader::without_plain_rows(TableOptions::default()));
+            let what = format!("delimiter {delimiter:?}, layout {layout}");
+            match (fast, general) {
+                (Ok(f), Ok(g)) => {
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&f.x_nt), bits(&g.x_nt), "{what}");
+                    assert_eq!(bits(&f.y_nt), bits(&g.y_nt), "{what}");
+                    assert_eq!(bits(&f.z_nt), bits(&g.z_nt), "{what}");
+                    assert_eq!(f.lines, g.lines, "{what}");
+                    assert_eq!(f.rejected_lines, g.rejected_lines, "{what}");
+                    assert!(f.len() > 100, "{what}: only {} samples", f.len());
+                }
+                (f, g) => panic!("{what}: {:?} against {:?}", f.err(), g.err()),
+            }
+        }
+    }
+}
