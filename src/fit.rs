@@ -524,10 +524,19 @@ mod tests {
                 "{what}: column {c} differs by {err:e} (relative)"
             );
         }
-        // And the one-pass sums are JᵀJ and Jᵀr of that Jacobian.
-        let sums = pass(model, samples, level, problem.x.as_slice()).unwrap();
+        // And the one-pass sums are JᵀJ and Jᵀr of that Jacobian, in two lanes and in the
+        // CPU's own (four with AVX2).
         let jtj = analytic.transpose() * &analytic;
         let jtr = analytic.transpose() * problem.residuals().unwrap();
+        for two in [true, false] {
+            crate::lm::FORCE_TWO_LANES.with(|f| f.set(two));
+            let sums = pass(model, samples, level, problem.x.as_slice()).unwrap();
+            crate::lm::FORCE_TWO_LANES.with(|f| f.set(false));
+            check_sums(&sums, &jtj, &jtr, what);
+        }
+    }
+
+    fn check_sums(sums: &crate::lm::Pass, jtj: &DMatrix<f64>, jtr: &DVector<f64>, what: &str) {
         for a in 0..sums.p {
             assert!(
                 (sums.jtr[a] - jtr[a]).abs() <= 1e-9 * jtr.amax().max(1.0),

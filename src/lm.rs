@@ -115,53 +115,98 @@ fn pass_p<M: SpreadModel, const N: usize, const FREE: bool>(
     level: Level<'_>,
     x: &[f64],
 ) -> Result<Pass, FitError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && !two_lanes_forced() {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { pass_p_avx2::<M, N, FREE>(model, samples, level, x) };
+    }
+    pass_p_lanes::<M, N, FREE, 2>(model, samples, level, x)
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Set by a test to check the two-lane pass on a CPU that would take four.
+    pub(crate) static FORCE_TWO_LANES: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether this thread's test asked for the two-lane pass (never, outside tests).
+#[inline]
+fn two_lanes_forced() -> bool {
+    #[cfg(test)]
+    return FORCE_TWO_LANES.with(std::cell::Cell::get);
+    #[cfg(not(test))]
+    false
+}
+
+/// [`pass_p_lanes`] in four lanes, compiled for AVX2 (one 256-bit operation per four samples'
+/// products); chosen at run time on a CPU that has it. There is no FMA contraction (Rust
+/// rounds every product and sum), so only the order of the sums differs from two lanes.
+/// (Eight lanes for AVX-512 were measured twice as slow: 288 accumulators spill.)
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn pass_p_avx2<M: SpreadModel, const N: usize, const FREE: bool>(
+    model: &M,
+    samples: &[Vector3<f64>],
+    level: Level<'_>,
+    x: &[f64],
+) -> Result<Pass, FitError> {
+    pass_p_lanes::<M, N, FREE, 4>(model, samples, level, x)
+}
+
+#[inline(always)]
+fn pass_p_lanes<M: SpreadModel, const N: usize, const FREE: bool, const L: usize>(
+    model: &M,
+    samples: &[Vector3<f64>],
+    level: Level<'_>,
+    x: &[f64],
+) -> Result<Pass, FitError> {
     let c = match level {
         Level::Free => x[N],
         Level::Fixed(c) => c,
         Level::Series(_) => unreachable!("pass() sends a series level to pass_series"),
     };
     let at = model.at(&x[..N])?;
-    // Two samples at a time, each sum in two lanes (`[f64; 2]`: the even and the odd samples),
-    // so that the products and sums of a pair are one packed operation each (SSE2, wasm's
-    // simd128); the lanes are added at the end.
-    let mut jtj = [[[0.0; 2]; N]; N];
-    let mut jtr = [[0.0; 2]; N];
-    let mut sum_g = [[0.0; 2]; N];
-    let (mut ssr, mut sum_r) = ([0.0; 2], [0.0; 2]);
-    let (mut g0, mut g1) = ([0.0; N], [0.0; N]);
-    // An odd count's last sample is paired with nothing: a lane of zeros, which adds nothing.
-    for k in 0..samples.len().div_ceil(2) {
-        let (i, j) = (2 * k, 2 * k + 1);
-        let r0 = model.eval_at(&at, i, &samples[i], Some(&mut g0)) - c;
-        let r1 = match samples.get(j) {
-            Some(s) => model.eval_at(&at, j, s, Some(&mut g1)) - c,
-            None => {
-                g1 = [0.0; N];
-                0.0
+    // L samples at a time, each sum in L lanes (`[f64; L]`: sample i goes to lane i mod L),
+    // so that the products and sums of L samples are one packed operation each (SSE2 and
+    // wasm's simd128 for two lanes, AVX2 for four); the lanes are added at the end.
+    let mut jtj = [[[0.0; L]; N]; N];
+    let mut jtr = [[0.0; L]; N];
+    let mut sum_g = [[0.0; L]; N];
+    let (mut ssr, mut sum_r) = ([0.0; L], [0.0; L]);
+    let mut gi = [0.0; N];
+    for k in 0..samples.len().div_ceil(L) {
+        // A count that is not a multiple of L leaves lanes of zeros, which add nothing.
+        let mut r = [0.0; L];
+        let mut g = [[0.0; L]; N];
+        for l in 0..L {
+            let i = L * k + l;
+            if let Some(s) = samples.get(i) {
+                r[l] = model.eval_at(&at, i, s, Some(&mut gi)) - c;
+                for a in 0..N {
+                    g[a][l] = gi[a];
+                }
             }
-        };
-        let r = [r0, r1];
-        let g: [[f64; 2]; N] = std::array::from_fn(|a| [g0[a], g1[a]]);
-        for l in 0..2 {
+        }
+        for l in 0..L {
             ssr[l] += r[l] * r[l];
             sum_r[l] += r[l];
         }
         for a in 0..N {
             let ga = g[a];
-            for l in 0..2 {
+            for l in 0..L {
                 jtr[a][l] += ga[l] * r[l];
                 if FREE {
                     sum_g[a][l] += ga[l];
                 }
             }
             for b in a..N {
-                for l in 0..2 {
+                for l in 0..L {
                     jtj[a][b][l] += ga[l] * g[b][l];
                 }
             }
         }
     }
-    let lanes = |v: [f64; 2]| v[0] + v[1];
+    let lanes = |v: [f64; L]| v.iter().sum::<f64>();
     let (ssr, sum_r) = (lanes(ssr), lanes(sum_r));
     let jtr = jtr.map(lanes);
     let sum_g = sum_g.map(lanes);
