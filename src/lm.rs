@@ -130,6 +130,7 @@ thread_local! {
 }
 
 /// Whether this thread's test asked for the two-lane pass (never, outside tests).
+#[cfg(target_arch = "x86_64")]
 #[inline]
 fn two_lanes_forced() -> bool {
     #[cfg(test)]
