@@ -450,16 +450,35 @@ impl CalibrationDocument {
         z: &[f64],
     ) -> Result<[Vec<f64>; 4], FitError> {
         crate::check_column_lengths(x, y, z)?;
+        self.apply_combined(
+            (0..x.len()).map(|i| Vector3::new(x[i], y[i], z[i])),
+            x.len(),
+        )
+    }
+
+    /// [`apply_to_columns`](Self::apply_to_columns) of readings as vectors: the same numbers.
+    ///
+    /// # Errors
+    /// As [`CalibrationDocument::apply`].
+    pub fn apply_to_vectors(&self, raw: &[Vector3<f64>]) -> Result<[Vec<f64>; 4], FitError> {
+        self.apply_combined(raw.iter().copied(), raw.len())
+    }
+
+    /// The combined correction applied to `n` readings: x, y, z and |B|.
+    fn apply_combined(
+        &self,
+        raw: impl Iterator<Item = Vector3<f64>>,
+        n: usize,
+    ) -> Result<[Vec<f64>; 4], FitError> {
         let (c, o) = self.combined_correction()?;
-        let n = x.len();
         let mut out = [
             Vec::with_capacity(n),
             Vec::with_capacity(n),
             Vec::with_capacity(n),
             Vec::with_capacity(n),
         ];
-        for i in 0..n {
-            let b = c * (Vector3::new(x[i], y[i], z[i]) - o);
+        for v in raw {
+            let b = c * (v - o);
             out[0].push(b.x);
             out[1].push(b.y);
             out[2].push(b.z);

@@ -499,10 +499,15 @@ mod tests {
     }
 
     fn check_jacobian<M: SpreadModel>(model: &M, level: Level<'_>, params: &[f64], what: &str) {
-        // Table 1's 20 samples, and 19 of them (the pass's last sample without a partner).
+        // Table 1's 20 samples, and 17 to 19 of them: every count of samples left over in the
+        // last group of four lanes (and of two).
         let table1 = crate::paper::table1();
-        for samples in [table1.clone(), table1[..19].to_vec()] {
-            check_jacobian_on(model, level, params, &samples, what);
+        for n in [20, 19, 18, 17] {
+            check_jacobian_on(model, level, params, &table1[..n], what);
+        }
+        #[cfg(target_arch = "x86_64")]
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("{what}: this CPU has no AVX2: only the two-lane pass was checked");
         }
     }
 

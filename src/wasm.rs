@@ -979,27 +979,38 @@ pub fn apply_calibration(
     z: &[f64],
     temperature_c: Option<Vec<f64>>,
 ) -> Result<Object, JsValue> {
-    let fail = |e: crate::FitError| js_error(&e.to_string(), e.kind(), None);
-    if let Some(t) = temperature_c {
-        return apply_to(doc, &samples(x, y, z)?, Some(&t));
+    match temperature_c {
+        Some(t) => apply_to(doc, &samples(x, y, z)?, Some(&t)),
+        None => {
+            let [cx, cy, cz, total] = document_from_js(doc)?
+                .apply_to_columns(x, y, z)
+                .map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
+            corrected_object([&cx, &cy, &cz, &total])
+        }
     }
-    let [cx, cy, cz, total] = document_from_js(doc)?
-        .apply_to_columns(x, y, z)
-        .map_err(fail)?;
-    corrected_object([&cx, &cy, &cz, &total])
 }
 
-/// A document applied to raw samples (nT), at their temperatures (°C) when given.
+/// A document applied to raw samples (nT): at their temperatures (°C) when the document has
+/// temperature terms and they are given, else by the combined correction (the numbers
+/// `applyCalibration` gives for columns).
 fn apply_to(
     doc: JsValue,
     raw: &[Vector3<f64>],
     temperature_c: Option<&[f64]>,
 ) -> Result<Object, JsValue> {
-    let b = document_from_js(doc)?
-        .apply_at(raw, temperature_c)
-        .map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
-    let [cx, cy, cz] = crate::columns_from_vectors(&b);
-    let total: Vec<f64> = b.iter().map(|v| v.norm()).collect();
+    let doc = document_from_js(doc)?;
+    let fail = |e: crate::FitError| js_error(&e.to_string(), e.kind(), None);
+    let thermal = doc
+        .orthogonality
+        .as_ref()
+        .is_some_and(|o| o.temperature.is_some());
+    if let (true, Some(t)) = (thermal, temperature_c) {
+        let b = doc.apply_at(raw, Some(t)).map_err(fail)?;
+        let [cx, cy, cz] = crate::columns_from_vectors(&b);
+        let total: Vec<f64> = b.iter().map(|v| v.norm()).collect();
+        return corrected_object([&cx, &cy, &cz, &total]);
+    }
+    let [cx, cy, cz, total] = doc.apply_to_vectors(raw).map_err(fail)?;
     corrected_object([&cx, &cy, &cz, &total])
 }
 

@@ -52,7 +52,7 @@ check('calibrate on stores equals calibrate on columns', fromStore.document.orth
 const col = stored.store.column('y');
 check('a store column is a copy of the samples', col instanceof Float64Array && col.length === 20 && col[3] === t.table1.y[3] && stored.store.column('lines', 2, 4)[0] === 4 && stored.store.column('timeS') === null);
 const applied = stored.store.applyCalibration(both.document), appliedCols = applyCalibration(both.document, t.table1.x, t.table1.y, t.table1.z);
-check('applyCalibration on a store equals it on columns', applied.total.every((v, i) => Math.abs(v - appliedCols.total[i]) < 1e-9), `${applied.total[0]} vs ${appliedCols.total[0]}`);
+check('applyCalibration on a store equals it on columns, to the bit', applied.total.every((v, i) => v === appliedCols.total[i]) && applied.x.every((v, i) => v === appliedCols.x[i]), `${applied.total[0]} vs ${appliedCols.total[0]}`);
 stored.store.free();
 try {
   calibrate({ orthogonality: stored.store });

@@ -8,9 +8,9 @@
 //   {id, op:'columns', source, fields}               -> {id, ok, value}   copies of a stored source's columns
 //   {id, op:'apply', source, doc}                    -> {id, ok, value}   applyCalibration to a stored source
 //   {op:'release', source}                           (no reply)
-// A source's samples live in wasm memory, in a SampleStore (the file's slices go from the
-// TableReader straight into it; its x, y, z, lines, rejected lines, timeS, temperatureC and
-// heading stay there), so that a million samples are held once and fits do not ship them back
+// A source's samples live in wasm memory, in a SampleStore (the file's slices go into the
+// TableReader, whose samples become the store's when it finishes; its x, y, z, lines, rejected
+// lines, timeS, temperatureC and heading stay there), so that a million samples are held once and fits do not ship them back
 // and forth: an argument {$step: id} stands for the source's store (a step of calibrate),
 // {$source: id, field: 'x'} for a copy of one of its columns. Float64Arrays in replies are
 // transferred (moved, not copied). No number about the data is computed here and nothing is

@@ -47,6 +47,9 @@ pub struct TableReader {
     /// Plain rows go through [`Layout::read_plain_row`] first (off only in the test that
     /// checks it against the general path).
     plain_rows: bool,
+    /// Rows the fast path read (for that test).
+    #[cfg(test)]
+    pub(super) plain_hits: usize,
 }
 
 /// A line held until the layout is decided: its text, or why it is not UTF-8.
@@ -285,6 +288,8 @@ impl TableReader {
             out: Columns::default(),
             data_lines: 0,
             plain_rows: true,
+            #[cfg(test)]
+            plain_hits: 0,
         }
     }
 
@@ -623,6 +628,10 @@ impl TableReader {
         }
         if self.plain_rows && self.records.open_since.is_none() {
             if let Some(v) = layout.read_plain_row(text.as_bytes()) {
+                #[cfg(test)]
+                {
+                    self.plain_hits += 1;
+                }
                 self.out.push_sample(v, n);
                 return;
             }

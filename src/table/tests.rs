@@ -1115,13 +1115,25 @@ fn the_plain_row_fast_path_equals_the_general_path() {
                 for chunk in text.as_bytes().chunks(997) {
                     r.push(chunk);
                 }
-                r.finish()
+                (r.plain_hits, r.finish())
             };
-            let fast = read(TableReader::new(TableOptions::default()));
-            let general = read(TableReader::without_plain_rows(TableOptions::default()));
+            let (hits, fast) = read(TableReader::new(TableOptions::default()));
+            let (no_hits, general) = read(TableReader::without_plain_rows(TableOptions::default()));
             let what = format!("delimiter {delimiter:?}, layout {layout}");
+            // the fast path did read many rows (else this test would compare the general path
+            // with itself), and the other reader none
+            assert!(
+                hits > 50 && no_hits == 0,
+                "{what}: {hits} rows by the fast path"
+            );
             match (fast, general) {
                 (Ok(f), Ok(g)) => {
+                    let want = match delimiter {
+                        "," => Delimiter::Comma,
+                        ";" => Delimiter::Semicolon,
+                        _ => Delimiter::Tab,
+                    };
+                    assert_eq!(f.delimiter, want, "{what}");
                     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&f.x_nt), bits(&g.x_nt), "{what}");
                     assert_eq!(bits(&f.y_nt), bits(&g.y_nt), "{what}");

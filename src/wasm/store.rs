@@ -1,7 +1,8 @@
 //! Samples kept in wasm memory (`SampleStore`): a file's samples go from the table reader
-//! into the store as they are parsed, and the fits, `directions` and `applyCalibration` read
-//! them where they are, so that a page holds one copy of a million samples instead of
-//! columns in JS and a copy per call in wasm. JS gets copies of a column only when it asks.
+//! into the store when it finishes (its three columns become the store's vectors, then are
+//! dropped), and the fits, `directions` and `applyCalibration` read them where they are, so
+//! that a page holds one copy of a million samples instead of columns in JS and a copy per
+//! call in wasm. JS gets copies of a column only when it asks.
 //!
 //! `calibrate` takes a store in place of a step's columns. A JS object cannot lend a Rust
 //! struct to a function that receives it inside another object, so the stores' data live in a
@@ -25,6 +26,12 @@ thread_local! {
     static STORES: RefCell<HashMap<u32, Rc<StepData>>> = RefCell::new(HashMap::new());
     static NEXT_ID: Cell<u32> = const { Cell::new(1) };
 }
+
+/// A table's store keeps at most this many of its rejected lines (the first ones), which
+/// `calibrate` carries into the document: a page's file of millions of bad lines would
+/// otherwise make every result and saved document that long. `finishStore()`'s
+/// `rejectedLines` still lists them all.
+pub const MAX_REJECTED_LINES_KEPT: usize = 100_000;
 
 /// The message of a store used after `free()`.
 const FREED: &str = "these samples were released (the SampleStore was freed); load them again";
@@ -72,6 +79,8 @@ impl SampleStoreJs {
             heading_deg,
             ..
         } = table;
+        let mut rejected_lines = rejected_lines;
+        rejected_lines.truncate(MAX_REJECTED_LINES_KEPT);
         let store = Self::keep(StepData {
             samples,
             rejected_lines,
