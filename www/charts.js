@@ -230,6 +230,12 @@ export function traceChart(el, traces) {
   }, [x, ...cols]);
 }
 
+/** A y axis's width for its tick labels (uPlot asks again when they change): "-0.000002" needs more than "50". */
+function ticksWidth(u, values) {
+  const chars = values ? Math.max(0, ...values.map((v) => String(v ?? '').length)) : 0;
+  return Math.max(64, 22 + 7 * chars);
+}
+
 /** Tick labels with as many decimals as the tick spacing needs (tiny angles are not all "0"). */
 function tickLabels(u, splits) {
   const step = splits.length > 1 ? Math.abs(splits[1] - splits[0]) : Math.abs(splits[0] || 1);
@@ -255,7 +261,7 @@ export function paramsChart(el, traces, names) {
   if (!xs) xs = seq(0);
   render(el, {
     scales: sampleScale,
-    axes: [countAxis('iteration'), axis('degrees (or gain, nT)', { size: 64, values: tickLabels })],
+    axes: [countAxis('iteration'), axis('degrees (or gain, nT)', { size: ticksWidth, values: tickLabels })],
     series,
   }, [xs, ...data]);
 }
@@ -363,7 +369,7 @@ export function historyChart(el, rows, names) {
     height: 200,
     // a day either side of a lone fit (uPlot would otherwise span years around one point)
     scales: { x: { time: true, range: (u, lo, hi) => (hi - lo < 3600 ? [lo - 86400, hi + 86400] : [lo - (hi - lo) * 0.05, hi + (hi - lo) * 0.05]) } },
-    axes: [axis('date of the fit', { size: 44 }), axis('degrees', { size: 64, values: tickLabels })],
+    axes: [axis('date of the fit', { size: 44 }), axis('degrees', { size: ticksWidth, values: tickLabels })],
     series: [{ label: 'saved' }, ...names.map((n, i) => line(n, colors[i % colors.length], { points: { show: true, size: 6 } }))],
   }, [xs, ...cols], rows.length);
 }
@@ -394,7 +400,7 @@ export function convergenceChart(el, rows, names, unit) {
     height: 170,
     scales: sampleScale, bands,
     legend: { show: false },
-    axes: [countAxis('samples'), axis(unit, { size: 64, values: tickLabels })],
+    axes: [countAxis('samples'), axis(unit, { size: ticksWidth, values: tickLabels })],
     series,
   }, data, rows.length ? rows[rows.length - 1].n : 0);
 }
