@@ -325,8 +325,8 @@ fn run(command: Command) -> Result<(), Failure> {
             settings,
             json,
         } => {
-            let table = read_table(&file, &input)?;
-            let (samples, rejected) = (table.vectors(), table.rejected_lines.clone());
+            let mut table = read_table(&file, &input)?;
+            let (samples, rejected) = (table.take_vectors(), table.rejected_lines.clone());
             let mut options = CalibrateOptions {
                 orthogonality: apply_settings(ortho_options(&ortho)?, &settings)?,
                 held_out,
@@ -368,8 +368,8 @@ fn run(command: Command) -> Result<(), Failure> {
                 Some(p) => read_document(p)?.orthogonality,
                 None => None,
             };
-            let table = read_table(&file, &input)?;
-            let (samples, rejected) = (table.vectors(), table.rejected_lines.clone());
+            let mut table = read_table(&file, &input)?;
+            let (samples, rejected) = (table.take_vectors(), table.rejected_lines.clone());
             let defaults = TiltOptions::default();
             let tilt = TiltOptions {
                 method: method.unwrap_or(defaults.method),
@@ -408,12 +408,14 @@ fn run(command: Command) -> Result<(), Failure> {
             settings,
             output,
         } => {
-            let ortho_table = read_table(&ortho, &input)?;
-            let tilt_table = read_table(&tilt, &input)?;
-            let (ortho_samples, ortho_rejected) =
-                (ortho_table.vectors(), ortho_table.rejected_lines.clone());
+            let mut ortho_table = read_table(&ortho, &input)?;
+            let mut tilt_table = read_table(&tilt, &input)?;
+            let (ortho_samples, ortho_rejected) = (
+                ortho_table.take_vectors(),
+                ortho_table.rejected_lines.clone(),
+            );
             let (tilt_samples, tilt_rejected) =
-                (tilt_table.vectors(), tilt_table.rejected_lines.clone());
+                (tilt_table.take_vectors(), tilt_table.rejected_lines.clone());
             let mut options = CalibrateOptions {
                 orthogonality: ortho_options(&ortho_args)?,
                 tilt: TiltOptions {
@@ -456,8 +458,8 @@ fn run(command: Command) -> Result<(), Failure> {
             output,
         } => {
             let doc = read_document(&calibration)?;
-            let table = read_table(&file, &input)?;
-            let samples = table.vectors();
+            let mut table = read_table(&file, &input)?;
+            let samples = table.take_vectors();
             print_rejected(&file, &table.rejected_lines);
             let thermal = doc
                 .orthogonality

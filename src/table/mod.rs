@@ -212,6 +212,19 @@ impl Table {
         self.x_nt.is_empty()
     }
 
+    /// The samples as vectors, nT, taken out of the table: the three columns are left empty
+    /// and their memory freed, so that a million samples are held once, as the fits take
+    /// them (24 MB, not 48). The table's other columns (lines, times, …) stay; its
+    /// [`len`](Self::len) is 0 after.
+    #[must_use]
+    pub fn take_vectors(&mut self) -> Vec<nalgebra::Vector3<f64>> {
+        let v = self.vectors();
+        for column in [&mut self.x_nt, &mut self.y_nt, &mut self.z_nt] {
+            *column = Vec::new();
+        }
+        v
+    }
+
     /// The samples as vectors, nT.
     #[must_use]
     pub fn vectors(&self) -> Vec<nalgebra::Vector3<f64>> {
