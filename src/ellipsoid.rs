@@ -132,11 +132,21 @@ impl QuadraticMoments {
     /// The moments of readings (nT), in one pass about the first.
     #[must_use]
     pub fn of(samples: &[Vector3<f64>]) -> Self {
-        let mut m = Self::new();
-        for s in samples {
-            m.push(s);
+        let each = |part: &[Vector3<f64>], _offset: usize| {
+            let mut m = Self::new();
+            for s in part {
+                m.push(s);
+            }
+            m
+        };
+        match crate::parallel::in_halves(samples, each) {
+            // Each half about its own first reading, merged: the same scatter to rounding.
+            Some((mut first, second)) => {
+                first.merge(&second);
+                first
+            }
+            None => each(samples, 0),
         }
-        m
     }
 
     /// Add one reading (nT): O(1), 55 multiply-adds.
@@ -697,6 +707,29 @@ mod tests {
         let want = monomials(&(w + d));
         for (g, w) in got.iter().zip(want) {
             assert!((g - w).abs() < 1e-12, "{got} against {want:?}");
+        }
+    }
+
+    #[test]
+    fn moments_of_two_halves_on_two_threads_equal_one_pass() {
+        let samples = readings(full_truth(), 2001, 1.0);
+        let whole = QuadraticMoments::of(&samples);
+        crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
+        let split = QuadraticMoments::of(&samples);
+        crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+        assert_eq!(split.count(), whole.count());
+        assert_eq!(split.shift_nt(), whole.shift_nt());
+        let (a, b) = (split.full_scatter(), whole.full_scatter());
+        for i in 0..MONOMIALS {
+            for j in 0..MONOMIALS {
+                let scale = b[(i, i)].abs().max(b[(j, j)].abs()).sqrt().max(1.0);
+                assert!(
+                    (a[(i, j)] - b[(i, j)]).abs() <= 1e-9 * scale * scale,
+                    "scatter ({i}, {j}): {} against {}",
+                    a[(i, j)],
+                    b[(i, j)]
+                );
+            }
         }
     }
 

@@ -337,12 +337,18 @@ pub(crate) fn check_samples(
 fn survey_values(samples: &[Vector3<f64>], limit_nt: f64) -> (bool, bool) {
     // An infinite limit must still refuse ±∞ (`∞ ≤ ∞` holds): compare with the largest finite.
     let limit = limit_nt.min(f64::MAX);
-    samples.iter().fold((true, false), |(ok, zero), s| {
-        (
-            ok & (s.x.abs() <= limit) & (s.y.abs() <= limit) & (s.z.abs() <= limit),
-            zero | ((s.x == 0.0) & (s.y == 0.0) & (s.z == 0.0)),
-        )
-    })
+    let each = |part: &[Vector3<f64>], _: usize| {
+        part.iter().fold((true, false), |(ok, zero), s| {
+            (
+                ok & (s.x.abs() <= limit) & (s.y.abs() <= limit) & (s.z.abs() <= limit),
+                zero | ((s.x == 0.0) & (s.y == 0.0) & (s.z == 0.0)),
+            )
+        })
+    };
+    match crate::parallel::in_halves(samples, each) {
+        Some((a, b)) => (a.0 & b.0, a.1 | b.1),
+        None => each(samples, 0),
+    }
 }
 
 /// Refuse non-finite samples and components beyond `limit_nt`.
@@ -533,10 +539,18 @@ mod tests {
         // CPU's own (four with AVX2).
         let jtj = analytic.transpose() * &analytic;
         let jtr = analytic.transpose() * problem.residuals().unwrap();
-        for two in [true, false] {
+        // ... also summed in two halves on two threads, as a long pass is.
+        for (two, split) in [
+            (true, None),
+            (false, None),
+            (true, Some(1)),
+            (false, Some(1)),
+        ] {
             crate::lm::FORCE_TWO_LANES.with(|f| f.set(two));
+            crate::parallel::SPLIT_FROM.with(|f| f.set(split));
             let sums = pass(model, samples, level, problem.x.as_slice()).unwrap();
             crate::lm::FORCE_TWO_LANES.with(|f| f.set(false));
+            crate::parallel::SPLIT_FROM.with(|f| f.set(None));
             check_sums(&sums, &jtj, &jtr, what);
         }
     }

@@ -62,6 +62,7 @@ pub mod options;
 pub mod orthogonality;
 pub mod paper;
 pub mod paper_cg;
+pub mod parallel;
 pub mod pipeline;
 pub mod reference;
 pub mod robust;

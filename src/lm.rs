@@ -115,12 +115,41 @@ fn pass_p<M: SpreadModel, const N: usize, const FREE: bool>(
     level: Level<'_>,
     x: &[f64],
 ) -> Result<Pass, FitError> {
+    let at = model.at(&x[..N])?;
+    let c = level_constant::<N>(level, x);
+    let (sums, sum_r) = match crate::parallel::in_halves(samples, |half, offset| {
+        sums_p::<M, N, FREE>(model, &at, c, half, offset)
+    }) {
+        Some((a, b)) => (a.0.plus(&b.0), a.1 + b.1),
+        None => sums_p::<M, N, FREE>(model, &at, c, samples, 0),
+    };
+    finish_pass(sums, samples.len(), sum_r)
+}
+
+/// The pass's fixed level, or the free level's current value (`x[N]`).
+fn level_constant<const N: usize>(level: Level<'_>, x: &[f64]) -> f64 {
+    match level {
+        Level::Free => x[N],
+        Level::Fixed(c) => c,
+        Level::Series(_) => unreachable!("pass() sends a series level to pass_series"),
+    }
+}
+
+/// The sums of one pass over `samples` (sample `offset + i` of the fit is `samples[i]`), in the
+/// CPU's lanes, not yet finished; and `Σ r`.
+fn sums_p<M: SpreadModel, const N: usize, const FREE: bool>(
+    model: &M,
+    at: &M::At,
+    c: f64,
+    samples: &[Vector3<f64>],
+    offset: usize,
+) -> (Pass, f64) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && !two_lanes_forced() {
         // SAFETY: the CPU has AVX2, checked just above.
-        return unsafe { pass_p_avx2::<M, N, FREE>(model, samples, level, x) };
+        return unsafe { sums_p_avx2::<M, N, FREE>(model, at, c, samples, offset) };
     }
-    pass_p_lanes::<M, N, FREE, 2>(model, samples, level, x)
+    sums_p_lanes::<M, N, FREE, 2>(model, at, c, samples, offset)
 }
 
 #[cfg(test)]
@@ -145,28 +174,24 @@ fn two_lanes_forced() -> bool {
 /// (Eight lanes for AVX-512 were measured twice as slow: 288 accumulators spill.)
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn pass_p_avx2<M: SpreadModel, const N: usize, const FREE: bool>(
+unsafe fn sums_p_avx2<M: SpreadModel, const N: usize, const FREE: bool>(
     model: &M,
+    at: &M::At,
+    c: f64,
     samples: &[Vector3<f64>],
-    level: Level<'_>,
-    x: &[f64],
-) -> Result<Pass, FitError> {
-    pass_p_lanes::<M, N, FREE, 4>(model, samples, level, x)
+    offset: usize,
+) -> (Pass, f64) {
+    sums_p_lanes::<M, N, FREE, 4>(model, at, c, samples, offset)
 }
 
 #[inline(always)]
-fn pass_p_lanes<M: SpreadModel, const N: usize, const FREE: bool, const L: usize>(
+fn sums_p_lanes<M: SpreadModel, const N: usize, const FREE: bool, const L: usize>(
     model: &M,
+    at: &M::At,
+    c: f64,
     samples: &[Vector3<f64>],
-    level: Level<'_>,
-    x: &[f64],
-) -> Result<Pass, FitError> {
-    let c = match level {
-        Level::Free => x[N],
-        Level::Fixed(c) => c,
-        Level::Series(_) => unreachable!("pass() sends a series level to pass_series"),
-    };
-    let at = model.at(&x[..N])?;
+    offset: usize,
+) -> (Pass, f64) {
     // L samples at a time, each sum in L lanes (`[f64; L]`: sample i goes to lane i mod L),
     // so that the products and sums of L samples are one packed operation each (SSE2 and
     // wasm's simd128 for two lanes, AVX2 for four); the lanes are added at the end.
@@ -182,7 +207,7 @@ fn pass_p_lanes<M: SpreadModel, const N: usize, const FREE: bool, const L: usize
         for l in 0..L {
             let i = L * k + l;
             if let Some(s) = samples.get(i) {
-                r[l] = model.eval_at(&at, i, s, Some(&mut gi)) - c;
+                r[l] = model.eval_at(at, offset + i, s, Some(&mut gi)) - c;
                 for a in 0..N {
                     g[a][l] = gi[a];
                 }
@@ -235,7 +260,7 @@ fn pass_p_lanes<M: SpreadModel, const N: usize, const FREE: bool, const L: usize
         out.jtj[N][N] = samples.len() as f64;
         out.jtr[N] = -sum_r;
     }
-    finish_pass(out, samples.len(), sum_r)
+    (out, sum_r)
 }
 
 /// A pass with a moving level: the level's columns are `−τ_i^k`; no unrolling (the model's and
@@ -326,6 +351,19 @@ fn finish_pass(mut out: Pass, samples: usize, sum_r: f64) -> Result<Pass, FitErr
 }
 
 impl Pass {
+    /// The sums of two passes over two parts of the samples (not finished: no variance).
+    fn plus(&self, other: &Pass) -> Pass {
+        let mut out = self.clone();
+        for (a, b) in out.jtj.iter_mut().flatten().zip(other.jtj.iter().flatten()) {
+            *a += b;
+        }
+        for (a, b) in out.jtr.iter_mut().zip(&other.jtr) {
+            *a += b;
+        }
+        out.ssr += other.ssr;
+        out
+    }
+
     /// Column scales `d_a = √(JᵀJ)_aa` (1 for an all-zero column).
     fn scales(&self) -> [f64; MAX_PARAMS] {
         let mut d = [1.0; MAX_PARAMS];

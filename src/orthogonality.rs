@@ -886,7 +886,8 @@ fn fit_all(
             fitted.correction_matrix()?,
             Vector3::from(fitted.offsets_nt),
         );
-        Spread::of_iter(samples.iter().map(|s| (inv * (s - o)).norm()))
+        let [after] = SpreadSums::of_items(samples, |s| [(inv * (s - o)).norm()]);
+        after.spread()
     } else {
         let corrected = corrected_magnitudes(&fitted, temperature.as_ref(), samples, dt)?;
         Spread::of_iter(corrected.iter().enumerate().map(|(i, m)| m - moving(i)))
@@ -934,13 +935,7 @@ fn fit_all(
 /// mean |B|, with the variation of each axis.
 fn flat_axes(samples: &[Vector3<f64>], min_variation: f64) -> FlatAxes {
     // One pass (the passes over 10⁶ samples are bound by memory): each axis and |B1|.
-    let mut sums = [SpreadSums::default(); 4];
-    for s in samples {
-        sums[0].push(s.x);
-        sums[1].push(s.y);
-        sums[2].push(s.z);
-        sums[3].push(s.norm());
-    }
+    let sums = SpreadSums::of_items(samples, |s| [s.x, s.y, s.z, s.norm()]);
     let [x, y, z, norm] = sums.map(SpreadSums::mean_and_spread);
     let field = norm.0;
     let variation = [x, y, z].map(|(_, s)| s.std_nt / field.max(f64::MIN_POSITIVE));

@@ -8,9 +8,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::FitError;
 
 /// A scalar per sample whose spread over the samples a fit minimises.
-pub(crate) trait SpreadModel {
-    /// What is precomputed once per parameter vector.
-    type At;
+pub(crate) trait SpreadModel: Sync {
+    /// What is precomputed once per parameter vector (shared by the threads of a pass).
+    type At: Sync;
     /// Whether the solver's passes are unrolled for this model's width (narrow models with
     /// constant widths); wide or variable models say false and take the general pass.
     const UNROLLED: bool = true;
@@ -267,11 +267,16 @@ pub(crate) fn mean_value<M: SpreadModel>(
     samples: &[Vector3<f64>],
 ) -> Result<f64, FitError> {
     let at = model.at(params)?;
-    let sum: f64 = samples
-        .iter()
-        .enumerate()
-        .map(|(i, s)| model.eval_at(&at, i, s, None))
-        .sum();
+    let each = |part: &[Vector3<f64>], offset: usize| -> f64 {
+        part.iter()
+            .enumerate()
+            .map(|(i, s)| model.eval_at(&at, offset + i, s, None))
+            .sum()
+    };
+    let sum = match crate::parallel::in_halves(samples, each) {
+        Some((a, b)) => a + b,
+        None => each(samples, 0),
+    };
     Ok(sum / samples.len().max(1) as f64)
 }
 

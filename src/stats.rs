@@ -125,6 +125,55 @@ impl SpreadSums {
         )
     }
 
+    /// These sums and those of values after them (Chan et al.'s update): what one pass over
+    /// both would give, to rounding.
+    pub(crate) fn then(mut self, mut later: SpreadSums) -> SpreadSums {
+        self.close_block();
+        later.close_block();
+        if later.count == 0 {
+            return self;
+        }
+        if self.count == 0 {
+            return later;
+        }
+        let (na, nb) = (self.count as f64, later.count as f64);
+        let n = na + nb;
+        let delta = later.mean - self.mean;
+        self.mean += delta * nb / n;
+        self.m2 += later.m2 + delta * delta * na * nb / n;
+        self.count += later.count;
+        self.lo = self.lo.min(later.lo);
+        self.hi = self.hi.max(later.hi);
+        self
+    }
+
+    /// The sums of `f` of each item, the two halves of a long run on two threads
+    /// ([`crate::parallel`]).
+    pub(crate) fn of_items<T: Sync, const K: usize>(
+        items: &[T],
+        f: impl Fn(&T) -> [f64; K] + Sync,
+    ) -> [SpreadSums; K] {
+        let each = |part: &[T], _: usize| {
+            let mut sums = [SpreadSums::default(); K];
+            for item in part {
+                for (s, v) in sums.iter_mut().zip(f(item)) {
+                    s.push(v);
+                }
+            }
+            sums
+        };
+        match crate::parallel::in_halves(items, each) {
+            Some((a, b)) => {
+                let mut out = a;
+                for (o, b) in out.iter_mut().zip(b) {
+                    *o = o.then(b);
+                }
+                out
+            }
+            None => each(items, 0),
+        }
+    }
+
     /// [`SpreadSums::mean_and_spread`]'s spread.
     pub(crate) fn spread(self) -> Spread {
         self.mean_and_spread().1
@@ -294,13 +343,25 @@ mod tests {
                     })
                     .collect();
                 let (a, b) = (Spread::of(&v), Spread::of_iter(v.iter().copied()));
+                // and in two halves on two threads, merged
+                crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
+                let [halves] = SpreadSums::of_items(&v, |&x| [x]);
+                crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+                let (mean_h, c) = halves.mean_and_spread();
+                for (what, s) in [("one pass", b), ("two halves", c)] {
+                    assert!(
+                        (a.std_nt - s.std_nt).abs() <= 1e-9 * a.std_nt.max(1e-300),
+                        "n {n} spike {spike}, {what}: {} vs {}",
+                        a.std_nt,
+                        s.std_nt
+                    );
+                    assert_eq!(a.ptp_nt, s.ptp_nt, "n {n} spike {spike}, {what}");
+                }
+                let mean = v.iter().sum::<f64>() / n as f64;
                 assert!(
-                    (a.std_nt - b.std_nt).abs() <= 1e-9 * a.std_nt.max(1e-300),
-                    "n {n} spike {spike}: {} vs {}",
-                    a.std_nt,
-                    b.std_nt
+                    (mean_h - mean).abs() <= 1e-9 * mean.abs(),
+                    "n {n}: mean {mean_h}"
                 );
-                assert_eq!(a.ptp_nt, b.ptp_nt);
             }
         }
         // An infinite value gives the same spread wherever it falls.

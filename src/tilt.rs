@@ -294,6 +294,20 @@ impl AzimuthBins {
         }
     }
 
+    /// These bins and those of the samples after them, as if added in one pass.
+    fn then(&mut self, later: &AzimuthBins) {
+        for (mine, theirs) in self.lo.iter_mut().zip(&later.lo) {
+            if theirs.0 < mine.0 {
+                *mine = *theirs;
+            }
+        }
+        for (mine, theirs) in self.hi.iter_mut().zip(&later.hi) {
+            if theirs.0 > mine.0 {
+                *mine = *theirs;
+            }
+        }
+    }
+
     /// The largest gap: (gap, from, to), degrees.
     fn largest_gap(&self) -> (f64, f64, f64) {
         let extremes: Vec<Vector3<f64>> = self
@@ -327,14 +341,27 @@ struct TurnSurvey {
     gap: (f64, f64, f64),
 }
 
-impl TurnSurvey {
+/// A survey's sums over part of a turn (two halves are merged, see [`crate::parallel`]).
+struct TurnSums {
+    moments: TurnMoments,
+    bins: AzimuthBins,
+    h_sum: f64,
+    h_lo: f64,
+    h_hi: f64,
+    z_lo: f64,
+    z_hi: f64,
+    total_sum: f64,
+    /// Sums of cos a, sin a, cos² a, cos a sin a, sin² a.
+    trig: [f64; 5],
+}
+
+impl TurnSums {
     fn of(samples: &[Vector3<f64>], c: &Matrix3<f64>, offset: &Vector3<f64>) -> Self {
         let mut sums = MomentSums::default();
         let mut bins = AzimuthBins::new();
         let (mut h_sum, mut h_lo, mut h_hi) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
         let (mut z_lo, mut z_hi) = (f64::INFINITY, f64::NEG_INFINITY);
         let mut total_sum = 0.0;
-        // Sums of cos a, sin a, cos² a, cos a sin a, sin² a.
         let (mut sc, mut ss, mut scc, mut scs, mut sss) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for raw in samples {
             sums.add(raw);
@@ -358,6 +385,44 @@ impl TurnSurvey {
             }
             bins.add(v.x, v.y);
         }
+        Self {
+            moments: sums.finish(),
+            bins,
+            h_sum,
+            h_lo,
+            h_hi,
+            z_lo,
+            z_hi,
+            total_sum,
+            trig: [sc, ss, scc, scs, sss],
+        }
+    }
+
+    /// These sums and those of the samples after them: the extremes and bins as one pass
+    /// would find them (on a tie the earlier sample stays), the sums to rounding.
+    fn then(mut self, later: TurnSums) -> Self {
+        self.moments = self.moments.merge(&later.moments);
+        self.bins.then(&later.bins);
+        self.h_sum += later.h_sum;
+        self.h_lo = self.h_lo.min(later.h_lo);
+        self.h_hi = self.h_hi.max(later.h_hi);
+        self.z_lo = self.z_lo.min(later.z_lo);
+        self.z_hi = self.z_hi.max(later.z_hi);
+        self.total_sum += later.total_sum;
+        for (a, b) in self.trig.iter_mut().zip(later.trig) {
+            *a += b;
+        }
+        self
+    }
+}
+
+impl TurnSurvey {
+    fn of(samples: &[Vector3<f64>], c: &Matrix3<f64>, offset: &Vector3<f64>) -> Self {
+        let t = match crate::parallel::in_halves(samples, |half, _| TurnSums::of(half, c, offset)) {
+            Some((first, second)) => first.then(second),
+            None => TurnSums::of(samples, c, offset),
+        };
+        let [sc, ss, scc, scs, sss] = t.trig;
         let n = samples.len().max(1) as f64;
         #[rustfmt::skip]
         let design = Matrix3::new(
@@ -372,13 +437,13 @@ impl TurnSurvey {
             .fold(f64::INFINITY, f64::min);
         let spread = |lo: f64, hi: f64| if samples.is_empty() { 0.0 } else { hi - lo };
         Self {
-            moments: sums.finish(),
-            horizontal_mean_nt: h_sum / n,
-            horizontal_ptp_nt: spread(h_lo, h_hi),
-            total_mean_nt: total_sum / n,
-            bz_ptp_nt: spread(z_lo, z_hi),
+            moments: t.moments,
+            horizontal_mean_nt: t.h_sum / n,
+            horizontal_ptp_nt: spread(t.h_lo, t.h_hi),
+            total_mean_nt: t.total_sum / n,
+            bz_ptp_nt: spread(t.z_lo, t.z_hi),
             information,
-            gap: bins.largest_gap(),
+            gap: t.bins.largest_gap(),
         }
     }
 }

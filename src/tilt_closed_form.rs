@@ -669,4 +669,48 @@ mod tests {
         );
         assert!(LiveTilt::new().estimate(None).is_err());
     }
+
+    /// A long turn's survey is made in two halves on two threads: the same fit as one pass,
+    /// the extremes, the azimuth gap and the warnings exactly, the sums to rounding.
+    #[test]
+    fn the_tilt_fit_in_two_halves_equals_one_pass() {
+        use crate::simulate::{simulate, RunKind, SimulationOptions};
+        use crate::tilt::{fit_tilt, TiltAngles, TiltOptions};
+        let ortho = crate::OrthogonalityModel::angles(0.6, -0.8, -0.1);
+        // 3000 samples of a turn of 300°: the gap is found in both halves' bins
+        let raw = simulate(&SimulationOptions {
+            run: RunKind::LevelTurn,
+            samples: 3000,
+            orthogonality: ortho,
+            tilt: TiltAngles {
+                theta_deg: 0.3,
+                phi_deg: -0.1,
+            },
+            noise_nt: 1.0,
+            seed: 9,
+            ..SimulationOptions::default()
+        })
+        .unwrap();
+        let raw: Vec<_> = raw.into_iter().take(2500).collect();
+        let options = TiltOptions {
+            orthogonality: Some(ortho),
+            ..TiltOptions::default()
+        };
+        let one = fit_tilt(&raw, &options).unwrap();
+        crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
+        let two = fit_tilt(&raw, &options);
+        crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+        let two = two.unwrap();
+        assert!((one.angles.theta_deg - two.angles.theta_deg).abs() < 1e-12);
+        assert!((one.angles.phi_deg - two.angles.phi_deg).abs() < 1e-12);
+        assert!((one.std_err.theta_deg / two.std_err.theta_deg - 1.0).abs() < 1e-9);
+        assert_eq!(one.report.before.ptp_nt, two.report.before.ptp_nt);
+        assert_eq!(one.report.warnings, two.report.warnings);
+        assert_eq!(one.outliers, two.outliers);
+        assert!(
+            one.report.warnings.iter().any(|w| w.contains("gap")),
+            "{:?}",
+            one.report.warnings
+        );
+    }
 }
