@@ -538,7 +538,8 @@ mod tests {
         // And the one-pass sums are JᵀJ and Jᵀr of that Jacobian, in two lanes and in the
         // CPU's own (four with AVX2).
         let jtj = analytic.transpose() * &analytic;
-        let jtr = analytic.transpose() * problem.residuals().unwrap();
+        let r = problem.residuals().unwrap();
+        let jtr = analytic.transpose() * &r;
         // ... also summed in two halves on two threads, as a long pass is.
         for (two, split) in [
             (true, None),
@@ -552,6 +553,20 @@ mod tests {
             crate::lm::FORCE_TWO_LANES.with(|f| f.set(false));
             crate::parallel::SPLIT_FROM.with(|f| f.set(None));
             check_sums(&sums, &jtj, &jtr, what);
+            // Σr² and the variance too (the halves' Σr and Σr² added)
+            let n = r.len() as f64;
+            let ssr = r.norm_squared();
+            let variance = ssr / n - (r.sum() / n).powi(2);
+            assert!(
+                (sums.ssr - ssr).abs() <= 1e-9 * ssr.max(1e-300),
+                "{what}: Σr² {} against {ssr}",
+                sums.ssr
+            );
+            assert!(
+                (sums.variance - variance).abs() <= 1e-9 * (ssr / n).max(1e-300),
+                "{what}: variance {} against {variance}",
+                sums.variance
+            );
         }
     }
 
@@ -684,6 +699,25 @@ mod tests {
             matches!(zero, Err(FitError::ZeroSample { index: 3 })),
             "{zero:?}"
         );
+        // The same when the survey is made in two halves (a long run's) and the fault is in
+        // the second one (samples 9 to 20).
+        crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
+        let mut long = vec![ok; 20];
+        long[14] = Vector3::new(f64::NAN, 0.0, 1.0);
+        let nan = check_values(&long, 1e6);
+        long[14] = Vector3::zeros();
+        let zero = check_samples(&long, "m", 2, 1e6);
+        let fine = check_samples(&[ok; 20], "m", 2, 1e6);
+        crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+        assert!(
+            matches!(nan, Err(FitError::NonFinite { index: 15, .. })),
+            "{nan:?}"
+        );
+        assert!(
+            matches!(zero, Err(FitError::ZeroSample { index: 15 })),
+            "{zero:?}"
+        );
+        assert!(fine.is_ok());
     }
 
     #[test]

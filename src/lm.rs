@@ -117,11 +117,13 @@ fn pass_p<M: SpreadModel, const N: usize, const FREE: bool>(
 ) -> Result<Pass, FitError> {
     let at = model.at(&x[..N])?;
     let c = level_constant::<N>(level, x);
+    // decided here, once, for both halves
+    let lanes = Lanes::of_cpu();
     let (sums, sum_r) = match crate::parallel::in_halves(samples, |half, offset| {
-        sums_p::<M, N, FREE>(model, &at, c, half, offset)
+        sums_p::<M, N, FREE>(model, &at, c, half, offset, lanes)
     }) {
         Some((a, b)) => (a.0.plus(&b.0), a.1 + b.1),
-        None => sums_p::<M, N, FREE>(model, &at, c, samples, 0),
+        None => sums_p::<M, N, FREE>(model, &at, c, samples, 0, lanes),
     };
     finish_pass(sums, samples.len(), sum_r)
 }
@@ -135,21 +137,42 @@ fn level_constant<const N: usize>(level: Level<'_>, x: &[f64]) -> f64 {
     }
 }
 
-/// The sums of one pass over `samples` (sample `offset + i` of the fit is `samples[i]`), in the
-/// CPU's lanes, not yet finished; and `Σ r`.
+/// How many lanes a pass sums in.
+#[derive(Clone, Copy)]
+enum Lanes {
+    Two,
+    /// Four, compiled for AVX2: only made by [`Lanes::of_cpu`] on a CPU that has it.
+    #[cfg(target_arch = "x86_64")]
+    FourAvx2,
+}
+
+impl Lanes {
+    /// The CPU's: four with AVX2, else two.
+    fn of_cpu() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && !two_lanes_forced() {
+            return Lanes::FourAvx2;
+        }
+        Lanes::Two
+    }
+}
+
+/// The sums of one pass over `samples` (sample `offset + i` of the fit is `samples[i]`), in
+/// `lanes`, not yet finished; and `Σ r`.
 fn sums_p<M: SpreadModel, const N: usize, const FREE: bool>(
     model: &M,
     at: &M::At,
     c: f64,
     samples: &[Vector3<f64>],
     offset: usize,
+    lanes: Lanes,
 ) -> (Pass, f64) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && !two_lanes_forced() {
-        // SAFETY: the CPU has AVX2, checked just above.
-        return unsafe { sums_p_avx2::<M, N, FREE>(model, at, c, samples, offset) };
+    match lanes {
+        // SAFETY: `Lanes::FourAvx2` is only made on a CPU with AVX2 (`Lanes::of_cpu`).
+        #[cfg(target_arch = "x86_64")]
+        Lanes::FourAvx2 => unsafe { sums_p_avx2::<M, N, FREE>(model, at, c, samples, offset) },
+        Lanes::Two => sums_p_lanes::<M, N, FREE, 2>(model, at, c, samples, offset),
     }
-    sums_p_lanes::<M, N, FREE, 2>(model, at, c, samples, offset)
 }
 
 #[cfg(test)]
@@ -168,7 +191,7 @@ fn two_lanes_forced() -> bool {
     false
 }
 
-/// [`pass_p_lanes`] in four lanes, compiled for AVX2 (one 256-bit operation per four samples'
+/// [`sums_p_lanes`] in four lanes, compiled for AVX2 (one 256-bit operation per four samples'
 /// products); chosen at run time on a CPU that has it. There is no FMA contraction (Rust
 /// rounds every product and sum), so only the order of the sums differs from two lanes.
 /// (Eight lanes for AVX-512 were measured twice as slow: 288 accumulators spill.)

@@ -20,12 +20,16 @@ pub(crate) fn in_halves<S: Sync, T: Send>(
         let mid = items.len() / 16 * 8;
         let (first, second) = items.split_at(mid);
         return std::thread::scope(|scope| {
-            let other = scope.spawn(|| f(second, mid));
+            // A system that refuses a thread gets the two halves one after the other.
+            let other = std::thread::Builder::new()
+                .name("fluxcal-half".into())
+                .spawn_scoped(scope, || f(second, mid));
             let a = f(first, 0);
-            // a panic in the other half is a bug: it goes on as one
-            let b = other
-                .join()
-                .unwrap_or_else(|p| std::panic::resume_unwind(p));
+            let b = match other {
+                // a panic in the other half is a bug: it goes on as one
+                Ok(h) => h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)),
+                Err(_) => f(second, mid),
+            };
             Some((a, b))
         });
     }

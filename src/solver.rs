@@ -296,3 +296,38 @@ pub(crate) fn diverged(
         },
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A model whose value is the sample's number in the fit: a per-sample model's index.
+    struct SampleNumber;
+
+    impl SpreadModel for SampleNumber {
+        type At = ();
+        fn n_params(&self) -> usize {
+            0
+        }
+        fn at(&self, _: &[f64]) -> Result<(), FitError> {
+            Ok(())
+        }
+        fn eval(&self, _: &(), _: &Vector3<f64>, _: Option<&mut [f64]>) -> f64 {
+            f64::NAN
+        }
+        fn eval_at(&self, _: &(), index: usize, _: &Vector3<f64>, _: Option<&mut [f64]>) -> f64 {
+            index as f64
+        }
+    }
+
+    /// In two halves (a long run's), each sample keeps its number in the fit.
+    #[test]
+    fn the_mean_value_of_two_halves_numbers_the_samples_as_one_pass() {
+        let samples = vec![Vector3::new(1.0, 2.0, 3.0); 21];
+        let one = mean_value(&SampleNumber, &[], &samples).unwrap();
+        crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
+        let two = mean_value(&SampleNumber, &[], &samples).unwrap();
+        crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+        assert_eq!((one, two), (10.0, 10.0));
+    }
+}

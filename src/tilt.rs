@@ -110,6 +110,43 @@ impl SpreadModel for VerticalModel {
 mod tests {
     use super::*;
 
+    /// The survey of a long turn is made in two halves: its extremes and azimuth gap are one
+    /// pass's exactly, its sums to rounding. The extremes of |H| and Bz all lie in the second
+    /// half (samples 1000 on), so that a merge that kept the first half's would be seen.
+    #[test]
+    fn the_turn_survey_in_two_halves_equals_one_pass() {
+        let samples: Vec<Vector3<f64>> = (0..2000)
+            .map(|i| {
+                let f = f64::from(i);
+                let a = (0.15 * f).to_radians(); // 300° of the turn: a gap of 60°
+                let swing = if i >= 1000 { (f / 7.0).sin() } else { 0.0 };
+                let h = 20_000.0 + 3000.0 * swing;
+                Vector3::new(h * a.cos(), h * a.sin(), 40_000.0 + 3000.0 * swing)
+            })
+            .collect();
+        let c = OrthogonalityModel::angles(0.6, -0.8, -0.1)
+            .correction_matrix()
+            .unwrap();
+        let o = Vector3::new(-30.0, 20.0, 10.0);
+        let one = TurnSurvey::of(&samples, &c, &o);
+        crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
+        let two = TurnSurvey::of(&samples, &c, &o);
+        crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+        assert_eq!(one.horizontal_ptp_nt, two.horizontal_ptp_nt);
+        assert_eq!(one.bz_ptp_nt, two.bz_ptp_nt);
+        assert_eq!(one.gap, two.gap);
+        assert!(one.gap.0 > 59.0 && one.gap.0 < 61.0, "{:?}", one.gap);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(1.0);
+        assert!(close(one.horizontal_mean_nt, two.horizontal_mean_nt));
+        assert!(close(one.total_mean_nt, two.total_mean_nt));
+        assert!(close(one.information, two.information));
+        assert_eq!(one.moments.n, two.moments.n);
+        assert!((one.moments.mean - two.moments.mean).norm() <= 1e-9);
+        assert!(
+            (one.moments.scatter - two.moments.scatter).norm() <= 1e-9 * one.moments.scatter.norm()
+        );
+    }
+
     #[test]
     fn paper_worked_example_of_eq_1() {
         // The paper: B0 = (20000, 26000, 35000) nT gives (19816, 26000, 35104) for θ = 0.3°,

@@ -132,7 +132,6 @@ impl TurnMoments {
     }
 
     /// The moments of both sets of samples together (Chan et al.'s pairwise update).
-    #[cfg_attr(not(test), allow(dead_code))]
     pub(crate) fn merge(&self, other: &Self) -> Self {
         if other.n == 0 {
             return *self;
@@ -677,7 +676,8 @@ mod tests {
         use crate::simulate::{simulate, RunKind, SimulationOptions};
         use crate::tilt::{fit_tilt, TiltAngles, TiltOptions};
         let ortho = crate::OrthogonalityModel::angles(0.6, -0.8, -0.1);
-        // 3000 samples of a turn of 300°: the gap is found in both halves' bins
+        // 2500 of the 3000 samples of a whole turn: 300° of it, the gap of 60° found from both
+        // halves' bins
         let raw = simulate(&SimulationOptions {
             run: RunKind::LevelTurn,
             samples: 3000,

@@ -206,16 +206,17 @@ impl Table {
         self.x_nt.len()
     }
 
-    /// Whether no samples were read (never true for a table `parse_table` returned).
+    /// Whether no samples were read (never true for a table `parse_table` returned, until its
+    /// vectors are taken out, see [`take_vectors`](Self::take_vectors)).
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.x_nt.is_empty()
     }
 
     /// The samples as vectors, nT, taken out of the table: the three columns are left empty
-    /// and their memory freed, so that a million samples are held once, as the fits take
-    /// them (24 MB, not 48). The table's other columns (lines, times, …) stay; its
-    /// [`len`](Self::len) is 0 after.
+    /// and their memory freed once the vectors are made, so that the fits that follow do not
+    /// run beside a second copy of the samples (24 MB at 10⁶). The table's other columns
+    /// (lines, times, …) stay; its [`len`](Self::len) is 0 after.
     #[must_use]
     pub fn take_vectors(&mut self) -> Vec<nalgebra::Vector3<f64>> {
         let v = self.vectors();
