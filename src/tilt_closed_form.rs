@@ -633,24 +633,33 @@ mod tests {
         );
     }
 
-    #[test]
-    fn the_live_tilt_is_the_tilt_fit_of_the_same_turn() {
+    /// A simulated level turn of `samples` through `ortho`'s axes, θ 0.3°, φ −0.1°, 1 nT noise.
+    fn simulated_turn(
+        ortho: crate::OrthogonalityModel,
+        samples: usize,
+        seed: u64,
+    ) -> Vec<Vector3<f64>> {
         use crate::simulate::{simulate, RunKind, SimulationOptions};
-        use crate::tilt::{fit_tilt, TiltAngles, TiltOptions};
-        let ortho = crate::OrthogonalityModel::angles(0.6, -0.8, -0.1);
-        let raw = simulate(&SimulationOptions {
+        simulate(&SimulationOptions {
             run: RunKind::LevelTurn,
-            samples: 360,
+            samples,
             orthogonality: ortho,
-            tilt: TiltAngles {
+            tilt: crate::tilt::TiltAngles {
                 theta_deg: 0.3,
                 phi_deg: -0.1,
             },
             noise_nt: 1.0,
-            seed: 5,
+            seed,
             ..SimulationOptions::default()
         })
-        .unwrap();
+        .unwrap()
+    }
+
+    #[test]
+    fn the_live_tilt_is_the_tilt_fit_of_the_same_turn() {
+        use crate::tilt::{fit_tilt, TiltOptions};
+        let ortho = crate::OrthogonalityModel::angles(0.6, -0.8, -0.1);
+        let raw = simulated_turn(ortho, 360, 5);
         let mut live = LiveTilt::new();
         for v in &raw {
             live.push(v.x, v.y, v.z);
@@ -673,25 +682,12 @@ mod tests {
     /// the extremes, the azimuth gap and the warnings exactly, the sums to rounding.
     #[test]
     fn the_tilt_fit_in_two_halves_equals_one_pass() {
-        use crate::simulate::{simulate, RunKind, SimulationOptions};
-        use crate::tilt::{fit_tilt, TiltAngles, TiltOptions};
+        use crate::tilt::{fit_tilt, TiltOptions};
         let ortho = crate::OrthogonalityModel::angles(0.6, -0.8, -0.1);
         // 2500 of the 3000 samples of a whole turn: 300° of it, the gap of 60° found from both
         // halves' bins
-        let raw = simulate(&SimulationOptions {
-            run: RunKind::LevelTurn,
-            samples: 3000,
-            orthogonality: ortho,
-            tilt: TiltAngles {
-                theta_deg: 0.3,
-                phi_deg: -0.1,
-            },
-            noise_nt: 1.0,
-            seed: 9,
-            ..SimulationOptions::default()
-        })
-        .unwrap();
-        let raw: Vec<_> = raw.into_iter().take(2500).collect();
+        let mut raw = simulated_turn(ortho, 3000, 9);
+        raw.truncate(2500);
         let options = TiltOptions {
             orthogonality: Some(ortho),
             ..TiltOptions::default()

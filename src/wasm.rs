@@ -187,12 +187,8 @@ fn shell_keys(value: &JsValue, what: &str) -> Result<ShellKeys, JsValue> {
     let copy = Object::assign(&Object::new(), value.unchecked_ref());
     let get = |k: &str| Reflect::get(&copy, &k.into()).unwrap_or(JsValue::UNDEFINED);
     let series = get("series").as_bool().unwrap_or(true);
-    let rejected = get("rejectedLines");
-    let rejected_lines: Vec<RejectedLine> = if rejected.is_undefined() || rejected.is_null() {
-        Vec::new()
-    } else {
-        serde_wasm_bindgen::from_value(rejected).map_err(|e| option_error(what, e))?
-    };
+    let rejected_lines: Vec<RejectedLine> =
+        optional_field(&copy, "rejectedLines", what)?.unwrap_or_default();
     for k in ["series", "rejectedLines"] {
         let _ = Reflect::delete_property(&copy, &k.into());
     }
@@ -581,19 +577,39 @@ impl StepData {
     }
 }
 
+/// `obj[key]` read by serde, or `None` when it is `undefined` or `null`; a bad value is
+/// refused with `what` and serde's message.
+fn optional_field<T: for<'de> Deserialize<'de>>(
+    obj: &JsValue,
+    key: &str,
+    what: &str,
+) -> Result<Option<T>, JsValue> {
+    optional_value(
+        Reflect::get(obj, &key.into()).unwrap_or(JsValue::UNDEFINED),
+        what,
+    )
+}
+
+fn optional_value<T: for<'de> Deserialize<'de>>(
+    v: JsValue,
+    what: &str,
+) -> Result<Option<T>, JsValue> {
+    if v.is_undefined() || v.is_null() {
+        return Ok(None);
+    }
+    serde_wasm_bindgen::from_value(v)
+        .map(Some)
+        .map_err(|e| option_error(what, e))
+}
+
 /// An optional per-sample column of a JS object: a `Float64Array` (copied in bulk) or an
 /// array of numbers; `undefined` and `null` are none.
 fn f64_field(obj: &JsValue, key: &str, what: &str) -> Result<Option<Vec<f64>>, JsValue> {
     let v = Reflect::get(obj, &key.into()).unwrap_or(JsValue::UNDEFINED);
-    if v.is_undefined() || v.is_null() {
-        return Ok(None);
-    }
     if let Some(a) = v.dyn_ref::<Float64Array>() {
         return Ok(Some(a.to_vec()));
     }
-    serde_wasm_bindgen::from_value(v)
-        .map(Some)
-        .map_err(|e| option_error(&format!("{what} {key}"), e))
+    optional_value(v, &format!("{what} {key}"))
 }
 
 /// One step's samples as JS passes them in columns: `{ x, y, z, rejectedLines?, lines?,
@@ -603,24 +619,11 @@ fn step_from_columns(v: &JsValue, what: &str) -> Result<StepData, JsValue> {
         f64_field(v, key, what)?.ok_or_else(|| option_error(what, format!("missing field `{key}`")))
     };
     let (x, y, z) = (column("x")?, column("y")?, column("z")?);
-    let get = |key: &str| Reflect::get(v, &key.into()).unwrap_or(JsValue::UNDEFINED);
-    let rejected = get("rejectedLines");
-    let rejected_lines = if rejected.is_undefined() || rejected.is_null() {
-        Vec::new()
-    } else {
-        serde_wasm_bindgen::from_value(rejected).map_err(|e| option_error(what, e))?
-    };
-    let units = get("unitsSource");
-    let units_source = if units.is_undefined() || units.is_null() {
-        None
-    } else {
-        Some(serde_wasm_bindgen::from_value(units).map_err(|e| option_error(what, e))?)
-    };
     Ok(StepData {
         samples: samples(&x, &y, &z)?,
-        rejected_lines,
+        rejected_lines: optional_field(v, "rejectedLines", what)?.unwrap_or_default(),
         lines: f64_field(v, "lines", what)?.map(|l| l.iter().map(|&v| v as usize).collect()),
-        units_source,
+        units_source: optional_field(v, "unitsSource", what)?,
         time_s: f64_field(v, "timeS", what)?,
         temperature_c: f64_field(v, "temperatureC", what)?,
         heading_deg: f64_field(v, "headingDeg", what)?,
@@ -958,7 +961,12 @@ fn document_from_js(doc: JsValue) -> Result<CalibrationDocument, JsValue> {
 /// Columns of different lengths.
 #[wasm_bindgen(js_name = directions, unchecked_return_type = "{ azimuthDeg: Float64Array; elevationDeg: Float64Array }")]
 pub fn directions(x: &[f64], y: &[f64], z: &[f64]) -> Result<Object, JsValue> {
-    let (azimuth, elevation) = crate::directions_deg(&samples(x, y, z)?);
+    directions_object(&samples(x, y, z)?)
+}
+
+/// `{ azimuthDeg, elevationDeg }` of each sample.
+fn directions_object(samples: &[Vector3<f64>]) -> Result<Object, JsValue> {
+    let (azimuth, elevation) = crate::directions_deg(samples);
     let obj = Object::new();
     set(&obj, "azimuthDeg", &f64_array(&azimuth))?;
     set(&obj, "elevationDeg", &f64_array(&elevation))?;

@@ -17,8 +17,8 @@ use js_sys::{Object, Reflect};
 use wasm_bindgen::prelude::*;
 
 use super::{
-    apply_to, f64_array, js_error, option_error, samples, set, step_from_columns, table_error,
-    table_meta, to_js, StepData,
+    apply_to, directions_object, f64_array, js_error, option_error, set, step_from_columns,
+    table_error, table_meta, to_js, StepData,
 };
 use crate::table::Table;
 
@@ -66,20 +66,19 @@ impl SampleStoreJs {
     }
 
     /// A parsed table's samples in a store, and what `parseTable` says of the table besides
-    /// its columns. The three columns are turned into vectors and then dropped.
-    pub(crate) fn from_table(table: Table) -> Result<(Self, Object), JsValue> {
+    /// its columns. The three columns are turned into vectors and then freed.
+    pub(crate) fn from_table(mut table: Table) -> Result<(Self, Object), JsValue> {
         let meta = table_meta(&table)?;
-        let samples = samples(&table.x_nt, &table.y_nt, &table.z_nt)?;
+        let samples = table.take_vectors();
         let Table {
             lines,
-            rejected_lines,
+            mut rejected_lines,
             units_source,
             time_s,
             temperature_c,
             heading_deg,
             ..
         } = table;
-        let mut rejected_lines = rejected_lines;
         rejected_lines.truncate(MAX_REJECTED_LINES_KEPT);
         let store = Self::keep(StepData {
             samples,
@@ -234,11 +233,7 @@ impl SampleStoreJs {
         unchecked_return_type = "{ azimuthDeg: Float64Array; elevationDeg: Float64Array }"
     )]
     pub fn directions(&self) -> Result<Object, JsValue> {
-        let (azimuth, elevation) = crate::directions_deg(&self.data()?.samples);
-        let obj = Object::new();
-        set(&obj, "azimuthDeg", &f64_array(&azimuth))?;
-        set(&obj, "elevationDeg", &f64_array(&elevation))?;
-        Ok(obj)
+        directions_object(&self.data()?.samples)
     }
 
     /// `applyCalibration` of a document to these samples, at their temperatures when the
