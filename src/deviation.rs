@@ -24,7 +24,7 @@
 //! the coefficients in degrees. `A` also holds any constant offset between the references'
 //! zero and the direction the measured headings count from.
 
-use nalgebra::{SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::document::{OrthogonalitySection, TiltSection};
@@ -434,18 +434,73 @@ pub fn heading_error(
     corrected: &[Vector3<f64>],
     options: &DeviationOptions,
 ) -> Result<HeadingError, FitError> {
+    let levels = TurnLevels::of(corrected, &Matrix3::identity(), &Vector3::zeros(), None);
+    heading_error_of_levels(orthogonality, tilt, &levels, options)
+}
+
+/// What [`heading_error`] needs of the corrected turn: its mean horizontal and vertical field
+/// and the sample standard deviation of the horizontal magnitude, nT.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TurnLevels {
+    count: usize,
+    horizontal_nt: f64,
+    vertical_nt: f64,
+    horizontal_std_nt: f64,
+}
+
+impl TurnLevels {
+    /// The levels of raw samples after the correction `B = C·(s − o)`, leaving out those
+    /// `left_out` marks: one pass (two halves on a long turn), no copy of the samples.
+    pub(crate) fn of(
+        raw: &[Vector3<f64>],
+        c: &Matrix3<f64>,
+        o: &Vector3<f64>,
+        left_out: Option<&[bool]>,
+    ) -> Self {
+        let [h, v] = crate::stats::SpreadSums::of_items_where(
+            raw,
+            |i| left_out.is_none_or(|m| !m[i]),
+            |s| {
+                let b = c * (s - o);
+                // |B| of nT-sized readings neither overflows nor underflows: no hypot
+                [(b.x * b.x + b.y * b.y).sqrt(), b.z]
+            },
+        );
+        let (count, horizontal_nt, m2) = h.count_mean_m2();
+        let (_, vertical_nt, _) = v.count_mean_m2();
+        Self {
+            count,
+            horizontal_nt,
+            vertical_nt,
+            horizontal_std_nt: (m2 / (count as f64 - 1.0)).sqrt(),
+        }
+    }
+
+    /// The mean horizontal field, nT.
+    pub(crate) fn horizontal_nt(&self) -> f64 {
+        self.horizontal_nt
+    }
+}
+
+/// [`heading_error`] of the levels of the corrected turn.
+pub(crate) fn heading_error_of_levels(
+    orthogonality: &OrthogonalitySection,
+    tilt: &TiltSection,
+    levels: &TurnLevels,
+    options: &DeviationOptions,
+) -> Result<HeadingError, FitError> {
     options.check()?;
-    if corrected.len() < 2 {
+    if levels.count < 2 {
         return Err(FitError::BadOption(format!(
             "the heading error needs at least 2 corrected samples, got {}",
-            corrected.len()
+            levels.count
         )));
     }
-    let n = corrected.len() as f64;
-    let horizontal: Vec<f64> = corrected.iter().map(|b| b.x.hypot(b.y)).collect();
-    let h = horizontal.iter().sum::<f64>() / n;
-    let v = corrected.iter().map(|b| b.z).sum::<f64>() / n;
-    let spread = (horizontal.iter().map(|x| (x - h).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let (h, v, spread) = (
+        levels.horizontal_nt,
+        levels.vertical_nt,
+        levels.horizontal_std_nt,
+    );
     let model = orthogonality.model();
     let angles = tilt.angles();
     let p0 = params_of(&model, &angles);

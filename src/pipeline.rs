@@ -1,10 +1,12 @@
 //! The one pipeline every shell calls: raw samples → orthogonality fit → its model applied to
 //! the turn → tilt fit → the calibration document. Either step may be given alone.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::deviation::{deviation_card_of_turn, heading_error, DeviationOptions};
+use crate::deviation::{
+    deviation_card_of_turn, heading_error_of_levels, DeviationOptions, TurnLevels,
+};
 use crate::document::{CalibrationDocument, OrthogonalitySection, SiteCheck, TiltSection};
 use crate::error::FitError;
 use crate::geomag::{decimal_year, field_at, ModelField, Site};
@@ -70,12 +72,11 @@ impl<'a> StepInput<'a> {
 
 /// The median |B| of raw samples, nT (as read).
 fn median_magnitude(samples: &[Vector3<f64>]) -> f64 {
-    let mut m: Vec<f64> = samples.iter().map(|s| s.norm()).collect();
-    if m.is_empty() {
+    if samples.is_empty() {
         return f64::NAN;
     }
-    let mid = m.len() / 2;
-    *m.select_nth_unstable_by(mid, f64::total_cmp).1
+    let m: Vec<f64> = samples.iter().map(|s| s.norm()).collect();
+    crate::robust::median_of(&m)
 }
 
 /// What [`calibrate`] is given: samples for the orthogonality step, the tilt step, or both.
@@ -345,18 +346,43 @@ fn compass(
 ) -> Result<Vec<String>, FitError> {
     options.check()?;
     let mut warnings = Vec::new();
-    let left_out: std::collections::BTreeSet<usize> =
-        fit.outliers.iter().map(|o| o.sample - 1).collect();
-    let kept = |i: &usize| !left_out.contains(i);
-    let corrected: Vec<Vector3<f64>> = document
-        .apply_at(step.samples, step.temperature_c)?
-        .into_iter()
-        .enumerate()
-        .filter(|(i, _)| kept(i))
-        .map(|(_, b)| b)
-        .collect();
+    let left_out: Option<Vec<bool>> = (!fit.outliers.is_empty()).then(|| {
+        let mut m = vec![false; step.samples.len()];
+        for o in &fit.outliers {
+            m[o.sample - 1] = true;
+        }
+        m
+    });
+    let kept = |i: usize| left_out.as_ref().is_none_or(|m| !m[i]);
+    let thermal = step.temperature_c.is_some()
+        && document
+            .orthogonality
+            .as_ref()
+            .is_some_and(|o| o.temperature.is_some());
+    // The corrected turn is only made when the deviation card or temperature terms need it;
+    // otherwise its levels come from the raw samples in one pass.
+    let corrected: Option<Vec<Vector3<f64>>> = if thermal || step.heading_deg.is_some() {
+        Some(
+            document
+                .apply_at(step.samples, step.temperature_c)?
+                .into_iter()
+                .enumerate()
+                .filter(|&(i, _)| kept(i))
+                .map(|(_, b)| b)
+                .collect(),
+        )
+    } else {
+        None
+    };
     if let (Some(o), Some(t)) = (&document.orthogonality, &document.tilt) {
-        match heading_error(o, t, &corrected, options) {
+        let levels = match &corrected {
+            Some(b) => TurnLevels::of(b, &Matrix3::identity(), &Vector3::zeros(), None),
+            None => {
+                let (c, offsets) = document.combined_correction()?;
+                TurnLevels::of(step.samples, &c, &offsets, left_out.as_deref())
+            }
+        };
+        match heading_error_of_levels(o, t, &levels, options) {
             Ok(h) => document.heading_error = Some(h),
             Err(e) => warnings.push(format!("no heading error: {e}")),
         }
@@ -375,9 +401,10 @@ fn compass(
     let headings: Vec<f64> = headings
         .iter()
         .enumerate()
-        .filter(|(i, _)| kept(i))
+        .filter(|&(i, _)| kept(i))
         .map(|(_, h)| *h)
         .collect();
+    let corrected = corrected.unwrap_or_default();
     match deviation_card_of_turn(&corrected, &headings, options) {
         Ok(card) => document.deviation = Some(card),
         Err(reason) => warnings.push(format!("no deviation card: {reason}")),
@@ -424,15 +451,7 @@ fn mean_horizontal(
     document: &CalibrationDocument,
 ) -> Result<f64, FitError> {
     let (c, o) = document.combined_correction()?;
-    let n = samples.len().max(1) as f64;
-    Ok(samples
-        .iter()
-        .map(|s| {
-            let b = c * (s - o);
-            b.x.hypot(b.y)
-        })
-        .sum::<f64>()
-        / n)
+    Ok(TurnLevels::of(samples, &c, &o, None).horizontal_nt())
 }
 
 /// The measured field against the model at the site: the inclination from the tilt step

@@ -3,7 +3,10 @@
 //!
 //! Round 0 screens the raw scalar (|B| or Bz) about its median: a sample further than
 //! [`RobustOptions::screen_sigmas`] robust spreads (1.4826 × the median absolute deviation)
-//! is left out of the first fit (a zeroed sample has |B| = 0). Every later round fits the
+//! is left out of the first fit (a zeroed sample has |B| = 0). On long runs that median and
+//! spread are those of a sample of [`SELECTION_SAMPLE`] values spread over the run (within
+//! about 1 % of the whole run's: the screen is loose, and only decides where the first fit
+//! starts, as every later round judges every sample afresh). Every later round fits the
 //! kept samples, computes every sample's residual, and leaves out those beyond
 //! [`RobustOptions::threshold_sigmas`] robust spreads of the kept residuals, until the set
 //! stops changing. On clean Gaussian data nothing is left out (at 5σ, fewer than one sample in
@@ -87,6 +90,142 @@ pub(crate) struct Trimmed<F> {
     pub warnings: Vec<String>,
 }
 
+/// From this many values on, a median is found by [`select_sampled`]; below it, by one
+/// `select_nth_unstable` over a copy.
+const SAMPLED_SELECTION_MIN: usize = 16_384;
+/// How many values [`select_sampled`]'s sample holds.
+const SELECTION_SAMPLE: usize = 8_192;
+/// How far, in ranks of the sorted sample, the bounds lie on either side of the median's rank:
+/// about six standard deviations of that rank (√m / 2 = 45 for m = 8192), so that the median
+/// falls outside them about once in 10⁹ draws, and the values between them are ~3 % of all.
+const SELECTION_MARGIN: usize = 272;
+
+/// The values a median is taken of: `values[i]` mapped, for every `i` not left out, when
+/// `values[i]` is finite.
+struct Values<'a, M> {
+    values: &'a [f64],
+    left_out: Option<&'a [bool]>,
+    map: M,
+}
+
+impl<M: Fn(f64) -> f64 + Sync> Values<'_, M> {
+    fn at(&self, i: usize) -> Option<f64> {
+        let x = self.values[i];
+        if !x.is_finite() || self.left_out.is_some_and(|o| o[i]) {
+            return None;
+        }
+        Some((self.map)(x))
+    }
+
+    fn all(&self) -> Vec<f64> {
+        (0..self.values.len()).filter_map(|i| self.at(i)).collect()
+    }
+
+    /// The median of the values; 0 for none.
+    fn median(&self) -> f64 {
+        if self.values.len() >= SAMPLED_SELECTION_MIN {
+            if let Some(m) = self.select_sampled() {
+                return m;
+            }
+        }
+        median(&mut self.all())
+    }
+
+    /// The median by one pass instead of a selection over all values: the median and the
+    /// mean of the two middle values, exactly as `select_nth_unstable` gives them. A sample
+    /// of [`SELECTION_SAMPLE`] values, spread over the whole run, is sorted; two of its
+    /// quantiles bound the median's rank; one pass (two threads on long runs) counts the
+    /// values below the lower bound and keeps those between the bounds, and the median is
+    /// selected among those. `None` when the median is not between the bounds (the caller
+    /// selects over all values).
+    fn select_sampled(&self) -> Option<f64> {
+        let n = self.values.len();
+        let mut sample: Vec<f64> = sample_indices(n).filter_map(|i| self.at(i)).collect();
+        if sample.is_empty() {
+            return None;
+        }
+        sample.sort_unstable_by(f64::total_cmp);
+        let m = sample.len();
+        let (lo, hi) = rank_bounds(&sample);
+        // (values below lo, values counted, values in [lo, hi]), over the items of a half
+        let pass = |half: &[f64], offset: usize| {
+            // Copies, so that the bounds stay in registers while `inside` grows.
+            let (lo, hi, map) = (lo, hi, &self.map);
+            let (mut below, mut count) = (0usize, 0usize);
+            // Written at every value and kept by counting (no branch on the comparison, which a
+            // CPU cannot predict for values about the median).
+            let mut inside = vec![0.0; half.len() * 4 * SELECTION_MARGIN / m.max(1) + 16];
+            let mut kept = 0;
+            let left_out = self.left_out.map(|o| &o[offset..offset + half.len()]);
+            for (i, &x) in half.iter().enumerate() {
+                if !x.is_finite() || left_out.is_some_and(|o| o[i]) {
+                    continue;
+                }
+                let y = map(x);
+                count += 1;
+                below += usize::from(y < lo);
+                if kept == inside.len() {
+                    inside.resize(2 * kept, 0.0);
+                }
+                inside[kept] = y;
+                kept += usize::from((y >= lo) & (y <= hi));
+            }
+            inside.truncate(kept);
+            (below, count, inside)
+        };
+        let (below, count, mut inside) = match crate::parallel::in_halves(self.values, pass) {
+            Some(((b1, c1, mut i1), (b2, c2, i2))) => {
+                i1.extend(i2);
+                (b1 + b2, c1 + c2, i1)
+            }
+            None => pass(self.values, 0),
+        };
+        middle_of(count, below, &mut inside)
+    }
+}
+
+/// The median of `count` values of which `below` lie below `inside` (the rest above): the
+/// middle value, or the mean of the two middle ones for an even count; `None` when they are
+/// not in `inside`.
+fn middle_of(count: usize, below: usize, inside: &mut [f64]) -> Option<f64> {
+    // 0-based ranks of the middle values among the values counted.
+    let upper = count / 2;
+    let lower = if count % 2 == 1 {
+        upper
+    } else {
+        upper.checked_sub(1)?
+    };
+    if lower < below || upper >= below + inside.len() {
+        return None;
+    }
+    let k = upper - below;
+    let (left, m, _) = inside.select_nth_unstable_by(k, f64::total_cmp);
+    let m = *m;
+    Some(if lower == upper {
+        m
+    } else {
+        // rank `lower` is the largest of the values left of rank `upper` (k ≥ 1 here)
+        0.5 * (m + left.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+    })
+}
+
+/// The bounds of a sorted sample's median rank, [`SELECTION_MARGIN`] ranks either side.
+fn rank_bounds(sorted: &[f64]) -> (f64, f64) {
+    let m = sorted.len();
+    (
+        sorted[(m / 2).saturating_sub(SELECTION_MARGIN)],
+        sorted[(m / 2 + SELECTION_MARGIN).min(m - 1)],
+    )
+}
+
+/// The indices of the sample of [`Values::select_sampled`] and of round 0's screen among `n`:
+/// [`SELECTION_SAMPLE`] of a low-discrepancy sequence (the golden ratio's Weyl sequence),
+/// spread over the run however its values are ordered, and the same from run to run.
+fn sample_indices(n: usize) -> impl Iterator<Item = usize> {
+    const GOLDEN: f64 = 0.618_033_988_749_894_9;
+    (0..SELECTION_SAMPLE).map(move |j| ((j as f64 * GOLDEN).fract() * n as f64) as usize)
+}
+
 /// The median of `v` (reordered in place); 0 for none.
 fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
@@ -103,22 +242,45 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-/// The median and the robust spread (1.4826 × MAD, the σ of Gaussian data) of `values`.
-pub(crate) fn median_and_spread(values: &[f64], min_spread: f64) -> (f64, f64) {
-    median_and_spread_of(values.to_vec(), min_spread)
+/// The median of the finite `values` (the mean of the two middle ones for an even count); 0
+/// for none.
+pub(crate) fn median_of(values: &[f64]) -> f64 {
+    Values {
+        values,
+        left_out: None,
+        map: |x: f64| x,
+    }
+    .median()
 }
 
-/// [`median_and_spread`] of values the caller no longer needs (reordered and overwritten: no
-/// copy of 10⁶ values).
-fn median_and_spread_of(mut v: Vec<f64>, min_spread: f64) -> (f64, f64) {
-    v.retain(|x| x.is_finite());
-    let med = median(&mut v);
-    for x in &mut v {
-        *x = (*x - med).abs();
-    }
+/// The median and the robust spread (1.4826 × MAD, the σ of Gaussian data) of the finite
+/// `values`, except those `left_out` marks; no copy of the values is made on long runs.
+fn median_and_spread_where(
+    values: &[f64],
+    left_out: Option<&[bool]>,
+    min_spread: f64,
+) -> (f64, f64) {
     /// The MAD of Gaussian data times this is its σ.
     const MAD_TO_SIGMA: f64 = 1.482_602_218_505_602;
-    (med, (MAD_TO_SIGMA * median(&mut v)).max(min_spread))
+    let med = Values {
+        values,
+        left_out,
+        map: |x: f64| x,
+    }
+    .median();
+    let mad = Values {
+        values,
+        left_out,
+        map: move |x: f64| (x - med).abs(),
+    }
+    .median();
+    (med, (MAD_TO_SIGMA * mad).max(min_spread))
+}
+
+/// The median and the robust spread (1.4826 × MAD, the σ of Gaussian data) of the finite
+/// `values`.
+pub(crate) fn median_and_spread(values: &[f64], min_spread: f64) -> (f64, f64) {
+    median_and_spread_where(values, None, min_spread)
 }
 
 /// Fit with outliers left out. `screen` is the raw scalar of round 0; `fit` fits the samples
@@ -133,9 +295,13 @@ pub(crate) fn trimmed_fit<F>(
     options.check()?;
     let n = samples.len();
     let max_out = (options.max_outlier_share * n as f64).floor() as usize;
-    let (med, spread) =
-        median_and_spread_of(samples.iter().map(&screen).collect(), options.min_spread_nt);
-    // The screen's values again (cheaper than keeping a copy of them in order).
+    // Round 0's median and spread: of every value on a short run, of a sample on a long one.
+    let screened: Vec<f64> = if n >= SAMPLED_SELECTION_MIN {
+        sample_indices(n).map(|i| screen(&samples[i])).collect()
+    } else {
+        samples.iter().map(&screen).collect()
+    };
+    let (med, spread) = median_and_spread(&screened, options.min_spread_nt);
     let mut out: Vec<bool> = samples
         .iter()
         .map(|s| {
@@ -158,14 +324,8 @@ pub(crate) fn trimmed_fit<F>(
     let mut rounds = 0;
     loop {
         residuals = residuals_of(&current)?;
-        let kept_r: Vec<f64> = residuals
-            .iter()
-            .zip(&out)
-            .filter(|(_, &o)| !o)
-            .map(|(r, _)| *r)
-            .collect();
         // The fit levels the kept residuals at zero: their spread about zero is the scale.
-        let (_, s) = median_and_spread_of(kept_r, options.min_spread_nt);
+        let (_, s) = median_and_spread_where(&residuals, Some(&out), options.min_spread_nt);
         spread_nt = s;
         let next: Vec<bool> = residuals
             .iter()
@@ -265,11 +425,33 @@ mod tests {
         }
     }
 
+    /// The median and spread by sorting the finite values `left_out` does not mark.
+    fn sorted_median_and_spread(v: &[f64], left_out: Option<&[bool]>) -> (f64, f64) {
+        let kept: Vec<f64> = (0..v.len())
+            .filter(|&i| v[i].is_finite() && !left_out.is_some_and(|o| o[i]))
+            .map(|i| v[i])
+            .collect();
+        let m = if kept.is_empty() {
+            0.0
+        } else {
+            sorted_median(&kept)
+        };
+        let dev: Vec<f64> = kept.iter().map(|x| (x - m).abs()).collect();
+        let mad = if dev.is_empty() {
+            0.0
+        } else {
+            sorted_median(&dev)
+        };
+        (m, mad * 1.482_602_218_505_602)
+    }
+
     #[test]
-    fn the_histogram_selection_equals_a_sort() {
+    fn the_sampled_selection_equals_a_sort() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        for n in [1, 2, 3, 4095, 4096, 4097, 5000, 20_001, 100_000] {
+        for n in [
+            1, 2, 3, 4095, 4096, 4097, 5000, 16_383, 16_384, 20_001, 100_000,
+        ] {
             for shape in 0..4 {
                 let v: Vec<f64> = (0..n)
                     .map(|i| match shape {
@@ -291,6 +473,63 @@ mod tests {
                 assert_eq!(s, mad, "spread, n {n}, shape {shape}");
             }
         }
+        // Values left out, every third and a run of them, and non-finite ones, at lengths
+        // that take the sampled path, in one pass and in two halves.
+        for split in [None, Some(1000)] {
+            crate::parallel::SPLIT_FROM.with(|c| c.set(split));
+            for n in [16_384, 50_001, 50_002] {
+                let v: Vec<f64> = (0..n)
+                    .map(|i| match i % 101 {
+                        0 => f64::NAN,
+                        7 => f64::INFINITY,
+                        _ => rng.random::<f64>() * 100.0,
+                    })
+                    .collect();
+                let left_out: Vec<bool> = (0..n)
+                    .map(|i| i % 3 == 0 || (1000..9000).contains(&i))
+                    .collect();
+                for mask in [None, Some(&left_out[..])] {
+                    let values = Values {
+                        values: &v,
+                        left_out: mask,
+                        map: |x: f64| x,
+                    };
+                    assert!(
+                        values.select_sampled().is_some(),
+                        "the sampled path should find it"
+                    );
+                    let got = median_and_spread_where(&v, mask, 0.0);
+                    assert_eq!(
+                        got,
+                        sorted_median_and_spread(&v, mask),
+                        "n {n}, mask {}, split {split:?}",
+                        mask.is_some()
+                    );
+                }
+            }
+            crate::parallel::SPLIT_FROM.with(|c| c.set(None));
+        }
+        // A sample that misses the median (every sampled index holds a huge value): the
+        // selection falls back to all values and is still exact.
+        let n = 40_000;
+        let mut v: Vec<f64> = (0..n).map(|_| rng.random::<f64>()).collect();
+        for j in 0..SELECTION_SAMPLE {
+            v[((j as f64 * 0.618_033_988_749_894_9).fract() * n as f64) as usize] = 1e9;
+        }
+        let values = Values {
+            values: &v,
+            left_out: None,
+            map: |x: f64| x,
+        };
+        assert_eq!(
+            values.select_sampled(),
+            None,
+            "the sample should miss the median"
+        );
+        assert_eq!(
+            median_and_spread(&v, 0.0),
+            sorted_median_and_spread(&v, None)
+        );
         // Non-finite values are not counted.
         let (m, _) = median_and_spread(&[f64::NAN, 1.0, f64::INFINITY, 3.0, 2.0], 0.0);
         assert_eq!(m, 2.0);

@@ -153,9 +153,21 @@ impl SpreadSums {
         items: &[T],
         f: impl Fn(&T) -> [f64; K] + Sync,
     ) -> [SpreadSums; K] {
-        let each = |part: &[T], _: usize| {
+        Self::of_items_where(items, |_| true, f)
+    }
+
+    /// [`SpreadSums::of_items`] of the items whose index `keep` accepts.
+    pub(crate) fn of_items_where<T: Sync, const K: usize>(
+        items: &[T],
+        keep: impl Fn(usize) -> bool + Sync,
+        f: impl Fn(&T) -> [f64; K] + Sync,
+    ) -> [SpreadSums; K] {
+        let each = |part: &[T], offset: usize| {
             let mut sums = [SpreadSums::default(); K];
-            for item in part {
+            for (i, item) in part.iter().enumerate() {
+                if !keep(offset + i) {
+                    continue;
+                }
                 for (s, v) in sums.iter_mut().zip(f(item)) {
                     s.push(v);
                 }
@@ -172,6 +184,12 @@ impl SpreadSums {
             }
             None => each(items, 0),
         }
+    }
+
+    /// The count, the mean and the sum of squared deviations from it.
+    pub(crate) fn count_mean_m2(mut self) -> (usize, f64, f64) {
+        self.close_block();
+        (self.count, self.mean, self.m2)
     }
 
     /// [`SpreadSums::mean_and_spread`]'s spread.

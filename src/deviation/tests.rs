@@ -351,3 +351,88 @@ fn a_card_the_turn_cannot_give_is_a_warning_not_a_failure() {
         .iter()
         .any(|w| w == warning));
 }
+
+#[test]
+fn the_heading_error_from_the_raw_turn_equals_that_of_the_corrected_turn() {
+    // A turn with a spike the tilt fit leaves out: the pipeline's heading error comes from the
+    // raw samples in one pass (outliers skipped) without headings, from the corrected turn with
+    // them; both must equal heading_error of the corrected turn without the outlier. Run in
+    // one pass and in two halves.
+    let sensor = OrthogonalityModel::angles(0.6, -0.8, -0.1);
+    let mut turn = simulate(&SimulationOptions {
+        run: RunKind::LevelTurn,
+        samples: 720,
+        orthogonality: sensor,
+        tilt: TiltAngles {
+            theta_deg: 0.3,
+            phi_deg: -0.2,
+        },
+        seed: 8,
+        ..SimulationOptions::default()
+    })
+    .unwrap();
+    turn[100].x += 4000.0;
+    let ortho = simulate(&SimulationOptions {
+        samples: 200,
+        orthogonality: sensor,
+        seed: 3,
+        ..SimulationOptions::default()
+    })
+    .unwrap();
+    let headings: Vec<f64> = crate::geometry::azimuths_deg(&turn)
+        .iter()
+        .map(|a| 360.0 - a)
+        .collect();
+    for split in [None, Some(100)] {
+        crate::parallel::SPLIT_FROM.with(|c| c.set(split));
+        let run = |with_headings: bool| {
+            calibrate(
+                &CalibrationInput {
+                    orthogonality: Some(StepInput::new(&ortho)),
+                    tilt: Some(StepInput {
+                        heading_deg: with_headings.then_some(&headings[..]),
+                        ..StepInput::new(&turn)
+                    }),
+                    ..CalibrationInput::default()
+                },
+                &CalibrateOptions::default(),
+            )
+            .unwrap()
+        };
+        let (plain, carded) = (run(false), run(true));
+        let doc = &plain.document;
+        assert_eq!(plain.tilt.as_ref().unwrap().outliers.len(), 1);
+        let corrected: Vec<Vector3<f64>> = doc
+            .apply(&turn)
+            .unwrap()
+            .into_iter()
+            .enumerate()
+            .filter(|&(i, _)| i != 100)
+            .map(|(_, b)| b)
+            .collect();
+        let want = heading_error(
+            doc.orthogonality.as_ref().unwrap(),
+            doc.tilt.as_ref().unwrap(),
+            &corrected,
+            &DeviationOptions::default(),
+        )
+        .unwrap();
+        for got in [&plain, &carded].map(|c| c.document.heading_error.clone().unwrap()) {
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-300);
+            assert!(
+                close(got.horizontal_nt, want.horizontal_nt),
+                "{got:?} {want:?}"
+            );
+            assert!(close(got.vertical_nt, want.vertical_nt), "{got:?} {want:?}");
+            assert!(
+                close(
+                    got.residual_horizontal_std_nt,
+                    want.residual_horizontal_std_nt
+                ),
+                "{got:?} {want:?}"
+            );
+            assert!(close(got.rms_deg, want.rms_deg), "{got:?} {want:?}");
+        }
+        crate::parallel::SPLIT_FROM.with(|c| c.set(None));
+    }
+}
