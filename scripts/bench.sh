@@ -112,7 +112,13 @@ whole_ortho=$(wall_ms "$bin" fit-ortho "$data/attitudes-$largest.csv" --model fu
   || { echo "bench.sh: fit-ortho failed" >&2; exit 1; }
 whole_tilt=$(wall_ms "$bin" fit-tilt "$data/level-turn-$largest.csv" --calibration "$out/raw/ortho-doc.json") \
   || { echo "bench.sh: fit-tilt failed" >&2; exit 1; }
-echo "{\"n\": $largest, \"ortho_full_ms\": $whole_ortho, \"tilt_ms\": $whole_tilt}" >"$out/raw/whole.json"
+# The same without robust fitting (fit-ortho --robust off, fit-tilt --set robust.enabled=false):
+# least squares alone, the work scipy's fit does.
+whole_ortho_plain=$(wall_ms "$bin" fit-ortho "$data/attitudes-$largest.csv" --model full --robust off --json) \
+  || { echo "bench.sh: fit-ortho --robust off failed" >&2; exit 1; }
+whole_tilt_plain=$(wall_ms "$bin" fit-tilt "$data/level-turn-$largest.csv" --calibration "$out/raw/ortho-doc.json" --set robust.enabled=false) \
+  || { echo "bench.sh: fit-tilt --set robust.enabled=false failed" >&2; exit 1; }
+echo "{\"n\": $largest, \"ortho_full_ms\": $whole_ortho, \"tilt_ms\": $whole_tilt, \"ortho_full_plain_ms\": $whole_ortho_plain, \"tilt_plain_ms\": $whole_tilt_plain}" >"$out/raw/whole.json"
 
 {
   echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
@@ -264,9 +270,11 @@ def scipy_best(case):
 for case, title, key, want in (("ortho_full", "full model", "ortho_full_ms", 50), ("tilt", "tilt", "tilt_ms", 10)):
     s_ms, w_ms = scipy_best(case), whole[key]
     r = ratio(s_ms, w_ms)
+    p_ms = whole.get(key.replace("_ms", "_plain_ms"))
+    plain = "" if r is None or p_ms is None else f"; without robust fitting, least squares alone as scipy: CLI {p_ms} ms, {ratio(s_ms, p_ms):.1f}×"
     goal(f"whole process ≥ {want}× faster than scipy's fit alone, {title} (CLI reading the CSV and fitting, N = {sizes_n[nl]})",
          None if r is None else r >= want,
-         "–" if r is None else f"{r:.1f}× (CLI {w_ms} ms, best of 3 wall times; scipy {s_ms:.0f} ms)")
+         "–" if r is None else f"{r:.1f}× (CLI {w_ms} ms, robust fitting on, the default, best of 3 wall times; scipy {s_ms:.0f} ms{plain})")
 for g, title, want in (("ortho_full_plain", "full model", 40), ("tilt", "tilt (robust, the default)", 10)):
     v = native.get((g, "1000000"))
     goal(f"10⁶-sample fit alone ≤ {want} ms native, {title}", None if v is None else v <= want,

@@ -5,9 +5,13 @@ use nalgebra::Vector3;
 /// Azimuth of each sample in the horizontal plane, `atan2(By, Bx)` in degrees, 0..360.
 #[must_use]
 pub fn azimuths_deg(b: &[Vector3<f64>]) -> Vec<f64> {
-    b.iter()
-        .map(|v| v.y.atan2(v.x).to_degrees().rem_euclid(360.0))
-        .collect()
+    b.iter().map(azimuth_deg).collect()
+}
+
+/// The azimuth of one sample, `atan2(By, Bx)` in degrees 0..360.
+#[must_use]
+pub fn azimuth_deg(v: &Vector3<f64>) -> f64 {
+    v.y.atan2(v.x).to_degrees().rem_euclid(360.0)
 }
 
 /// The largest gap between consecutive azimuths around the circle: (gap, from, to), degrees.

@@ -1297,12 +1297,38 @@ impl OrthogonalityFit {
         raw: &[Vector3<f64>],
         temperature_c: Option<&[f64]>,
     ) -> Result<OrthogonalitySeries, FitError> {
-        let corrected: Vec<Vector3<f64>> = match (&self.temperature, temperature_c) {
-            (Some(terms), Some(t)) if t.len() == raw.len() => raw
-                .iter()
-                .zip(t)
-                .map(|(s, &tc)| terms.correct(&self.model, s, tc))
-                .collect::<Result<_, _>>()?,
+        let value = self.chart_values(raw, temperature_c)?;
+        let n = raw.len();
+        let mut series = OrthogonalitySeries {
+            magnitude_before_nt: Vec::with_capacity(n),
+            magnitude_after_nt: Vec::with_capacity(n),
+            residual_nt: Vec::with_capacity(n),
+            corrected: Vec::with_capacity(n),
+        };
+        for i in 0..n {
+            let [before, after, residual, x, y, z] = value(i)?;
+            series.magnitude_before_nt.push(before);
+            series.magnitude_after_nt.push(after);
+            series.residual_nt.push(residual);
+            series.corrected.push(Vector3::new(x, y, z));
+        }
+        Ok(series)
+    }
+
+    /// [`OrthogonalityFit::chart_series`] one sample at a time, for a shell that copies the
+    /// series out without holding them (the page's wasm memory): the values of sample `i`
+    /// (0-based) in the order [`OrthogonalityFit::CHART_VALUES`] names.
+    ///
+    /// # Errors
+    /// As [`OrthogonalityFit::chart_series`]; the function's, for a temperature that makes a
+    /// gain zero.
+    pub fn chart_values<'a>(
+        &'a self,
+        raw: &'a [Vector3<f64>],
+        temperature_c: Option<&'a [f64]>,
+    ) -> Result<impl Fn(usize) -> Result<[f64; 6], FitError> + 'a, FitError> {
+        let thermal = match (&self.temperature, temperature_c) {
+            (Some(terms), Some(t)) if t.len() == raw.len() => Some((terms, t)),
             (Some(_), Some(t)) => {
                 return Err(FitError::BadOption(format!(
                     "{} temperatures for {} samples",
@@ -1310,27 +1336,37 @@ impl OrthogonalityFit {
                     raw.len()
                 )))
             }
-            _ => self.model.correct(raw)?,
+            _ => None,
         };
-        let magnitude_after_nt: Vec<f64> = corrected.iter().map(|b| b.norm()).collect();
-        let residual_nt = match &self.sample_levels_nt {
-            Some(levels) if levels.len() == raw.len() => magnitude_after_nt
-                .iter()
-                .zip(levels)
-                .map(|(m, l)| m - l)
-                .collect(),
-            _ => magnitude_after_nt
-                .iter()
-                .map(|m| m - self.field_nt)
-                .collect(),
-        };
-        Ok(OrthogonalitySeries {
-            magnitude_before_nt: raw.iter().map(|b| b.norm()).collect(),
-            residual_nt,
-            magnitude_after_nt,
-            corrected,
+        let (inv, o) = (
+            self.model.correction_matrix()?,
+            Vector3::from(self.model.offsets_nt),
+        );
+        let levels = self
+            .sample_levels_nt
+            .as_deref()
+            .filter(|l| l.len() == raw.len());
+        Ok(move |i: usize| {
+            let s = &raw[i];
+            let b = match thermal {
+                Some((terms, t)) => terms.correct(&self.model, s, t[i])?,
+                None => inv * (s - o),
+            };
+            let after = b.norm();
+            let level = levels.map_or(self.field_nt, |l| l[i]);
+            Ok([s.norm(), after, after - level, b.x, b.y, b.z])
         })
     }
+
+    /// The names of [`OrthogonalityFit::chart_values`]'s values, as the JS API calls them.
+    pub const CHART_VALUES: [&'static str; 6] = [
+        "magnitudeBeforeNt",
+        "magnitudeAfterNt",
+        "residualNt",
+        "correctedX",
+        "correctedY",
+        "correctedZ",
+    ];
 }
 
 impl OrthogonalityModel {

@@ -147,6 +147,31 @@ mod tests {
         );
     }
 
+    /// The chart series, made one sample at a time, are the corrections applied to the whole
+    /// turn, to the bit, with and without an orthogonality model.
+    #[test]
+    fn the_chart_series_are_the_corrections_of_each_sample() {
+        let raw = crate::paper::table2();
+        let t = TiltAngles {
+            theta_deg: 0.31,
+            phi_deg: -0.09,
+        };
+        let mut m = OrthogonalityModel::angles(0.6, -0.8, -0.1);
+        m.offsets_nt = [-30.0, 20.0, 10.0];
+        for model in [None, Some(&m)] {
+            let b = model.map_or_else(|| raw.clone(), |m| m.correct(&raw).unwrap());
+            let series = t.series(model, &raw, 35_000.0).unwrap();
+            assert_eq!(series.corrected, t.correct(&b));
+            assert_eq!(series.azimuth_deg, crate::geometry::azimuths_deg(&b));
+            for i in 0..raw.len() {
+                let v = series.corrected[i];
+                assert_eq!(series.bz_before_nt[i], b[i].z);
+                assert_eq!(series.bz_after_nt[i], v.z);
+                assert_eq!(series.residual_nt[i], v.z - 35_000.0);
+            }
+        }
+    }
+
     #[test]
     fn paper_worked_example_of_eq_1() {
         // The paper: B0 = (20000, 26000, 35000) nT gives (19816, 26000, 35104) for θ = 0.3°,
@@ -187,7 +212,7 @@ use crate::fit::{
     check_samples, correlation_warnings, reported_trace, run_method, Correlation, FitReport,
     Problem, Solver, TraceStep,
 };
-use crate::geometry::{azimuths_deg, largest_gap_of};
+use crate::geometry::largest_gap_of;
 use crate::lm::{LmSettings, Pass};
 use crate::orthogonality::OrthogonalityModel;
 use crate::paper_cg::PaperCgOptions;
@@ -833,18 +858,66 @@ impl TiltAngles {
         raw: &[Vector3<f64>],
         vertical_nt: f64,
     ) -> Result<TiltSeries, FitError> {
-        let b = match orthogonality {
-            Some(m) => m.correct(raw)?,
-            None => raw.to_vec(),
+        let value = self.chart_values(orthogonality, raw, vertical_nt)?;
+        let n = raw.len();
+        let mut series = TiltSeries {
+            azimuth_deg: Vec::with_capacity(n),
+            bz_before_nt: Vec::with_capacity(n),
+            bz_after_nt: Vec::with_capacity(n),
+            residual_nt: Vec::with_capacity(n),
+            corrected: Vec::with_capacity(n),
         };
-        let corrected = self.correct(&b);
-        let bz_after_nt: Vec<f64> = corrected.iter().map(|v| v.z).collect();
-        Ok(TiltSeries {
-            azimuth_deg: azimuths_deg(&b),
-            bz_before_nt: b.iter().map(|v| v.z).collect(),
-            residual_nt: bz_after_nt.iter().map(|z| z - vertical_nt).collect(),
-            bz_after_nt,
-            corrected,
+        for i in 0..n {
+            let [azimuth, before, after, residual, x, y, z] = value(i);
+            series.azimuth_deg.push(azimuth);
+            series.bz_before_nt.push(before);
+            series.bz_after_nt.push(after);
+            series.residual_nt.push(residual);
+            series.corrected.push(Vector3::new(x, y, z));
+        }
+        Ok(series)
+    }
+
+    /// [`TiltAngles::series`] one sample at a time, for a shell that copies the series out
+    /// without holding them: the values of sample `i` (0-based) in the order
+    /// [`TiltAngles::CHART_VALUES`] names.
+    ///
+    /// # Errors
+    /// As [`OrthogonalityModel::correction_matrix`].
+    pub fn chart_values<'a>(
+        &self,
+        orthogonality: Option<&OrthogonalityModel>,
+        raw: &'a [Vector3<f64>],
+        vertical_nt: f64,
+    ) -> Result<impl Fn(usize) -> [f64; 7] + 'a, FitError> {
+        let (c, o) = match orthogonality {
+            Some(m) => (m.correction_matrix()?, Vector3::from(m.offsets_nt)),
+            None => (Matrix3::identity(), Vector3::zeros()),
+        };
+        let tilt = self.correction_matrix();
+        Ok(move |i: usize| {
+            let b = c * (raw[i] - o);
+            let v = tilt * b;
+            [
+                crate::geometry::azimuth_deg(&b),
+                b.z,
+                v.z,
+                v.z - vertical_nt,
+                v.x,
+                v.y,
+                v.z,
+            ]
         })
     }
+
+    /// The names of [`TiltAngles::chart_values`]'s values, as the JS API calls them.
+    pub const CHART_VALUES: [&'static str; 7] = [
+        "azimuthDeg",
+        "bzBeforeNt",
+        "bzAfterNt",
+        "residualNt",
+        "correctedX",
+        "correctedY",
+        "correctedZ",
+    ];
 }

@@ -22,8 +22,8 @@ use crate::{
     calibrate as core_calibrate, leave_one_out as core_leave_one_out, paper,
     simulate as core_simulate, vectors_from_columns, CalibrateError, CalibrateOptions,
     CalibrationDocument, CalibrationInput, OrthogonalityFit, OrthogonalityModel,
-    OrthogonalityOptions, OrthogonalitySection, SimulationOptions, StepInput, TiltFit, TiltOptions,
-    Vector3,
+    OrthogonalityOptions, OrthogonalitySection, SimulationOptions, StepInput, TiltAngles, TiltFit,
+    TiltOptions, Vector3,
 };
 
 mod store;
@@ -221,6 +221,43 @@ fn set_columns(obj: &Object, prefix: &str, b: &[Vector3<f64>]) -> Result<(), JsV
     }
     Ok(())
 }
+
+/// Chart series made sample by sample into `Float64Array`s set on `obj` under `names`: one
+/// pass, with a buffer of [`SERIES_CHUNK`] values per series in wasm memory instead of whole
+/// series (a million samples' seven series would take 56 MB of it, which it never gives back).
+fn set_series<const K: usize>(
+    obj: &Object,
+    names: [&str; K],
+    n: usize,
+    mut value: impl FnMut(usize) -> Result<[f64; K], JsValue>,
+) -> Result<(), JsValue> {
+    // (wasm's usize is 32 bits: no sample count is cut)
+    let arrays: [Float64Array; K] =
+        std::array::from_fn(|_| Float64Array::new_with_length(n as u32));
+    let mut chunks: [Vec<f64>; K] =
+        std::array::from_fn(|_| Vec::with_capacity(SERIES_CHUNK.min(n)));
+    let mut start = 0u32;
+    for i in 0..n {
+        for (chunk, v) in chunks.iter_mut().zip(value(i)?) {
+            chunk.push(v);
+        }
+        if chunks[0].len() == SERIES_CHUNK || i + 1 == n {
+            let len = chunks[0].len() as u32;
+            for (array, chunk) in arrays.iter().zip(&mut chunks) {
+                array.subarray(start, start + len).copy_from(chunk);
+                chunk.clear();
+            }
+            start += len;
+        }
+    }
+    for (name, array) in names.into_iter().zip(arrays) {
+        set(obj, name, &array)?;
+    }
+    Ok(())
+}
+
+/// Values of each chart series copied out to JS at a time by [`set_series`].
+const SERIES_CHUNK: usize = 1 << 14;
 
 fn samples(x: &[f64], y: &[f64], z: &[f64]) -> Result<Vec<Vector3<f64>>, JsValue> {
     vectors_from_columns(x, y, z).map_err(|e| js_error(&e.to_string(), e.kind(), None))
@@ -433,21 +470,12 @@ fn orthogonality_result(
         serde_json::to_value(&fit.report.trace).map_err(|e| option_error("result", e))?;
     let obj = to_js(&json)?;
     let Some(raw) = raw else { return Ok(obj) };
-    let series = fit
-        .chart_series(raw, temperature_c)
+    let value = fit
+        .chart_values(raw, temperature_c)
         .map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
-    set(
-        &obj,
-        "magnitudeBeforeNt",
-        &f64_array(&series.magnitude_before_nt),
-    )?;
-    set(
-        &obj,
-        "magnitudeAfterNt",
-        &f64_array(&series.magnitude_after_nt),
-    )?;
-    set(&obj, "residualNt", &f64_array(&series.residual_nt))?;
-    set_columns(&obj, "corrected", &series.corrected)?;
+    set_series(&obj, OrthogonalityFit::CHART_VALUES, raw.len(), |i| {
+        value(i).map_err(|e| js_error(&e.to_string(), e.kind(), None))
+    })?;
     Ok(obj)
 }
 
@@ -462,15 +490,11 @@ fn tilt_result(
         serde_json::to_value(&fit.report.trace).map_err(|e| option_error("result", e))?;
     let obj = to_js(&json)?;
     let Some(raw) = raw else { return Ok(obj) };
-    let series = fit
+    let value = fit
         .angles
-        .series(orthogonality, raw, fit.vertical_nt)
+        .chart_values(orthogonality, raw, fit.vertical_nt)
         .map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
-    set(&obj, "azimuthDeg", &f64_array(&series.azimuth_deg))?;
-    set(&obj, "bzBeforeNt", &f64_array(&series.bz_before_nt))?;
-    set(&obj, "bzAfterNt", &f64_array(&series.bz_after_nt))?;
-    set(&obj, "residualNt", &f64_array(&series.residual_nt))?;
-    set_columns(&obj, "corrected", &series.corrected)?;
+    set_series(&obj, TiltAngles::CHART_VALUES, raw.len(), |i| Ok(value(i)))?;
     Ok(obj)
 }
 

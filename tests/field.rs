@@ -589,6 +589,16 @@ fn apply_and_the_c_header_honour_the_temperature_terms() {
     let corrected = back.apply_at(&raw, Some(&temp)).unwrap();
     let spread = fluxcal::Spread::of(&corrected.iter().map(|b| b.norm()).collect::<Vec<_>>());
     assert!(spread.std_nt < 0.4, "{spread:?}");
+    // The chart series (made one sample at a time) are the document's correction at each
+    // sample's temperature, to the bit, and their residuals are about the fitted level.
+    let chart = fit.chart_series(&raw, Some(&temp)).unwrap();
+    assert_eq!(chart.corrected, corrected);
+    for i in 0..raw.len() {
+        assert_eq!(chart.magnitude_before_nt[i], raw[i].norm());
+        assert_eq!(chart.magnitude_after_nt[i], corrected[i].norm());
+        assert_eq!(chart.residual_nt[i], corrected[i].norm() - fit.field_nt);
+    }
+    assert!(fit.chart_series(&raw, Some(&temp[1..])).is_err());
     // The C header's fluxcal_correct gives the same, compiled and run (where a C compiler is).
     let Ok(cc) = which_cc() else { return };
     let dir = std::env::temp_dir().join(format!("fluxcal-cheader-{}", std::process::id()));
