@@ -633,19 +633,21 @@ fn fit_in_session(
         }
         _ => (0.0, None),
     };
-    let subset = |kept: &[usize]| -> (Vec<Vector3<f64>>, Option<LevelSeries>, Option<Vec<f64>>) {
+    let subset = |left_out: &[bool]| -> (Vec<Vector3<f64>>, Option<LevelSeries>, Option<Vec<f64>>) {
         (
-            kept.iter().map(|&i| samples[i]).collect(),
-            series.as_ref().map(|s| s.subset(kept)),
-            dt.as_ref().map(|d| kept.iter().map(|&i| d[i]).collect()),
+            crate::robust::kept(samples, left_out),
+            series.as_ref().map(|s| s.subset(left_out)),
+            dt.as_ref().map(|d| crate::robust::kept(d, left_out)),
         )
     };
     let residuals_of = |fit: &OrthogonalityFit| -> Result<Vec<f64>, FitError> {
-        let m = corrected_magnitudes(&fit.model, fit.temperature.as_ref(), samples, dt.as_deref())?;
-        Ok(m.iter()
-            .enumerate()
-            .map(|(i, b)| b - level_of(fit, series.as_ref(), i))
-            .collect())
+        // |B| minus its level, in the one vector (no second 8 bytes a sample)
+        let mut m =
+            corrected_magnitudes(&fit.model, fit.temperature.as_ref(), samples, dt.as_deref())?;
+        for (i, b) in m.iter_mut().enumerate() {
+            *b -= level_of(fit, series.as_ref(), i);
+        }
+        Ok(m)
     };
     let with_t0 = |mut fit: OrthogonalityFit| {
         if let Some(t) = &mut fit.temperature {
@@ -659,12 +661,12 @@ fn fit_in_session(
             samples,
             &options.robust,
             |s| s.norm(),
-            |kept| {
-                if kept.len() == samples.len() {
-                    // Nothing left out (`kept` is ascending): no copy of the samples.
+            |left_out| {
+                if !left_out.contains(&true) {
+                    // Nothing left out: no copy of the samples.
                     return fit_all(samples, series.as_ref(), dt.as_deref(), options).map(with_t0);
                 }
-                let (s, level, d) = subset(kept);
+                let (s, level, d) = subset(left_out);
                 fit_all(&s, level.as_ref(), d.as_deref(), options).map(with_t0)
             },
             residuals_of,

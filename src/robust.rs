@@ -97,7 +97,8 @@ const SAMPLED_SELECTION_MIN: usize = 16_384;
 const SELECTION_SAMPLE: usize = 8_192;
 /// How far, in ranks of the sorted sample, the bounds lie on either side of the median's rank:
 /// about six standard deviations of that rank (√m / 2 = 45 for m = 8192), so that the median
-/// falls outside them about once in 10⁹ draws, and the values between them are ~3 % of all.
+/// falls outside them about once in 10⁹ draws, and the values between them are ~6.6 % of all
+/// (2 × 272 / 8192).
 const SELECTION_MARGIN: usize = 272;
 
 /// The values a median is taken of: `values[i]` mapped, for every `i` not left out, when
@@ -154,7 +155,10 @@ impl<M: Fn(f64) -> f64 + Sync> Values<'_, M> {
             let (mut below, mut count) = (0usize, 0usize);
             // Written at every value and kept by counting (no branch on the comparison, which a
             // CPU cannot predict for values about the median).
-            let mut inside = vec![0.0; half.len() * 4 * SELECTION_MARGIN / m.max(1) + 16];
+            // Room for twice the expected share (more is made as needed), never more than the
+            // half's values (a sample of few finite values would ask for far more).
+            let expected = half.len() as f64 * (2 * SELECTION_MARGIN) as f64 / m as f64;
+            let mut inside = vec![0.0; ((2.0 * expected) as usize + 16).min(half.len() + 1)];
             let mut kept = 0;
             let left_out = self.left_out.map(|o| &o[offset..offset + half.len()]);
             for (i, &x) in half.iter().enumerate() {
@@ -283,13 +287,24 @@ pub(crate) fn median_and_spread(values: &[f64], min_spread: f64) -> (f64, f64) {
     median_and_spread_where(values, None, min_spread)
 }
 
+/// The samples `left_out` does not mark, in order (a copy).
+pub(crate) fn kept<T: Copy>(items: &[T], left_out: &[bool]) -> Vec<T> {
+    items
+        .iter()
+        .zip(left_out)
+        .filter(|(_, &o)| !o)
+        .map(|(x, _)| *x)
+        .collect()
+}
+
 /// Fit with outliers left out. `screen` is the raw scalar of round 0; `fit` fits the samples
-/// at the given indices; `residuals_of` gives every sample's residual against a fit.
+/// that `left_out` does not mark (`left_out[i]`: sample `i` is left out; none is, when every
+/// entry is false); `residuals_of` gives every sample's residual against a fit.
 pub(crate) fn trimmed_fit<F>(
     samples: &[Vector3<f64>],
     options: &RobustOptions,
     screen: impl Fn(&Vector3<f64>) -> f64,
-    fit: impl Fn(&[usize]) -> Result<F, FitError>,
+    fit: impl Fn(&[bool]) -> Result<F, FitError>,
     residuals_of: impl Fn(&F) -> Result<Vec<f64>, FitError>,
 ) -> Result<Trimmed<F>, FitError> {
     options.check()?;
@@ -312,12 +327,7 @@ pub(crate) fn trimmed_fit<F>(
     if out.iter().filter(|&&o| o).count() > max_out {
         out.iter_mut().for_each(|o| *o = false);
     }
-    let kept_of = |out: &[bool]| -> Vec<usize> {
-        let mut kept = Vec::with_capacity(n);
-        kept.extend((0..n).filter(|&i| !out[i]));
-        kept
-    };
-    let mut current = fit(&kept_of(&out))?;
+    let mut current = fit(&out)?;
     let mut warnings = Vec::new();
     let mut residuals: Vec<f64>;
     let mut spread_nt;
@@ -340,7 +350,7 @@ pub(crate) fn trimmed_fit<F>(
                 100.0 * options.max_outlier_share
             ));
             out.iter_mut().for_each(|o| *o = false);
-            current = fit(&(0..n).collect::<Vec<usize>>())?;
+            current = fit(&out)?;
             residuals = residuals_of(&current)?;
             break;
         }
@@ -355,7 +365,7 @@ pub(crate) fn trimmed_fit<F>(
             break;
         }
         out = next;
-        current = fit(&kept_of(&out))?;
+        current = fit(&out)?;
     }
     let outliers: Vec<Outlier> = out
         .iter()

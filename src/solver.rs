@@ -195,13 +195,13 @@ pub(crate) struct LevelSeries {
 }
 
 impl LevelSeries {
-    /// The subset of the samples at `kept` (indices).
-    pub(crate) fn subset(&self, kept: &[usize]) -> LevelSeries {
+    /// The subset of the samples `left_out` does not mark.
+    pub(crate) fn subset(&self, left_out: &[bool]) -> LevelSeries {
         let pick = |v: &Vec<f64>| {
             if v.is_empty() {
                 Vec::new()
             } else {
-                kept.iter().map(|&i| v[i]).collect()
+                crate::robust::kept(v, left_out)
             }
         };
         LevelSeries {

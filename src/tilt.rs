@@ -163,9 +163,9 @@ mod tests {
             let series = t.series(model, &raw, 35_000.0).unwrap();
             assert_eq!(series.corrected, t.correct(&b));
             assert_eq!(series.azimuth_deg, crate::geometry::azimuths_deg(&b));
-            for i in 0..raw.len() {
+            for (i, b) in b.iter().enumerate() {
                 let v = series.corrected[i];
-                assert_eq!(series.bz_before_nt[i], b[i].z);
+                assert_eq!(series.bz_before_nt[i], b.z);
                 assert_eq!(series.bz_after_nt[i], v.z);
                 assert_eq!(series.residual_nt[i], v.z - 35_000.0);
             }
@@ -732,13 +732,12 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
         samples,
         &options.robust,
         |s| s.norm(),
-        |kept| {
-            if kept.len() == samples.len() {
-                // Nothing left out (`kept` is ascending): no copy of the samples.
+        |left_out| {
+            if !left_out.contains(&true) {
+                // Nothing left out: no copy of the samples.
                 return fit_tilt_all(samples, options);
             }
-            let s: Vec<Vector3<f64>> = kept.iter().map(|&i| samples[i]).collect();
-            fit_tilt_all(&s, options)
+            fit_tilt_all(&crate::robust::kept(samples, left_out), options)
         },
         |fit| {
             let (c, o) = match &options.orthogonality {

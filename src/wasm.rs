@@ -355,11 +355,11 @@ impl TableReaderJs {
     #[wasm_bindgen(unchecked_return_type = "LiveEstimate | null")]
     pub fn estimate(&mut self, full: bool) -> Result<JsValue, JsValue> {
         if let Some(r) = &self.inner {
-            let [x, y, z] = r.samples_nt_from(self.live_fed);
-            for ((x, y), z) in x.iter().zip(y).zip(z) {
-                self.live.push(*x, *y, *z);
+            let new = r.samples_nt_from(self.live_fed);
+            for s in new {
+                self.live.push(s.x, s.y, s.z);
             }
-            self.live_fed += x.len();
+            self.live_fed += new.len();
         }
         live_estimate(&self.live, full)
     }
@@ -414,7 +414,7 @@ impl TableReaderJs {
             .inner
             .take()
             .ok_or_else(|| js_error("this TableReader has finished already", "finished", None))?;
-        store::finish_into_store(r.finish())
+        store::finish_into_store(r.finish_vectors())
     }
 }
 

@@ -593,8 +593,8 @@ fn apply_and_the_c_header_honour_the_temperature_terms() {
     // sample's temperature, to the bit, and their residuals are about the fitted level.
     let chart = fit.chart_series(&raw, Some(&temp)).unwrap();
     assert_eq!(chart.corrected, corrected);
-    for i in 0..raw.len() {
-        assert_eq!(chart.magnitude_before_nt[i], raw[i].norm());
+    for (i, s) in raw.iter().enumerate() {
+        assert_eq!(chart.magnitude_before_nt[i], s.norm());
         assert_eq!(chart.magnitude_after_nt[i], corrected[i].norm());
         assert_eq!(chart.residual_nt[i], corrected[i].norm() - fit.field_nt);
     }

@@ -325,8 +325,8 @@ fn run(command: Command) -> Result<(), Failure> {
             settings,
             json,
         } => {
-            let mut table = read_table(&file, &input)?;
-            let (samples, rejected) = (table.take_vectors(), table.rejected_lines.clone());
+            let (table, samples) = read_table(&file, &input)?;
+            let rejected = table.rejected_lines.clone();
             let mut options = CalibrateOptions {
                 orthogonality: apply_settings(ortho_options(&ortho)?, &settings)?,
                 held_out,
@@ -368,8 +368,8 @@ fn run(command: Command) -> Result<(), Failure> {
                 Some(p) => read_document(p)?.orthogonality,
                 None => None,
             };
-            let mut table = read_table(&file, &input)?;
-            let (samples, rejected) = (table.take_vectors(), table.rejected_lines.clone());
+            let (table, samples) = read_table(&file, &input)?;
+            let rejected = table.rejected_lines.clone();
             let defaults = TiltOptions::default();
             let tilt = TiltOptions {
                 method: method.unwrap_or(defaults.method),
@@ -408,14 +408,10 @@ fn run(command: Command) -> Result<(), Failure> {
             settings,
             output,
         } => {
-            let mut ortho_table = read_table(&ortho, &input)?;
-            let mut tilt_table = read_table(&tilt, &input)?;
-            let (ortho_samples, ortho_rejected) = (
-                ortho_table.take_vectors(),
-                ortho_table.rejected_lines.clone(),
-            );
-            let (tilt_samples, tilt_rejected) =
-                (tilt_table.take_vectors(), tilt_table.rejected_lines.clone());
+            let (ortho_table, ortho_samples) = read_table(&ortho, &input)?;
+            let (tilt_table, tilt_samples) = read_table(&tilt, &input)?;
+            let ortho_rejected = ortho_table.rejected_lines.clone();
+            let tilt_rejected = tilt_table.rejected_lines.clone();
             let mut options = CalibrateOptions {
                 orthogonality: ortho_options(&ortho_args)?,
                 tilt: TiltOptions {
@@ -458,8 +454,7 @@ fn run(command: Command) -> Result<(), Failure> {
             output,
         } => {
             let doc = read_document(&calibration)?;
-            let mut table = read_table(&file, &input)?;
-            let samples = table.take_vectors();
+            let (table, samples) = read_table(&file, &input)?;
             print_rejected(&file, &table.rejected_lines);
             let thermal = doc
                 .orthogonality
@@ -733,7 +728,8 @@ fn read_reference(path: Option<&Path>) -> Result<Option<ReferenceSeries>, Failur
 }
 
 /// Read a table file through the core's streaming reader, in slices.
-fn read_table(path: &Path, input: &InputArgs) -> Result<Table, Failure> {
+/// The table and its samples (nT) as vectors (the table's three columns are left empty).
+fn read_table(path: &Path, input: &InputArgs) -> Result<(Table, Vec<Vector3<f64>>), Failure> {
     use std::io::Read;
     let columns = match &input.columns {
         Some(c) if c.len() != 3 => {
@@ -763,7 +759,7 @@ fn read_table(path: &Path, input: &InputArgs) -> Result<Table, Failure> {
         }
         reader.push(&buf[..n]);
     }
-    reader.finish().map_err(|e| in_file(path, e))
+    reader.finish_vectors().map_err(|e| in_file(path, e))
 }
 
 fn read_document(path: &Path) -> Result<CalibrationDocument, Failure> {

@@ -417,6 +417,16 @@ fn the_heading_error_from_the_raw_turn_equals_that_of_the_corrected_turn() {
             &DeviationOptions::default(),
         )
         .unwrap();
+        // The levels by plain sums, as the module's doc defines them: means, and the sample
+        // standard deviation (n − 1) of the horizontal magnitude.
+        let n = corrected.len() as f64;
+        let h: Vec<f64> = corrected.iter().map(|b| b.x.hypot(b.y)).collect();
+        let h_mean = h.iter().sum::<f64>() / n;
+        let v_mean = corrected.iter().map(|b| b.z).sum::<f64>() / n;
+        let h_std = (h.iter().map(|x| (x - h_mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        assert!((want.horizontal_nt - h_mean).abs() < 1e-9 * h_mean);
+        assert!((want.vertical_nt - v_mean).abs() < 1e-9 * v_mean.abs());
+        assert!((want.residual_horizontal_std_nt - h_std).abs() < 1e-9 * h_std);
         for got in [&plain, &carded].map(|c| c.document.heading_error.clone().unwrap()) {
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-300);
             assert!(

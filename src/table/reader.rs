@@ -2,6 +2,7 @@
 
 use super::layout::{delimiter_byte, ExtraColumn, Fields, Layout, Time, LAYOUT_LINES};
 use super::{Delimiter, RejectedLine, Table, TableError, TableOptions};
+use nalgebra::Vector3;
 
 /// How many leading characters are looked at to tell text from binary.
 const SNIFF_CHARS: usize = 1000;
@@ -73,9 +74,9 @@ struct Sniff {
 
 #[derive(Debug, Default)]
 struct Columns {
-    x: Vec<f64>,
-    y: Vec<f64>,
-    z: Vec<f64>,
+    /// The samples as vectors, nT: what the fits read, so that finishing with
+    /// [`TableReader::finish_vectors`] makes no second copy of them.
+    samples: Vec<Vector3<f64>>,
     lines: Vec<usize>,
     /// Filled only when the layout has the column.
     time_s: Vec<f64>,
@@ -362,19 +363,14 @@ impl TableReader {
     /// Samples read so far.
     #[must_use]
     pub fn samples(&self) -> usize {
-        self.out.x.len()
+        self.out.samples.len()
     }
 
-    /// The x, y, z of the samples read so far from sample `from` (0-based) on, nT; empty
-    /// before the columns are known.
+    /// The samples read so far from sample `from` (0-based) on, nT; empty before the columns
+    /// are known.
     #[must_use]
-    pub fn samples_nt_from(&self, from: usize) -> [&[f64]; 3] {
-        let from = from.min(self.out.x.len());
-        [
-            &self.out.x[from..],
-            &self.out.y[from..],
-            &self.out.z[from..],
-        ]
+    pub fn samples_nt_from(&self, from: usize) -> &[Vector3<f64>] {
+        &self.out.samples[from.min(self.out.samples.len())..]
     }
 
     /// Lines read so far (blank, comment and header lines included).
@@ -387,7 +383,20 @@ impl TableReader {
     ///
     /// # Errors
     /// As [`super::parse_table`].
-    pub fn finish(mut self) -> Result<Table, TableError> {
+    pub fn finish(self) -> Result<Table, TableError> {
+        let (mut table, samples) = self.finish_vectors()?;
+        let column = |axis: usize| samples.iter().map(|s| s[axis]).collect();
+        (table.x_nt, table.y_nt, table.z_nt) = (column(0), column(1), column(2));
+        Ok(table)
+    }
+
+    /// [`finish`](Self::finish) with the samples as vectors (nT), as the reader holds them,
+    /// beside the table, whose three columns are left empty (its [`len`](Table::len) is 0):
+    /// no second copy of the samples is made.
+    ///
+    /// # Errors
+    /// As [`finish`](Self::finish).
+    pub fn finish_vectors(mut self) -> Result<(Table, Vec<Vector3<f64>>), TableError> {
         if self.fatal.is_none() && !self.partial.is_empty() {
             let line = std::mem::take(&mut self.partial);
             self.end_line(&line, None, false);
@@ -407,7 +416,7 @@ impl TableReader {
         let Some(layout) = self.layout else {
             return Err(TableError::Empty);
         };
-        if self.out.x.is_empty() {
+        if self.out.samples.is_empty() {
             return Err(TableError::NoDataRows {
                 rejected: self.out.rejected.len(),
                 first: self.out.rejected.first().cloned(),
@@ -415,7 +424,7 @@ impl TableReader {
         }
         let name = |e: &Option<ExtraColumn>| e.as_ref().map(|e| e.name.clone());
         let number = |e: &Option<ExtraColumn>| e.as_ref().map(|e| e.col + 1);
-        Ok(Table {
+        let table = Table {
             time_column: name(&layout.time),
             time_column_number: number(&layout.time),
             temperature_column: name(&layout.temperature),
@@ -428,9 +437,9 @@ impl TableReader {
                 .is_some()
                 .then_some(self.out.temperature_c),
             heading_deg: layout.heading.is_some().then_some(self.out.heading_deg),
-            x_nt: self.out.x,
-            y_nt: self.out.y,
-            z_nt: self.out.z,
+            x_nt: Vec::new(),
+            y_nt: Vec::new(),
+            z_nt: Vec::new(),
             lines: self.out.lines,
             column_numbers: layout.cols.map(|c| c + 1),
             columns: layout.columns,
@@ -441,7 +450,8 @@ impl TableReader {
             header_fields: layout.header.unwrap_or_default(),
             fields_per_row: layout.fields_per_row,
             rejected_lines: self.out.rejected,
-        })
+        };
+        Ok((table, self.out.samples))
     }
 
     fn fail(&mut self, e: TableError) {
@@ -684,9 +694,7 @@ impl Columns {
     /// A sample (nT) and its line.
     #[inline]
     fn push_sample(&mut self, [x, y, z]: [f64; 3], line: usize) {
-        self.x.push(x);
-        self.y.push(y);
-        self.z.push(z);
+        self.samples.push(Vector3::new(x, y, z));
         self.lines.push(line);
     }
 }

@@ -1159,3 +1159,50 @@ fn take_vectors_gives_the_samples_and_frees_the_columns() {
     // what else the table says of the samples stays
     assert_eq!(t.lines, vec![2, 3]);
 }
+
+#[test]
+fn finish_vectors_gives_the_samples_as_finish_gives_the_columns() {
+    // in uneven chunks, with a rejected line and a time column: the same table either way
+    let text = "t,x,y,z\n1,1,2,3\n2,4,x,6\n3,7,8,9\n4,-1.5,2e3,0\n";
+    let read = || {
+        let mut r = TableReader::new(TableOptions::default());
+        for chunk in text.as_bytes().chunks(5) {
+            r.push(chunk);
+        }
+        r
+    };
+    let columns = read().finish().unwrap();
+    let (table, vectors) = read().finish_vectors().unwrap();
+    assert_eq!(vectors, columns.vectors());
+    assert_eq!(vectors.len(), 3);
+    assert!(table.is_empty() && table.x_nt.is_empty() && table.z_nt.is_empty());
+    assert_eq!(table.lines, columns.lines);
+    assert_eq!(table.time_s, columns.time_s);
+    assert_eq!(table.rejected_lines, columns.rejected_lines);
+    assert_eq!(table.columns, columns.columns);
+    // the samples so far, as the page's live view reads them
+    let mut r = TableReader::new(TableOptions::default());
+    let rows: String = (0..500).map(|i| format!("{i},{},3\n", 2 * i)).collect();
+    r.push(format!("x,y,z\n{rows}").as_bytes());
+    let n = r.samples();
+    assert!(n > 100, "{n} samples read so far");
+    let k = (n - 2) as f64;
+    assert_eq!(
+        r.samples_nt_from(n - 2),
+        &[
+            nalgebra::Vector3::new(k, 2.0 * k, 3.0),
+            nalgebra::Vector3::new(k + 1.0, 2.0 * k + 2.0, 3.0)
+        ]
+    );
+    assert!(r.samples_nt_from(n + 9).is_empty());
+    // refusals are the same
+    let empty = || {
+        let mut r = TableReader::new(TableOptions::default());
+        r.push(b"x,y,z\n");
+        r
+    };
+    assert_eq!(
+        empty().finish().unwrap_err().to_string(),
+        empty().finish_vectors().unwrap_err().to_string()
+    );
+}

@@ -21,6 +21,7 @@ use super::{
     table_error, table_meta, to_js, StepData,
 };
 use crate::table::Table;
+use crate::Vector3;
 
 thread_local! {
     static STORES: RefCell<HashMap<u32, Rc<StepData>>> = RefCell::new(HashMap::new());
@@ -65,11 +66,13 @@ impl SampleStoreJs {
         by_id(self.id)
     }
 
-    /// A parsed table's samples in a store, and what `parseTable` says of the table besides
-    /// its columns. The three columns are turned into vectors and then freed.
-    pub(crate) fn from_table(mut table: Table) -> Result<(Self, Object), JsValue> {
+    /// A parsed table's samples (as the reader finished them) in a store, and what
+    /// `parseTable` says of the table besides its columns.
+    pub(crate) fn from_table(
+        table: Table,
+        samples: Vec<Vector3<f64>>,
+    ) -> Result<(Self, Object), JsValue> {
         let meta = table_meta(&table)?;
-        let samples = table.take_vectors();
         let Table {
             lines,
             mut rejected_lines,
@@ -258,10 +261,10 @@ const FIRST_SAMPLES: usize = 5;
 /// hasTemperature, hasHeading, first, …parseTable's fields but its per-sample columns }`, where
 /// `first` holds the columns of the first samples (for a preview).
 pub(crate) fn finish_into_store(
-    table: Result<Table, crate::table::TableError>,
+    table: Result<(Table, Vec<Vector3<f64>>), crate::table::TableError>,
 ) -> Result<Object, JsValue> {
-    let table = table.map_err(|e| table_error(&e))?;
-    let (store, meta) = SampleStoreJs::from_table(table)?;
+    let (table, samples) = table.map_err(|e| table_error(&e))?;
+    let (store, meta) = SampleStoreJs::from_table(table, samples)?;
     let d = store.data()?;
     set(&meta, "count", &d.samples.len().into())?;
     set(&meta, "hasTime", &d.time_s.is_some().into())?;
