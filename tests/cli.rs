@@ -358,3 +358,65 @@ fn calibrate_prints_the_deviation_card_of_a_turn_with_reference_headings() {
     assert!((b - 1.0).abs() < 0.05, "B {b}");
     assert_eq!(doc["deviation"]["table"].as_array().unwrap().len(), 24);
 }
+
+#[test]
+fn robust_off_fits_every_sample_in_fit_tilt_and_in_both_steps_of_calibrate() {
+    let dir = TempDir::new("robust");
+    let (turn, ortho) = (dir.path("turn.csv"), dir.path("ortho.csv"));
+    for (run, f) in [("level-turn", &turn), ("attitudes", &ortho)] {
+        let o = fluxcal(&[
+            "simulate",
+            "--run",
+            run,
+            "--samples",
+            "360",
+            "--theta-deg",
+            "0.3",
+            "-o",
+            f,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    // one spike in each file: 5000 nT on z
+    for f in [&turn, &ortho] {
+        let text = std::fs::read_to_string(f).unwrap();
+        let last = text.lines().last().unwrap().to_string();
+        let mut v: Vec<f64> = last.split(',').map(|x| x.parse().unwrap()).collect();
+        v[2] += 5000.0;
+        std::fs::write(f, format!("{text}{},{},{}\n", v[0], v[1], v[2])).unwrap();
+    }
+    let outliers =
+        |doc: &serde_json::Value, step: &str| doc[step]["outliers"].as_array().map_or(0, Vec::len);
+    let json = |args: &[&str]| -> serde_json::Value {
+        let o = fluxcal(args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str(&stdout(&o)).unwrap()
+    };
+    assert_eq!(outliers(&json(&["fit-tilt", &turn, "--json"]), "tilt"), 1);
+    assert_eq!(
+        outliers(
+            &json(&["fit-tilt", &turn, "--robust", "off", "--json"]),
+            "tilt"
+        ),
+        0
+    );
+    let cal = dir.path("cal.json");
+    for (robust, want) in [("on", 1), ("off", 0)] {
+        let o = fluxcal(&[
+            "calibrate",
+            "--ortho",
+            &ortho,
+            "--tilt",
+            &turn,
+            "--robust",
+            robust,
+            "-o",
+            &cal,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&cal).unwrap()).unwrap();
+        assert_eq!(outliers(&doc, "orthogonality"), want, "--robust {robust}");
+        assert_eq!(outliers(&doc, "tilt"), want, "--robust {robust}");
+    }
+}

@@ -96,7 +96,8 @@ async function size({ label, fa, ft, runs }) {
  * route 'columns' is the JS API on columns: the whole text, parseTable, fitOrthogonality.
  */
 async function memory({ fa, route = 'store' }) {
-  const heap = () => performance.memory?.usedJSHeapSize ?? NaN;
+  // the live heap: garbage is collected first where the browser allows it (--js-flags=--expose-gc)
+  const heap = () => { globalThis.gc?.(); return performance.memory?.usedJSHeapSize ?? NaN; };
   const wasmBytes = () => wasm.memory.buffer.byteLength;
   const points = [{ at: 'start', heap: heap(), wasm: wasmBytes() }];
   let n, r, t0, t1;

@@ -65,6 +65,8 @@ enum Command {
         #[command(flatten)]
         cg: CgArgs,
         #[command(flatten)]
+        robust: RobustArgs,
+        #[command(flatten)]
         input: InputArgs,
         #[command(flatten)]
         site: SiteArgs,
@@ -166,9 +168,8 @@ struct OrthoArgs {
     /// model's at --site and --date; the full model then fits all three gains.
     #[arg(long, value_name = "NT|wmm")]
     reference_field: Option<String>,
-    /// Robust fitting (outliers left out and listed): on (default) or off.
-    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
-    robust: String,
+    #[command(flatten)]
+    robust: RobustArgs,
     /// A polynomial drift of the level in time of this order (needs a time column); 0 = none.
     #[arg(long, default_value_t = 0)]
     drift_order: usize,
@@ -204,6 +205,23 @@ impl SiteArgs {
         o.site = self.site;
         o.date.clone_from(&self.date);
         o.field_model_reference = reference.is_some_and(|r| r.eq_ignore_ascii_case("wmm"));
+    }
+}
+
+#[derive(Args)]
+struct RobustArgs {
+    /// Robust fitting (outliers left out and listed): on (default) or off. In `calibrate`,
+    /// both steps.
+    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
+    robust: String,
+}
+
+impl RobustArgs {
+    fn options(&self) -> RobustOptions {
+        RobustOptions {
+            enabled: self.robust == "on",
+            ..RobustOptions::default()
+        }
     }
 }
 
@@ -359,6 +377,7 @@ fn run(command: Command) -> Result<(), Failure> {
             calibration,
             method,
             cg,
+            robust,
             input,
             site,
             settings,
@@ -374,6 +393,7 @@ fn run(command: Command) -> Result<(), Failure> {
             let tilt = TiltOptions {
                 method: method.unwrap_or(defaults.method),
                 paper_cg: cg.apply(PaperCgOptions::default()),
+                robust: robust.options(),
                 ..defaults
             };
             let mut options = CalibrateOptions {
@@ -417,6 +437,7 @@ fn run(command: Command) -> Result<(), Failure> {
                 tilt: TiltOptions {
                     method: tilt_method(ortho_args.method),
                     paper_cg: ortho_args.cg.apply(PaperCgOptions::default()),
+                    robust: ortho_args.robust.options(),
                     ..TiltOptions::default()
                 },
                 ..CalibrateOptions::default()
@@ -596,13 +617,11 @@ fn ortho_options(a: &OrthoArgs) -> Result<OrthogonalityOptions, Failure> {
             ))
         })?),
     };
-    let mut robust = RobustOptions::default();
-    robust.enabled = a.robust == "on";
     Ok(OrthogonalityOptions {
         model: a.model,
         method: a.method,
         reference_field_nt,
-        robust,
+        robust: a.robust.options(),
         drift_order: a.drift_order,
         reference_mode: a.reference_mode,
         temperature: a.temperature,

@@ -65,7 +65,9 @@ const origin = new URL(server.url).origin;
 let browser;
 let status = 0;
 try {
-  browser = await launchChromium(['--enable-precise-memory-info']);
+  // --expose-gc: the memory bench collects garbage before each reading (the live heap, not
+  // what the collector has not got to yet)
+  browser = await launchChromium(['--enable-precise-memory-info', '--js-flags=--expose-gc']);
   const browserPid = process.pid; // Chromium is a child of this process, its renderers grandchildren
   console.log(JSON.stringify({ case: 'browser', version: browser.version() }));
 
