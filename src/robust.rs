@@ -90,10 +90,10 @@ pub(crate) struct Trimmed<F> {
     pub warnings: Vec<String>,
 }
 
-/// From this many values on, a median is found by [`select_sampled`]; below it, by one
+/// From this many values on, a median is found by [`Values::select_sampled`]; below it, by one
 /// `select_nth_unstable` over a copy.
 const SAMPLED_SELECTION_MIN: usize = 16_384;
-/// How many values [`select_sampled`]'s sample holds.
+/// How many values [`Values::select_sampled`]'s sample holds.
 const SELECTION_SAMPLE: usize = 8_192;
 /// How far, in ranks of the sorted sample, the bounds lie on either side of the median's rank:
 /// about six standard deviations of that rank (√m / 2 = 45 for m = 8192), so that the median
@@ -153,8 +153,6 @@ impl<M: Fn(f64) -> f64 + Sync> Values<'_, M> {
             // Copies, so that the bounds stay in registers while `inside` grows.
             let (lo, hi, map) = (lo, hi, &self.map);
             let (mut below, mut count) = (0usize, 0usize);
-            // Written at every value and kept by counting (no branch on the comparison, which a
-            // CPU cannot predict for values about the median).
             // Room for twice the expected share (more is made as needed), never more than the
             // half's values (a sample of few finite values would ask for far more).
             let expected = half.len() as f64 * (2 * SELECTION_MARGIN) as f64 / m as f64;
@@ -171,6 +169,8 @@ impl<M: Fn(f64) -> f64 + Sync> Values<'_, M> {
                 if kept == inside.len() {
                     inside.resize(2 * kept, 0.0);
                 }
+                // Written at every value and kept by counting (no branch on the comparison,
+                // which a CPU cannot predict for values about the median).
                 inside[kept] = y;
                 kept += usize::from((y >= lo) & (y <= hi));
             }

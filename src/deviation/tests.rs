@@ -225,19 +225,24 @@ fn heading_error_of_a_tilt_uncertainty_grows_with_the_dip() {
 
 /// Both steps simulated, the turn with reference headings whose compass deviation is
 /// [`TRUE`], and reference noise of `noise_deg`.
+/// The orthogonality step's samples of the pipeline tests: 200 attitudes of `sensor`.
+fn attitudes_of(sensor: OrthogonalityModel) -> Vec<Vector3<f64>> {
+    simulate(&SimulationOptions {
+        samples: 200,
+        orthogonality: sensor,
+        seed: 3,
+        ..SimulationOptions::default()
+    })
+    .unwrap()
+}
+
 fn pipeline_calibration(noise_deg: Option<f64>) -> crate::pipeline::Calibration {
     let sensor = OrthogonalityModel::angles(0.6, -0.8, -0.1);
     let tilt = TiltAngles {
         theta_deg: 0.3,
         phi_deg: -0.2,
     };
-    let ortho = simulate(&SimulationOptions {
-        samples: 200,
-        orthogonality: sensor,
-        seed: 3,
-        ..SimulationOptions::default()
-    })
-    .unwrap();
+    let ortho = attitudes_of(sensor);
     let turn_options = SimulationOptions {
         run: RunKind::LevelTurn,
         samples: 72,
@@ -372,13 +377,7 @@ fn the_heading_error_from_the_raw_turn_equals_that_of_the_corrected_turn() {
     })
     .unwrap();
     turn[100].x += 4000.0;
-    let ortho = simulate(&SimulationOptions {
-        samples: 200,
-        orthogonality: sensor,
-        seed: 3,
-        ..SimulationOptions::default()
-    })
-    .unwrap();
+    let ortho = attitudes_of(sensor);
     let headings: Vec<f64> = crate::geometry::azimuths_deg(&turn)
         .iter()
         .map(|a| 360.0 - a)
