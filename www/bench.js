@@ -96,11 +96,15 @@ async function size({ label, fa, ft, runs }) {
  * route 'columns' is the JS API on columns: the whole text, parseTable, fitOrthogonality.
  */
 async function memory({ fa, route = 'store' }) {
-  // the live heap: garbage is collected first where the browser allows it (--js-flags=--expose-gc)
-  const heap = () => { globalThis.gc?.(); return performance.memory?.usedJSHeapSize ?? NaN; };
+  // the live heap: garbage is collected first where the browser allows it (--js-flags=--expose-gc),
+  // outside the timed spans; `collect: false` inside them (the reading point)
+  const heap = (collect = true) => {
+    if (collect) globalThis.gc?.();
+    return performance.memory?.usedJSHeapSize ?? NaN;
+  };
   const wasmBytes = () => wasm.memory.buffer.byteLength;
   const points = [{ at: 'start', heap: heap(), wasm: wasmBytes() }];
-  let n, r, t0, t1;
+  let n, r, t0, t1, tFit;
   if (route === 'store') {
     const r0 = await fetch(`/bench-data/${fa}`);
     if (!r0.ok) throw new Error(`/bench-data/${fa}: HTTP ${r0.status}`);
@@ -110,13 +114,14 @@ async function memory({ fa, route = 'store' }) {
     const reader = new TableReader();
     for (let pos = 0; pos < blob.size; pos += 4 << 20) {
       reader.push(new Uint8Array(await blob.slice(pos, Math.min(blob.size, pos + (4 << 20))).arrayBuffer()));
-      if (pos === 8 << 20) points.push({ at: 'reading', heap: heap(), wasm: wasmBytes() });
+      if (pos === 8 << 20) points.push({ at: 'reading', heap: heap(false), wasm: wasmBytes() });
     }
     const t = reader.finishStore();
     reader.free();
     t1 = performance.now();
     n = t.count;
     points.push({ at: 'parse', heap: heap(), wasm: wasmBytes() });
+    tFit = performance.now();
     r = calibrate({ orthogonality: t.store }, { orthogonality: { model: 'full' } }).orthogonality;
     t.store.free();
   } else {
@@ -127,12 +132,13 @@ async function memory({ fa, route = 'store' }) {
     t1 = performance.now();
     n = a.x.length;
     points.push({ at: 'parse', heap: heap(), wasm: wasmBytes() });
+    tFit = performance.now();
     r = fitOrthogonality(a.x, a.y, a.z, { model: 'full' });
   }
   const t2 = performance.now();
   points.push({ at: 'fit', heap: heap(), wasm: wasmBytes() });
   out.textContent += `memory (${route}): ${JSON.stringify(points)}\n`;
-  return { n, route, parseSeconds: (t1 - t0) / 1000, fitSeconds: (t2 - t1) / 1000, iterations: r.iterations, points };
+  return { n, route, parseSeconds: (t1 - t0) / 1000, fitSeconds: (t2 - tFit) / 1000, iterations: r.iterations, points };
 }
 
 window.fluxcalBench = { size, memory };

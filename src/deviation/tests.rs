@@ -223,8 +223,6 @@ fn heading_error_of_a_tilt_uncertainty_grows_with_the_dip() {
     );
 }
 
-/// Both steps simulated, the turn with reference headings whose compass deviation is
-/// [`TRUE`], and reference noise of `noise_deg`.
 /// The orthogonality step's samples of the pipeline tests: 200 attitudes of `sensor`.
 fn attitudes_of(sensor: OrthogonalityModel) -> Vec<Vector3<f64>> {
     simulate(&SimulationOptions {
@@ -236,6 +234,8 @@ fn attitudes_of(sensor: OrthogonalityModel) -> Vec<Vector3<f64>> {
     .unwrap()
 }
 
+/// Both steps simulated, the turn with reference headings whose compass deviation is
+/// [`TRUE`], and reference noise of `noise_deg`.
 fn pipeline_calibration(noise_deg: Option<f64>) -> crate::pipeline::Calibration {
     let sensor = OrthogonalityModel::angles(0.6, -0.8, -0.1);
     let tilt = TiltAngles {
