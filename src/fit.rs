@@ -351,6 +351,38 @@ fn survey_values(samples: &[Vector3<f64>], limit_nt: f64) -> (bool, bool) {
     }
 }
 
+/// [`check_samples`] of the samples `left_out` does not mark, whose values were checked
+/// already ([`check_values`]): enough of them, and none all zeros. Their number.
+pub(crate) fn check_kept(
+    samples: &[Vector3<f64>],
+    left_out: &[bool],
+    model: &'static str,
+    params: usize,
+) -> Result<usize, FitError> {
+    let (mut kept, mut zero) = (0, None);
+    for (i, (s, &out)) in samples.iter().zip(left_out).enumerate() {
+        if !out {
+            kept += 1;
+            if zero.is_none() && *s == Vector3::zeros() {
+                zero = Some(i);
+            }
+        }
+    }
+    // in check_samples' order: the count, then a zero sample
+    let need = params + 1;
+    if kept < need {
+        return Err(FitError::TooFewSamples {
+            model,
+            need,
+            got: kept,
+        });
+    }
+    match zero {
+        Some(i) => Err(FitError::ZeroSample { index: i + 1 }),
+        None => Ok(kept),
+    }
+}
+
 /// Refuse non-finite samples and components beyond `limit_nt`.
 pub(crate) fn check_values(samples: &[Vector3<f64>], limit_nt: f64) -> Result<(), FitError> {
     if survey_values(samples, limit_nt).0 {

@@ -128,9 +128,9 @@ mod tests {
             .correction_matrix()
             .unwrap();
         let o = Vector3::new(-30.0, 20.0, 10.0);
-        let one = TurnSurvey::of(&samples, &c, &o);
+        let one = TurnSurvey::of(&samples, None, &c, &o);
         crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
-        let two = TurnSurvey::of(&samples, &c, &o);
+        let two = TurnSurvey::of(&samples, None, &c, &o);
         crate::parallel::SPLIT_FROM.with(|f| f.set(None));
         assert_eq!(one.horizontal_ptp_nt, two.horizontal_ptp_nt);
         assert_eq!(one.bz_ptp_nt, two.bz_ptp_nt);
@@ -145,6 +145,78 @@ mod tests {
         assert!(
             (one.moments.scatter - two.moments.scatter).norm() <= 1e-9 * one.moments.scatter.norm()
         );
+    }
+
+    /// A robust round's refit reads the turn through its mask: the same fit as the samples
+    /// kept, copied and fitted without robust trimming (to rounding: the halves split
+    /// elsewhere), in one pass and in two halves; its sample count is the kept ones'.
+    #[test]
+    fn a_refit_through_the_mask_is_the_fit_of_the_kept_samples() {
+        use crate::simulate::{simulate, RunKind, SimulationOptions};
+        let mut turn = simulate(&SimulationOptions {
+            run: RunKind::LevelTurn,
+            samples: 720,
+            orthogonality: OrthogonalityModel::angles(0.6, -0.8, -0.1),
+            tilt: TiltAngles {
+                theta_deg: 0.3,
+                phi_deg: -0.2,
+            },
+            seed: 8,
+            ..SimulationOptions::default()
+        })
+        .unwrap();
+        let spikes = [17, 300, 555];
+        for &i in &spikes {
+            turn[i].z += 900.0;
+        }
+        let kept: Vec<Vector3<f64>> = (0..turn.len())
+            .filter(|i| !spikes.contains(i))
+            .map(|i| turn[i])
+            .collect();
+        let mut plain = TiltOptions::default();
+        plain.robust.enabled = false;
+        for split in [None, Some(100)] {
+            crate::parallel::SPLIT_FROM.with(|c| c.set(split));
+            for method in [Method::ClosedForm, Method::Lm] {
+                let options = TiltOptions {
+                    method,
+                    ..TiltOptions::default()
+                };
+                let robust = fit_tilt(&turn, &options).unwrap();
+                let want = fit_tilt(
+                    &kept,
+                    &TiltOptions {
+                        method,
+                        ..plain.clone()
+                    },
+                )
+                .unwrap();
+                let found: Vec<usize> = robust.outliers.iter().map(|o| o.sample - 1).collect();
+                assert_eq!(found, spikes, "{method:?} {split:?}");
+                assert_eq!(robust.report.samples, kept.len());
+                let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-12);
+                assert!(close(robust.angles.theta_deg, want.angles.theta_deg));
+                assert!(close(robust.angles.phi_deg, want.angles.phi_deg));
+                // σ and the spread after come from the smallest eigenvalue, (2 nT)² beside
+                // (3·10⁴ nT)²: the order of the sums moves them by ~10⁻⁸ of themselves
+                let near = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs();
+                assert!(near(robust.std_err.theta_deg, want.std_err.theta_deg));
+                assert!(close(robust.vertical_nt, want.vertical_nt));
+                assert!(near(robust.report.after.std_nt, want.report.after.std_nt));
+                assert!(close(robust.report.after.ptp_nt, want.report.after.ptp_nt));
+                assert!(close(
+                    robust.report.before.ptp_nt,
+                    want.report.before.ptp_nt
+                ));
+            }
+            crate::parallel::SPLIT_FROM.with(|c| c.set(None));
+        }
+        // A kept sample that is all zeros is refused with its number in the whole run.
+        let mut left_out = vec![false; turn.len()];
+        left_out[3] = true;
+        turn[5] = Vector3::zeros();
+        let e = fit_tilt_all(&turn, Some(&left_out), &plain).unwrap_err();
+        assert!(matches!(e, FitError::ZeroSample { index: 6 }), "{e:?}");
     }
 
     /// The chart series, made one sample at a time, are the corrections applied to the whole
@@ -418,14 +490,23 @@ struct TurnSums {
 }
 
 impl TurnSums {
-    fn of(samples: &[Vector3<f64>], c: &Matrix3<f64>, offset: &Vector3<f64>) -> Self {
+    /// The sums of the samples that `left_out` (as long as `samples`) does not mark.
+    fn of(
+        samples: &[Vector3<f64>],
+        left_out: Option<&[bool]>,
+        c: &Matrix3<f64>,
+        offset: &Vector3<f64>,
+    ) -> Self {
         let mut sums = MomentSums::default();
         let mut bins = AzimuthBins::new();
         let (mut h_sum, mut h_lo, mut h_hi) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
         let (mut z_lo, mut z_hi) = (f64::INFINITY, f64::NEG_INFINITY);
         let mut total_sum = 0.0;
         let (mut sc, mut ss, mut scc, mut scs, mut sss) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for raw in samples {
+        for (i, raw) in samples.iter().enumerate() {
+            if left_out.is_some_and(|o| o[i]) {
+                continue;
+            }
             sums.add(raw);
             let v = c * (raw - offset);
             let h2 = v.x * v.x + v.y * v.y;
@@ -479,13 +560,23 @@ impl TurnSums {
 }
 
 impl TurnSurvey {
-    fn of(samples: &[Vector3<f64>], c: &Matrix3<f64>, offset: &Vector3<f64>) -> Self {
-        let t = match crate::parallel::in_halves(samples, |half, _| TurnSums::of(half, c, offset)) {
+    /// The survey of the turn's samples that `left_out` does not mark (all of them for none).
+    fn of(
+        samples: &[Vector3<f64>],
+        left_out: Option<&[bool]>,
+        c: &Matrix3<f64>,
+        offset: &Vector3<f64>,
+    ) -> Self {
+        let part = |half: &[Vector3<f64>], at: usize| {
+            TurnSums::of(half, left_out.map(|o| &o[at..at + half.len()]), c, offset)
+        };
+        let t = match crate::parallel::in_halves(samples, part) {
             Some((first, second)) => first.then(second),
-            None => TurnSums::of(samples, c, offset),
+            None => part(samples, 0),
         };
         let [sc, ss, scc, scs, sss] = t.trig;
-        let n = samples.len().max(1) as f64;
+        let count = t.moments.n;
+        let n = count.max(1) as f64;
         #[rustfmt::skip]
         let design = Matrix3::new(
             n,  sc,  ss,
@@ -497,7 +588,7 @@ impl TurnSurvey {
             .iter()
             .copied()
             .fold(f64::INFINITY, f64::min);
-        let spread = |lo: f64, hi: f64| if samples.is_empty() { 0.0 } else { hi - lo };
+        let spread = |lo: f64, hi: f64| if count == 0 { 0.0 } else { hi - lo };
         Self {
             moments: t.moments,
             horizontal_mean_nt: t.h_sum / n,
@@ -594,6 +685,7 @@ fn start_condition(m: &TurnMoments) -> f64 {
 /// correction; one more pass over the raw samples for the peak to peak of Bz after.
 fn solve_closed_form(
     samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
     survey: &TurnSurvey,
     c: &Matrix3<f64>,
     offset: &Vector3<f64>,
@@ -638,8 +730,7 @@ fn solve_closed_form(
     // Bz after both corrections is w·C·(b − o) = (Cᵀw)·b − (Cᵀw)·o.
     let w = angles.correction_matrix().row(2).transpose();
     let wc = c.transpose() * w;
-    let (lo, hi) = samples
-        .iter()
+    let (lo, hi) = kept_samples(samples, left_out)
         .map(|b| wc.dot(b))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
@@ -667,14 +758,29 @@ fn solve_closed_form(
     })
 }
 
+/// The samples `left_out` does not mark, in order.
+fn kept_samples<'a>(
+    samples: &'a [Vector3<f64>],
+    left_out: Option<&'a [bool]>,
+) -> impl Iterator<Item = &'a Vector3<f64>> + 'a {
+    samples
+        .iter()
+        .enumerate()
+        .filter(move |&(i, _)| left_out.is_none_or(|o| !o[i]))
+        .map(|(_, s)| s)
+}
+
 /// Eq. (3) by LM or the paper's CG over the corrected samples.
 fn solve_iteratively(
     samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
     c: &Matrix3<f64>,
     offset: &Vector3<f64>,
     options: &TiltOptions,
 ) -> Result<Solution, FitError> {
-    let b: Vec<Vector3<f64>> = samples.iter().map(|v| c * (v - offset)).collect();
+    let b: Vec<Vector3<f64>> = kept_samples(samples, left_out)
+        .map(|v| c * (v - offset))
+        .collect();
     let solver = Solver {
         method: options.method,
         lm: &options.lm,
@@ -725,19 +831,20 @@ fn solve_iteratively(
 /// [`FitError::PoorCoverage`], [`FitError::Diverged`], [`FitError::InvalidModel`].
 pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltFit, FitError> {
     if !options.robust.enabled {
-        return fit_tilt_all(samples, options);
+        return fit_tilt_all(samples, None, options);
     }
     crate::fit::check_values(samples, options.max_component_nt)?;
     let trimmed = crate::robust::trimmed_fit(
         samples,
         &options.robust,
         |s| s.norm(),
+        // the samples read through the mask: no copy of them
         |left_out| {
-            if !left_out.contains(&true) {
-                // Nothing left out: no copy of the samples.
-                return fit_tilt_all(samples, options);
-            }
-            fit_tilt_all(&crate::robust::kept(samples, left_out), options)
+            fit_tilt_all(
+                samples,
+                left_out.contains(&true).then_some(left_out),
+                options,
+            )
         },
         |fit| {
             let (c, o) = match &options.orthogonality {
@@ -763,20 +870,36 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
     Ok(fit)
 }
 
-/// The tilt fit of every sample given (no outlier is left out).
-fn fit_tilt_all(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltFit, FitError> {
-    check_samples(samples, "tilt fit", 3, options.max_component_nt)?;
+/// The tilt fit of the samples `left_out` does not mark: every sample for `None`; with a mask
+/// (a robust round's), their values were checked already and no copy of them is made.
+fn fit_tilt_all(
+    samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
+    options: &TiltOptions,
+) -> Result<TiltFit, FitError> {
+    let count = match left_out {
+        None => {
+            check_samples(samples, "tilt fit", 3, options.max_component_nt)?;
+            samples.len()
+        }
+        Some(o) => crate::fit::check_kept(samples, o, "tilt fit", 3)?,
+    };
     let (c, offset) = match &options.orthogonality {
         Some(m) => (m.correction_matrix()?, Vector3::from(m.offsets_nt)),
         None => (Matrix3::identity(), Vector3::zeros()),
     };
-    let survey = TurnSurvey::of(samples, &c, &offset);
+    let survey = TurnSurvey::of(samples, left_out, &c, &offset);
     let mut warnings = check_turn(&survey, options)?;
     let fit = match options.method {
-        Method::ClosedForm => {
-            solve_closed_form(samples, &survey, &c, &offset, options.max_condition)?
-        }
-        Method::Lm | Method::PaperCg => solve_iteratively(samples, &c, &offset, options)?,
+        Method::ClosedForm => solve_closed_form(
+            samples,
+            left_out,
+            &survey,
+            &c,
+            &offset,
+            options.max_condition,
+        )?,
+        Method::Lm | Method::PaperCg => solve_iteratively(samples, left_out, &c, &offset, options)?,
     };
     let angles = fit.angles;
     if !fit.termination.was_successful() {
@@ -800,10 +923,9 @@ fn fit_tilt_all(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
         &correlation,
         options.max_correlation,
     ));
-    if samples.len() < options.min_samples_for_errors {
+    if count < options.min_samples_for_errors {
         warnings.push(format!(
-            "only {} samples in the turn; the standard errors are rough",
-            samples.len()
+            "only {count} samples in the turn; the standard errors are rough"
         ));
     }
     Ok(TiltFit {
@@ -817,7 +939,7 @@ fn fit_tilt_all(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
         outliers: Vec::new(),
         report: FitReport {
             method: options.method,
-            samples: samples.len(),
+            samples: count,
             iterations: fit.iterations,
             termination: fit.termination,
             before: fit.before,
