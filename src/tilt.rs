@@ -211,6 +211,36 @@ mod tests {
             }
             crate::parallel::SPLIT_FROM.with(|c| c.set(None));
         }
+        // The survey through the mask, with a correction, equals the kept copy's.
+        let mask: Vec<bool> = (0..turn.len()).map(|i| spikes.contains(&i)).collect();
+        let c = OrthogonalityModel::angles(0.6, -0.8, -0.1)
+            .correction_matrix()
+            .unwrap();
+        let o = Vector3::new(-30.0, 20.0, 10.0);
+        let masked = TurnSurvey::of(&turn, Some(&mask), &c, &o);
+        let copied = TurnSurvey::of(&kept, None, &c, &o);
+        assert_eq!(masked.moments.n, kept.len());
+        assert_eq!(masked.horizontal_ptp_nt, copied.horizontal_ptp_nt);
+        assert_eq!(masked.bz_ptp_nt, copied.bz_ptp_nt);
+        assert_eq!(masked.gap, copied.gap);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+        assert!(close(masked.horizontal_mean_nt, copied.horizontal_mean_nt));
+        assert!(close(masked.total_mean_nt, copied.total_mean_nt));
+        assert!(close(masked.information, copied.information));
+        // Too few kept samples are refused with the kept count.
+        let few: Vec<bool> = (0..turn.len()).map(|i| i >= 3).collect();
+        let e = fit_tilt_all(&turn, Some(&few), &plain).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                FitError::TooFewSamples {
+                    need: 4,
+                    got: 3,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
         // A kept sample that is all zeros is refused with its number in the whole run.
         let mut left_out = vec![false; turn.len()];
         left_out[3] = true;
