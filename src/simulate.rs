@@ -115,3 +115,20 @@ pub fn simulate(options: &SimulationOptions) -> Result<Vec<Vector3<f64>>, FitErr
     }
     Ok(raw)
 }
+
+/// The tests' level turn: 720 samples of `sensor` tilted by θ = 0.3°, φ = −0.2° (seed 8).
+#[cfg(test)]
+pub(crate) fn test_turn(sensor: OrthogonalityModel) -> Vec<Vector3<f64>> {
+    simulate(&SimulationOptions {
+        run: RunKind::LevelTurn,
+        samples: 720,
+        orthogonality: sensor,
+        tilt: TiltAngles {
+            theta_deg: 0.3,
+            phi_deg: -0.2,
+        },
+        seed: 8,
+        ..SimulationOptions::default()
+    })
+    .unwrap()
+}

@@ -152,19 +152,7 @@ mod tests {
     /// elsewhere), in one pass and in two halves; its sample count is the kept ones'.
     #[test]
     fn a_refit_through_the_mask_is_the_fit_of_the_kept_samples() {
-        use crate::simulate::{simulate, RunKind, SimulationOptions};
-        let mut turn = simulate(&SimulationOptions {
-            run: RunKind::LevelTurn,
-            samples: 720,
-            orthogonality: OrthogonalityModel::angles(0.6, -0.8, -0.1),
-            tilt: TiltAngles {
-                theta_deg: 0.3,
-                phi_deg: -0.2,
-            },
-            seed: 8,
-            ..SimulationOptions::default()
-        })
-        .unwrap();
+        let mut turn = crate::simulate::test_turn(OrthogonalityModel::angles(0.6, -0.8, -0.1));
         let spikes = [17, 300, 555];
         for &i in &spikes {
             turn[i].z += 900.0;

@@ -364,18 +364,7 @@ fn the_heading_error_from_the_raw_turn_equals_that_of_the_corrected_turn() {
     // them; both must equal heading_error of the corrected turn without the outlier. Run in
     // one pass and in two halves.
     let sensor = OrthogonalityModel::angles(0.6, -0.8, -0.1);
-    let mut turn = simulate(&SimulationOptions {
-        run: RunKind::LevelTurn,
-        samples: 720,
-        orthogonality: sensor,
-        tilt: TiltAngles {
-            theta_deg: 0.3,
-            phi_deg: -0.2,
-        },
-        seed: 8,
-        ..SimulationOptions::default()
-    })
-    .unwrap();
+    let mut turn = crate::simulate::test_turn(sensor);
     turn[100].x += 4000.0;
     let ortho = attitudes_of(sensor);
     let headings: Vec<f64> = crate::geometry::azimuths_deg(&turn)
