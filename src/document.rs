@@ -487,6 +487,15 @@ impl CalibrationDocument {
         Ok(out)
     }
 
+    /// Whether the orthogonality section has temperature terms (a correction that depends on
+    /// each sample's temperature, see [`CalibrationDocument::apply_at`]).
+    #[must_use]
+    pub fn has_temperature_terms(&self) -> bool {
+        self.orthogonality
+            .as_ref()
+            .is_some_and(|o| o.temperature.is_some())
+    }
+
     /// Apply the document to raw readings taken at the given temperatures (°C): with
     /// temperature terms each sample is corrected at its own temperature; without temperatures
     /// (`None`) at the terms' T0, as [`CalibrationDocument::apply`].

@@ -661,13 +661,13 @@ fn fit_in_session(
             samples,
             &options.robust,
             |s| s.norm(),
-            |left_out| {
-                if !left_out.contains(&true) {
-                    // Nothing left out: no copy of the samples.
-                    return fit_all(samples, series.as_ref(), dt.as_deref(), options).map(with_t0);
+            |left_out| match left_out {
+                // Nothing left out: no copy of the samples.
+                None => fit_all(samples, series.as_ref(), dt.as_deref(), options).map(with_t0),
+                Some(left_out) => {
+                    let (s, level, d) = subset(left_out);
+                    fit_all(&s, level.as_ref(), d.as_deref(), options).map(with_t0)
                 }
-                let (s, level, d) = subset(left_out);
-                fit_all(&s, level.as_ref(), d.as_deref(), options).map(with_t0)
             },
             residuals_of,
         )?;

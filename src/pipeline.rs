@@ -353,23 +353,17 @@ fn compass(
         }
         m
     });
-    let kept = |i: usize| left_out.as_ref().is_none_or(|m| !m[i]);
-    let thermal = step.temperature_c.is_some()
-        && document
-            .orthogonality
-            .as_ref()
-            .is_some_and(|o| o.temperature.is_some());
+    let thermal = step.temperature_c.is_some() && document.has_temperature_terms();
     // The corrected turn is only made when the deviation card or temperature terms need it;
     // otherwise its levels come from the raw samples in one pass.
     let corrected: Option<Vec<Vector3<f64>>> = if thermal || step.heading_deg.is_some() {
         Some(
-            document
-                .apply_at(step.samples, step.temperature_c)?
-                .into_iter()
-                .enumerate()
-                .filter(|&(i, _)| kept(i))
-                .map(|(_, b)| b)
-                .collect(),
+            crate::robust::kept_iter(
+                &document.apply_at(step.samples, step.temperature_c)?,
+                left_out.as_deref(),
+            )
+            .copied()
+            .collect(),
         )
     } else {
         None
@@ -398,11 +392,8 @@ fn compass(
         ));
         return Ok(warnings);
     }
-    let headings: Vec<f64> = headings
-        .iter()
-        .enumerate()
-        .filter(|&(i, _)| kept(i))
-        .map(|(_, h)| *h)
+    let headings: Vec<f64> = crate::robust::kept_iter(headings, left_out.as_deref())
+        .copied()
         .collect();
     let corrected = corrected.unwrap_or_default();
     match deviation_card_of_turn(&corrected, &headings, options) {

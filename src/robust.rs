@@ -287,24 +287,32 @@ pub(crate) fn median_and_spread(values: &[f64], min_spread: f64) -> (f64, f64) {
     median_and_spread_where(values, None, min_spread)
 }
 
-/// The samples `left_out` does not mark, in order (a copy).
-pub(crate) fn kept<T: Copy>(items: &[T], left_out: &[bool]) -> Vec<T> {
+/// The items `left_out` does not mark (every item for `None`), in order.
+pub(crate) fn kept_iter<'a, T>(
+    items: &'a [T],
+    left_out: Option<&'a [bool]>,
+) -> impl Iterator<Item = &'a T> + 'a {
     items
         .iter()
-        .zip(left_out)
-        .filter(|(_, &o)| !o)
-        .map(|(x, _)| *x)
-        .collect()
+        .enumerate()
+        .filter(move |&(i, _)| left_out.is_none_or(|o| !o[i]))
+        .map(|(_, x)| x)
+}
+
+/// The items `left_out` does not mark, in order (a copy).
+pub(crate) fn kept<T: Copy>(items: &[T], left_out: &[bool]) -> Vec<T> {
+    kept_iter(items, Some(left_out)).copied().collect()
 }
 
 /// Fit with outliers left out. `screen` is the raw scalar of round 0; `fit` fits the samples
-/// that `left_out` does not mark (`left_out[i]`: sample `i` is left out; none is, when every
-/// entry is false); `residuals_of` gives every sample's residual against a fit.
+/// that its mask does not mark (`mask[i]`: sample `i` is left out), or every sample for `None`
+/// (nothing left out: the caller fits the samples as they are, with no copy); `residuals_of`
+/// gives every sample's residual against a fit.
 pub(crate) fn trimmed_fit<F>(
     samples: &[Vector3<f64>],
     options: &RobustOptions,
     screen: impl Fn(&Vector3<f64>) -> f64,
-    fit: impl Fn(&[bool]) -> Result<F, FitError>,
+    fit: impl Fn(Option<&[bool]>) -> Result<F, FitError>,
     residuals_of: impl Fn(&F) -> Result<Vec<f64>, FitError>,
 ) -> Result<Trimmed<F>, FitError> {
     options.check()?;
@@ -327,7 +335,11 @@ pub(crate) fn trimmed_fit<F>(
     if out.iter().filter(|&&o| o).count() > max_out {
         out.iter_mut().for_each(|o| *o = false);
     }
-    let mut current = fit(&out)?;
+    // The mask the fit is given: none when it marks nothing.
+    fn mask(out: &[bool]) -> Option<&[bool]> {
+        out.contains(&true).then_some(out)
+    }
+    let mut current = fit(mask(&out))?;
     let mut warnings = Vec::new();
     let mut residuals: Vec<f64>;
     let mut spread_nt;
@@ -350,7 +362,7 @@ pub(crate) fn trimmed_fit<F>(
                 100.0 * options.max_outlier_share
             ));
             out.iter_mut().for_each(|o| *o = false);
-            current = fit(&out)?;
+            current = fit(None)?;
             residuals = residuals_of(&current)?;
             break;
         }
@@ -365,7 +377,7 @@ pub(crate) fn trimmed_fit<F>(
             break;
         }
         out = next;
-        current = fit(&out)?;
+        current = fit(mask(&out))?;
     }
     let outliers: Vec<Outlier> = out
         .iter()

@@ -748,7 +748,7 @@ fn solve_closed_form(
     // Bz after both corrections is w·C·(b − o) = (Cᵀw)·b − (Cᵀw)·o.
     let w = angles.correction_matrix().row(2).transpose();
     let wc = c.transpose() * w;
-    let (lo, hi) = kept_samples(samples, left_out)
+    let (lo, hi) = crate::robust::kept_iter(samples, left_out)
         .map(|b| wc.dot(b))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
@@ -776,18 +776,6 @@ fn solve_closed_form(
     })
 }
 
-/// The samples `left_out` does not mark, in order.
-fn kept_samples<'a>(
-    samples: &'a [Vector3<f64>],
-    left_out: Option<&'a [bool]>,
-) -> impl Iterator<Item = &'a Vector3<f64>> + 'a {
-    samples
-        .iter()
-        .enumerate()
-        .filter(move |&(i, _)| left_out.is_none_or(|o| !o[i]))
-        .map(|(_, s)| s)
-}
-
 /// Eq. (3) by LM or the paper's CG over the corrected samples.
 fn solve_iteratively(
     samples: &[Vector3<f64>],
@@ -796,7 +784,7 @@ fn solve_iteratively(
     offset: &Vector3<f64>,
     options: &TiltOptions,
 ) -> Result<Solution, FitError> {
-    let b: Vec<Vector3<f64>> = kept_samples(samples, left_out)
+    let b: Vec<Vector3<f64>> = crate::robust::kept_iter(samples, left_out)
         .map(|v| c * (v - offset))
         .collect();
     let solver = Solver {
@@ -857,13 +845,7 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
         &options.robust,
         |s| s.norm(),
         // the samples read through the mask: no copy of them
-        |left_out| {
-            fit_tilt_all(
-                samples,
-                left_out.contains(&true).then_some(left_out),
-                options,
-            )
-        },
+        |left_out| fit_tilt_all(samples, left_out, options),
         |fit| {
             let (c, o) = match &options.orthogonality {
                 Some(m) => (m.correction_matrix()?, Vector3::from(m.offsets_nt)),

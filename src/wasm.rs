@@ -1032,11 +1032,7 @@ fn apply_to(
 ) -> Result<Object, JsValue> {
     let doc = document_from_js(doc)?;
     let fail = |e: crate::FitError| js_error(&e.to_string(), e.kind(), None);
-    let thermal = doc
-        .orthogonality
-        .as_ref()
-        .is_some_and(|o| o.temperature.is_some());
-    if let (true, Some(t)) = (thermal, temperature_c) {
+    if let (true, Some(t)) = (doc.has_temperature_terms(), temperature_c) {
         let b = doc.apply_at(raw, Some(t)).map_err(fail)?;
         let [cx, cy, cz] = crate::columns_from_vectors(&b);
         let total: Vec<f64> = b.iter().map(|v| v.norm()).collect();

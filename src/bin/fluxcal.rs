@@ -477,11 +477,7 @@ fn run(command: Command) -> Result<(), Failure> {
             let doc = read_document(&calibration)?;
             let (table, samples) = read_table(&file, &input)?;
             print_rejected(&file, &table.rejected_lines);
-            let thermal = doc
-                .orthogonality
-                .as_ref()
-                .is_some_and(|o| o.temperature.is_some());
-            if thermal && table.temperature_c.is_none() {
+            if doc.has_temperature_terms() && table.temperature_c.is_none() {
                 eprintln!(
                     "fluxcal: {}: the calibration has temperature terms but the file has no temperature column: corrected at its T0",
                     file.display()

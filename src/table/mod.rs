@@ -206,24 +206,12 @@ impl Table {
         self.x_nt.len()
     }
 
-    /// Whether no samples were read (never true for a table `parse_table` returned, until its
-    /// vectors are taken out, see [`take_vectors`](Self::take_vectors)).
+    /// Whether no samples were read (never true for a table `parse_table` returned; always for
+    /// one [`TableReader::finish_vectors`] returned, its
+    /// samples given beside it).
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.x_nt.is_empty()
-    }
-
-    /// The samples as vectors, nT, taken out of the table: the three columns are left empty
-    /// and their memory freed once the vectors are made, so that the fits that follow do not
-    /// run beside a second copy of the samples (24 MB at 10⁶). The table's other columns
-    /// (lines, times, …) stay; its [`len`](Self::len) is 0 after.
-    #[must_use]
-    pub fn take_vectors(&mut self) -> Vec<nalgebra::Vector3<f64>> {
-        let v = self.vectors();
-        for column in [&mut self.x_nt, &mut self.y_nt, &mut self.z_nt] {
-            *column = Vec::new();
-        }
-        v
     }
 
     /// The samples as vectors, nT.

@@ -1149,18 +1149,6 @@ fn the_plain_row_fast_path_equals_the_general_path() {
 }
 
 #[test]
-fn take_vectors_gives_the_samples_and_frees_the_columns() {
-    let mut t = parse("x,y,z\n1,2,3\n4,5,6\n");
-    let want = t.vectors();
-    let got = t.take_vectors();
-    assert_eq!(got, want);
-    assert_eq!(got[1], nalgebra::Vector3::new(4.0, 5.0, 6.0));
-    assert!(t.is_empty() && t.x_nt.capacity() == 0 && t.z_nt.capacity() == 0);
-    // what else the table says of the samples stays
-    assert_eq!(t.lines, vec![2, 3]);
-}
-
-#[test]
 fn finish_vectors_gives_the_samples_as_finish_gives_the_columns() {
     // in uneven chunks, with a rejected line and a time column: the same table either way
     let text = "t,x,y,z\n1,1,2,3\n2,4,x,6\n3,7,8,9\n4,-1.5,2e3,0\n";

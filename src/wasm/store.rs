@@ -1,8 +1,7 @@
 //! Samples kept in wasm memory (`SampleStore`): a file's samples go from the table reader
-//! into the store when it finishes (its three columns become the store's vectors, then are
-//! dropped), and the fits, `directions` and `applyCalibration` read them where they are, so
-//! that a page holds one copy of a million samples instead of columns in JS and a copy per
-//! call in wasm. JS gets copies of a column only when it asks.
+//! into the store when it finishes (the reader's own vectors, no second copy), and the fits,
+//! `directions` and `applyCalibration` read them where they are, so that a page holds one
+//! copy of a million samples instead of columns in JS and a copy per call in wasm. JS gets copies of a column only when it asks.
 //!
 //! `calibrate` takes a store in place of a step's columns. A JS object cannot lend a Rust
 //! struct to a function that receives it inside another object, so the stores' data live in a
