@@ -39,6 +39,7 @@ export const serializeCalibration: (a: any) => [number, number, number, number];
 export const simulate: (a: any) => [number, number, number];
 export const start: () => void;
 export const tablereader_estimate: (a: number, b: number) => [number, number, number];
+export const tablereader_expectBytes: (a: number, b: number) => void;
 export const tablereader_finish: (a: number) => [number, number, number];
 export const tablereader_finishStore: (a: number) => [number, number, number];
 export const tablereader_lines: (a: number) => number;

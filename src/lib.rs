@@ -49,6 +49,7 @@
 //!
 //! The core is plain Rust (no I/O, no wasm); `src/wasm.rs` and `src/bin/fluxcal.rs` are thin shells.
 
+pub mod chart;
 mod columns;
 pub mod deviation;
 pub mod document;

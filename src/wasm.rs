@@ -171,6 +171,9 @@ fn options<T: for<'de> Deserialize<'de> + Default>(
 struct ShellKeys {
     /// `series: false` leaves out the per-sample chart series (default true).
     series: bool,
+    /// `chartColumns: N`: the charts' data, decimated to N pixel columns in wasm
+    /// ([`crate::chart`]), in place of the per-sample series.
+    chart_columns: Option<usize>,
     /// `rejectedLines`: the source file's rejected lines, carried into the document.
     rejected_lines: Vec<RejectedLine>,
     rest: JsValue,
@@ -180,20 +183,41 @@ fn shell_keys(value: &JsValue, what: &str) -> Result<ShellKeys, JsValue> {
     if !value.is_object() {
         return Ok(ShellKeys {
             series: true,
+            chart_columns: None,
             rejected_lines: Vec::new(),
             rest: value.clone(),
         });
     }
     let copy = Object::assign(&Object::new(), value.unchecked_ref());
     let get = |k: &str| Reflect::get(&copy, &k.into()).unwrap_or(JsValue::UNDEFINED);
-    let series = get("series").as_bool().unwrap_or(true);
+    let chart_columns = match get("chartColumns") {
+        v if v.is_undefined() || v.is_null() => None,
+        v => Some(
+            v.as_f64()
+                .filter(|c| c.fract() == 0.0 && (1.0..=f64::from(MAX_CHART_COLUMNS)).contains(c))
+                // (a whole number from 1 to MAX_CHART_COLUMNS)
+                .map(|c| c as usize)
+                .ok_or_else(|| {
+                    option_error(
+                        what,
+                        format!(
+                            "chartColumns must be a whole number of pixel columns from 1 to {MAX_CHART_COLUMNS}, not {}",
+                            js_sys::JSON::stringify(&v).map_or_else(|_| "that".into(), String::from)
+                        ),
+                    )
+                })?,
+        ),
+    };
+    // the charts' data replace the per-sample series
+    let series = chart_columns.is_none() && get("series").as_bool().unwrap_or(true);
     let rejected_lines: Vec<RejectedLine> =
         optional_field(&copy, "rejectedLines", what)?.unwrap_or_default();
-    for k in ["series", "rejectedLines"] {
+    for k in ["series", "chartColumns", "rejectedLines"] {
         let _ = Reflect::delete_property(&copy, &k.into());
     }
     Ok(ShellKeys {
         series,
+        chart_columns,
         rejected_lines,
         rest: copy.into(),
     })
@@ -252,6 +276,83 @@ fn set_series<const K: usize>(
     }
     for (name, array) in names.into_iter().zip(arrays) {
         set(obj, name, &array)?;
+    }
+    Ok(())
+}
+
+/// The widest chart `chartColumns` may ask for, pixel columns.
+const MAX_CHART_COLUMNS: u32 = 16384;
+
+/// Decimated series as JS: `{ x, samples, <name>: Float64Array… }`.
+fn decimated_js<const K: usize>(
+    d: &crate::chart::Decimated<K>,
+    names: [&str; K],
+) -> Result<Object, JsValue> {
+    let obj = Object::new();
+    set(&obj, "x", &f64_array(&d.x))?;
+    set(&obj, "samples", &JsValue::from(d.samples as f64))?;
+    for (name, s) in names.into_iter().zip(&d.series) {
+        set(&obj, name, &f64_array(s))?;
+    }
+    Ok(obj)
+}
+
+fn histogram_js(h: &crate::chart::Histogram, counts: &[u32]) -> Result<Object, JsValue> {
+    let obj = Object::new();
+    set(&obj, "centresNt", &f64_array(&h.centres))?;
+    set(&obj, "widthNt", &JsValue::from(h.width))?;
+    set(&obj, "counts", &js_sys::Uint32Array::from(counts).into())?;
+    Ok(obj)
+}
+
+/// Set each step's `chart` (see [`crate::chart::charts`]) on its result object.
+fn set_charts(
+    columns: usize,
+    orthogonality: Option<(&Object, &OrthogonalityFit, crate::chart::ChartInput<'_>)>,
+    tilt: Option<(
+        &Object,
+        &TiltFit,
+        Option<&OrthogonalityModel>,
+        crate::chart::ChartInput<'_>,
+    )>,
+) -> Result<(), JsValue> {
+    use crate::chart::{OrthogonalityChart, TiltChart};
+    let c = crate::chart::charts(
+        orthogonality.map(|(_, f, d)| (f, d)),
+        tilt.map(|(_, f, m, d)| (f, m, d)),
+        columns,
+    )
+    .map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
+    if let (Some((obj, ..)), Some((chart, counts))) = (orthogonality, &c.orthogonality) {
+        let js = decimated_js(&chart.samples, OrthogonalityChart::SERIES)?;
+        set(&js, "xIsTime", &JsValue::from(chart.x_is_time))?;
+        set(
+            &js,
+            "histogram",
+            &histogram_js(&c.histogram, counts)?.into(),
+        )?;
+        set(obj, "chart", &js.into())?;
+    }
+    if let (Some((obj, ..)), Some((chart, counts))) = (tilt, &c.tilt) {
+        let js = decimated_js(&chart.samples, TiltChart::SAMPLE_SERIES)?;
+        set(&js, "xIsTime", &JsValue::from(chart.x_is_time))?;
+        set(
+            &js,
+            "azimuth",
+            &decimated_js(&chart.azimuth, TiltChart::AZIMUTH_SERIES)?.into(),
+        )?;
+        let degrees: Vec<u8> = chart.azimuth_degrees.iter().map(|&d| u8::from(d)).collect();
+        set(
+            &js,
+            "azimuthDegrees",
+            &js_sys::Uint8Array::from(&degrees[..]).into(),
+        )?;
+        set(
+            &js,
+            "histogram",
+            &histogram_js(&c.histogram, counts)?.into(),
+        )?;
+        set(obj, "chart", &js.into())?;
     }
     Ok(())
 }
@@ -362,6 +463,20 @@ impl TableReaderJs {
             self.live_fed += new.len();
         }
         live_estimate(&self.live, full)
+    }
+
+    /// The file's whole size in bytes (`File.size`), before its first bytes: room for its
+    /// samples is then reserved once, from the bytes per line of the first few thousand, instead
+    /// of growing by copies that the wasm memory never gives back.
+    #[wasm_bindgen(js_name = expectBytes)]
+    pub fn expect_bytes(&mut self, total_bytes: f64) {
+        if let Some(r) = &mut self.inner {
+            if total_bytes.is_finite() && total_bytes > 0.0 {
+                // a whole number of bytes below 2^53 (File.size), so the cast is exact
+                #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+                r.expect_bytes(total_bytes as u64);
+            }
+        }
     }
 
     /// Read the next bytes of the file.
@@ -530,7 +645,16 @@ pub fn fit_orthogonality(
     let (Some(section), Some(fit)) = (&cal.document.orthogonality, &cal.orthogonality) else {
         return Err(js_error("no orthogonality result", "internal", None));
     };
-    orthogonality_result(section, fit, shell.series.then_some(&raw[..]), None)
+    let obj = orthogonality_result(section, fit, shell.series.then_some(&raw[..]), None)?;
+    if let Some(columns) = shell.chart_columns {
+        let input = crate::chart::ChartInput {
+            raw: &raw,
+            temperature_c: None,
+            time_s: None,
+        };
+        set_charts(columns, Some((&obj, fit, input)), None)?;
+    }
+    Ok(obj)
 }
 
 /// Fit the tilt correction to one level turn about Z (raw samples, nT); `options.orthogonality`
@@ -566,12 +690,32 @@ pub fn fit_tilt(
     let (Some(section), Some(fit)) = (&cal.document.tilt, &cal.tilt) else {
         return Err(js_error("no tilt result", "internal", None));
     };
-    tilt_result(
+    let obj = tilt_result(
         section,
         fit,
         ortho.as_ref(),
         shell.series.then_some(&raw[..]),
-    )
+    )?;
+    if let Some(columns) = shell.chart_columns {
+        let input = crate::chart::ChartInput {
+            raw: &raw,
+            temperature_c: None,
+            time_s: None,
+        };
+        set_charts(columns, None, Some((&obj, fit, ortho.as_ref(), input)))?;
+    }
+    Ok(obj)
+}
+
+impl StepData {
+    /// The samples as the charts read them.
+    fn chart_input(&self) -> crate::chart::ChartInput<'_> {
+        crate::chart::ChartInput {
+            raw: &self.samples,
+            temperature_c: self.temperature_c.as_deref(),
+            time_s: self.time_s.as_deref(),
+        }
+    }
 }
 
 /// A step's samples, the rejected lines of their file, the samples' lines and the units
@@ -733,32 +877,53 @@ pub fn calibrate(
     let obj = Object::new();
     set(&obj, "document", &to_js(&cal.document)?.into())?;
     let ortho_js = match (&cal.document.orthogonality, &cal.orthogonality, &ortho) {
-        (Some(section), Some(fit), Some(d)) => orthogonality_result(
-            section,
+        (Some(section), Some(fit), Some(d)) => Some((
+            orthogonality_result(
+                section,
+                fit,
+                series.then_some(&d.samples[..]),
+                d.temperature_c.as_deref(),
+            )?,
             fit,
-            series.then_some(&d.samples[..]),
-            d.temperature_c.as_deref(),
-        )?
-        .into(),
-        _ => JsValue::NULL,
+            d,
+        )),
+        _ => None,
     };
-    set(&obj, "orthogonality", &ortho_js)?;
+    // the correction the turn was fitted through: the fitted or prior section's, else the one
+    // the tilt options name
+    let applied = cal
+        .document
+        .orthogonality
+        .as_ref()
+        .map(OrthogonalitySection::model)
+        .or(o.tilt.orthogonality);
     let tilt_js = match (&cal.document.tilt, &cal.tilt, &turn) {
-        (Some(section), Some(fit), Some(d)) => {
-            let raw = &d.samples;
-            // the correction the turn was fitted through: the fitted or prior section's, else
-            // the one the tilt options name
-            let applied = cal
-                .document
-                .orthogonality
-                .as_ref()
-                .map(OrthogonalitySection::model)
-                .or(o.tilt.orthogonality);
-            tilt_result(section, fit, applied.as_ref(), series.then_some(&raw[..]))?.into()
-        }
-        _ => JsValue::NULL,
+        (Some(section), Some(fit), Some(d)) => Some((
+            tilt_result(
+                section,
+                fit,
+                applied.as_ref(),
+                series.then_some(&d.samples[..]),
+            )?,
+            fit,
+            d,
+        )),
+        _ => None,
     };
-    set(&obj, "tilt", &tilt_js)?;
+    if let Some(columns) = shell.chart_columns {
+        set_charts(
+            columns,
+            ortho_js
+                .as_ref()
+                .map(|(js, fit, d)| (js, *fit, d.chart_input())),
+            tilt_js
+                .as_ref()
+                .map(|(js, fit, d)| (js, *fit, applied.as_ref(), d.chart_input())),
+        )?;
+    }
+    let or_null = |v: Option<Object>| v.map_or(JsValue::NULL, JsValue::from);
+    set(&obj, "orthogonality", &or_null(ortho_js.map(|v| v.0)))?;
+    set(&obj, "tilt", &or_null(tilt_js.map(|v| v.0)))?;
     Ok(obj)
 }
 

@@ -65,6 +65,8 @@ export interface SerialOptions {
 
 /** The streaming table reader: push a file's bytes in slices, then finish(). */
 export interface TableReaderLike {
+  /** The file's whole size in bytes, before the first push: room for its samples is reserved once. */
+  expectBytes(totalBytes: number): void;
   push(bytes: Uint8Array): void;
   readonly samples: number;
   readonly lines: number;
@@ -212,6 +214,50 @@ export interface ShellOptions {
   rejectedLines?: RejectedLine[];
   /** false: leave out the per-sample series (magnitude…, azimuthDeg, bz…, residualNt, corrected…); default true. */
   series?: boolean;
+  /**
+   * The charts' data decimated in wasm to this many pixel columns (1 to 16384; at most 2 points
+   * per column: each column's minimum and maximum), as `chart`, in place of the per-sample series.
+   */
+  chartColumns?: number;
+}
+
+/** Series decimated for a chart: x and each series' points (NaN: a gap), and how many samples they stand for. */
+export interface DecimatedSeries {
+  x: Float64Array;
+  samples: number;
+}
+
+/** The residuals' histogram of a step: 20 bins over both steps' range (calibrate). */
+export interface ResidualHistogram {
+  centresNt: Float64Array;
+  widthNt: number;
+  counts: Uint32Array;
+}
+
+/** What the page draws of an orthogonality fit (chartColumns): x is the sample number from 1, or its time, s (xIsTime). */
+export interface OrthogonalityChart extends DecimatedSeries {
+  xIsTime: boolean;
+  magnitudeBeforeNt: Float64Array;
+  magnitudeAfterNt: Float64Array;
+  /** |B| after at the samples the robust fit left out, NaN elsewhere. */
+  outlierMagnitudeNt: Float64Array;
+  /** The residual and |B| after, without the outliers (the drift view). */
+  residualKeptNt: Float64Array;
+  magnitudeAfterKeptNt: Float64Array;
+  correctedX: Float64Array; correctedY: Float64Array; correctedZ: Float64Array;
+  /** The kept samples' residuals. */
+  histogram: ResidualHistogram;
+}
+
+/** What the page draws of a tilt fit (chartColumns). */
+export interface TiltChart extends DecimatedSeries {
+  xIsTime: boolean;
+  correctedX: Float64Array; correctedY: Float64Array; correctedZ: Float64Array;
+  /** Bz before and after against the corrected azimuth (x, degrees). */
+  azimuth: DecimatedSeries & { bzBeforeNt: Float64Array; bzAfterNt: Float64Array };
+  /** 1 for each degree of corrected azimuth (0..359) that holds a sample. */
+  azimuthDegrees: Uint8Array;
+  histogram: ResidualHistogram;
 }
 
 /** The parameters of an orthogonality correction (a fit result or a document section will do). */
@@ -377,6 +423,8 @@ export interface OrthogonalityResult extends OrthogonalitySection {
   /** |B| after the correction minus fieldNt, nT. */
   residualNt: Float64Array;
   correctedX: Float64Array; correctedY: Float64Array; correctedZ: Float64Array;
+  /** With chartColumns (then the per-sample series above are absent). */
+  chart?: OrthogonalityChart;
 }
 
 export interface TiltResult extends TiltSection {
@@ -388,6 +436,8 @@ export interface TiltResult extends TiltSection {
   /** Bz after both corrections minus verticalNt, nT. */
   residualNt: Float64Array;
   correctedX: Float64Array; correctedY: Float64Array; correctedZ: Float64Array;
+  /** With chartColumns (then the per-sample series above are absent). */
+  chart?: TiltChart;
 }
 
 /** A fluxcal/1 calibration document, camelCase (serializeCalibration writes the snake_case file). */

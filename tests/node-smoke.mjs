@@ -66,6 +66,30 @@ try {
 } catch (e) {
   check('a pipeline refusal names its step', e.step === 'tilt' && e.message.startsWith('tilt step: '), e.message);
 }
+// The charts' data decimated in wasm (chartColumns): a long simulated run with a spike, cut to
+// 2 points per column; the same fit as with the per-sample series, which are then absent.
+{
+  const { simulate } = await import('../pkg/fluxcal.js');
+  const a = simulate({ samples: 5000, seed: 3 });
+  a.x[1234] *= 1.02;
+  const turn = simulate({ run: 'level-turn', samples: 3000, seed: 4 });
+  const full = calibrate({ orthogonality: a, tilt: turn });
+  const c = calibrate({ orthogonality: a, tilt: turn }, { chartColumns: 300 });
+  const oc = c.orthogonality.chart, tc = c.tilt.chart;
+  check('chartColumns: the same fit, no per-sample series', c.document.orthogonality.alphaDeg === full.document.orthogonality.alphaDeg && !('magnitudeAfterNt' in c.orthogonality) && !('bzAfterNt' in c.tilt));
+  check('chartColumns: 2 points per column standing for every sample', oc.x.length === 600 && oc.magnitudeAfterNt.length === 600 && oc.samples === 5000 && tc.azimuth.x.length === 600 && tc.samples === 3000 && !oc.xIsTime, `${oc.x.length} ${oc.samples}`);
+  const max = (v) => v.reduce((m, x) => (x > m ? x : m), -Infinity);
+  check('chartColumns: each column keeps its extremes (the spike)', max(oc.magnitudeBeforeNt) === max(full.orthogonality.magnitudeBeforeNt) && max(oc.outlierMagnitudeNt) === full.orthogonality.magnitudeAfterNt[1234], `${max(oc.outlierMagnitudeNt)}`);
+  const sum = (v) => v.reduce((s, x) => s + x, 0);
+  check('chartColumns: one histogram range, each step\'s kept residuals counted', oc.histogram.centresNt.length === 20 && oc.histogram.centresNt[0] === tc.histogram.centresNt[0] && sum(oc.histogram.counts) === 5000 - c.orthogonality.outliers.length && sum(tc.histogram.counts) === 3000 && c.orthogonality.outliers.some((q) => q.sample === 1235), `${sum(oc.histogram.counts)} ${JSON.stringify(c.orthogonality.outliers.map((q) => q.sample))}`);
+  check('chartColumns: the corrected turn covers every 30° of azimuth', tc.azimuthDegrees.length === 360 && [...Array(12).keys()].every((s) => tc.azimuthDegrees.subarray(30 * s, 30 * s + 30).some(Boolean)));
+  try {
+    calibrate({ orthogonality: a }, { chartColumns: 2.5 });
+    check('a bad chartColumns is refused', false);
+  } catch (e) {
+    check('a bad chartColumns is refused in words', e.message === 'calibrate options: chartColumns must be a whole number of pixel columns from 1 to 16384, not 2.5', e.message);
+  }
+}
 check('version', typeof version() === 'string');
 console.log(`node smoke (pkg ${version()}): ${passed} passed, ${failed} failed`);
 process.exit(failed ? 1 : 0);

@@ -91,6 +91,6 @@ fn the_parser_sees_what_an_interface_declares() {
     let keys = ts_keys("ShellOptions");
     assert_eq!(
         keys.into_iter().collect::<Vec<_>>(),
-        ["rejectedLines", "series"]
+        ["chartColumns", "rejectedLines", "series"]
     );
 }

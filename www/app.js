@@ -258,7 +258,7 @@ function drawCoverage(step) {
       ? `${c.filled} of ${c.cells} equal-area cells hold a sample (a cell is the field's direction in the sensor's frame)${c.target ? '; the ring marks the emptiest region' : ''}.`
       : 'Directions covered appear here: the two halves of the sphere, 120 cells of equal area; a filled cell holds a sample.';
   } else {
-    const az = step.fit ? step.fit.azimuthDeg : null;
+    const az = step.fit && step.fit.chart ? step.fit.chart.azimuthDegrees : null;
     const c = charts.azimuthCoverage($('tilt-coverage'), src ? src.azimuthDegrees : new Uint8Array(360), az);
     $('tilt-coverage-text').textContent = !src
       ? 'The horizontal direction of each sample appears here; after a fit, the 30° sectors of azimuth covered are filled.'
@@ -337,8 +337,17 @@ function siteOptions() {
 }
 
 /**
- * The samples' times for a chart's x axis: clock time (UTC) for times since 1970, else seconds
- * from the first sample; `at(times)` puts other times (a reference series') on the same axis.
+ * The pixel columns the charts' data are decimated to in wasm (calibrate's chartColumns): the
+ * page's width, so that no chart is wider; each chart cuts them to its own width.
+ */
+function chartColumns() {
+  return Math.min(16384, Math.max(480, Math.ceil(document.documentElement.clientWidth || 1200)));
+}
+
+/**
+ * The samples' times for a chart's x axis (a step's chart.x, whose first value is the first
+ * sample's time): clock time (UTC) for times since 1970, else seconds from the first sample;
+ * `at(times)` puts other times (a reference series') on the same axis.
  */
 function timeline(timeS) {
   if (!timeS || !timeS.length) return null;
@@ -366,7 +375,8 @@ async function run() {
     const orthoIn = stepInput(o);
     const refIn = o && reference ? { timeS: reference.timeS, totalNt: reference.totalNt } : null;
     // One pipeline for one step or both: the core builds the document.
-    const r = await engine.call('calibrate', { orthogonality: orthoIn, tilt: stepInput(t), referenceSeries: refIn }, { orthogonality: oo, tilt: to, ...site.options });
+    // the charts' data come decimated to the page's width (the series of a million samples stay in wasm)
+    const r = await engine.call('calibrate', { orthogonality: orthoIn, tilt: stepInput(t), referenceSeries: refIn }, { orthogonality: oo, tilt: to, ...site.options, chartColumns: chartColumns() });
     const res = { doc: r.document, ortho: r.orthogonality, tilt: r.tilt, siteNote: site.note || null, reference: refIn && reference };
     const notes = [];
     if ($('compare-methods').checked) {
@@ -374,19 +384,19 @@ async function run() {
         // the same samples, reference and model (the one chosen, when auto) with the other method
         const om = otherMethod(oo.method, 'ortho');
         const other = { ...oo, method: om, model: res.ortho.model, temperature: res.ortho.temperature ? 'auto' : 'off' };
-        try { res.orthoOther = (await engine.callSlim('calibrate', { orthogonality: orthoIn, referenceSeries: refIn }, { orthogonality: other })).orthogonality; } catch (e) { notes.push(`step 1 with ${methodName(om)}: ${message(e)}`); }
+        try { res.orthoOther = (await engine.callSlim('calibrate', { orthogonality: orthoIn, referenceSeries: refIn }, { orthogonality: other, series: false })).orthogonality; } catch (e) { notes.push(`step 1 with ${methodName(om)}: ${message(e)}`); }
       }
       if (res.tilt) {
         const tm = otherMethod(to.method, 'tilt');
         try {
-          res.tiltOther = (await engine.callSlim('calibrate', { tilt: stepInput(t) }, { tilt: { ...to, method: tm, orthogonality: res.ortho ? orthoParams(res.ortho) : null } })).tilt;
+          res.tiltOther = (await engine.callSlim('calibrate', { tilt: stepInput(t) }, { tilt: { ...to, method: tm, orthogonality: res.ortho ? orthoParams(res.ortho) : null }, series: false })).tilt;
         } catch (e) { notes.push(`step 2 with ${methodName(tm)}: ${message(e)}`); }
       }
     }
-    // the samples' times, for the charts' x axes (copies of the worker's columns)
+    // the charts' x axes: the samples' times, when they have them (chart.x is then their time)
     res.time = {};
-    for (const [key, src] of [['ortho', o], ['tilt', t]]) {
-      if (src && src.hasTime) res.time[key] = timeline((await engine.columns(src.source, ['timeS'])).timeS);
+    for (const [key, f] of [['ortho', res.ortho], ['tilt', res.tilt]]) {
+      if (f && f.chart && f.chart.xIsTime) res.time[key] = timeline(f.chart.x);
     }
     result = res;
     STEP.ortho.fit = res.ortho;
@@ -508,29 +518,27 @@ function renderMatrix(doc) {
   box.append(t);
 }
 
-/** The charts, one per task (each decimates up to a million samples: a few ms apiece). */
+/** The charts, one per task (from the steps' chart data, decimated in wasm to the page's width). */
 async function renderCharts() {
   if (!result) return;
   const res = result;
   const { ortho: o, tilt: t } = res;
   const fig = (id, show) => { $(id).closest('figure').hidden = !show; };
   const oTime = o ? res.time.ortho || null : null;
-  // the robust fit's outliers as 0-based indices of the samples (the core numbers them from 1)
-  const outliers = o ? o.outliers.map((q) => q.sample - 1) : [];
   fig('chart-magnitude', !!o);
   fig('chart-bz', !!t);
   fig('chart-drift', !!oTime);
   renderDriftWords(o, !!oTime);
   // A result holds at least one step, so the residual histogram always has something to show.
-  const steps = [() => charts.histogramChart($('chart-histogram'), o ? charts.without(o.residualNt, outliers) : [], t ? t.residualNt : [])];
-  if (o) steps.push(() => charts.magnitudeChart($('chart-magnitude'), o.magnitudeBeforeNt, o.magnitudeAfterNt, { time: oTime, outliers }));
+  const steps = [() => charts.histogramChart($('chart-histogram'), o ? o.chart.histogram : null, t ? t.chart.histogram : null)];
+  if (o) steps.push(() => charts.magnitudeChart($('chart-magnitude'), o.chart, oTime));
   // with a reference series: |B| after and the reference's F (the core's residuals are against the level)
   const ref = oTime && o.referenceSeries && res.reference ? { x: oTime.at(res.reference.timeS), values: res.reference.totalNt } : null;
   $('drift-caption').textContent = ref
     ? '|B| after the correction and the reference series\' F, against time (outliers not drawn)'
     : '|B| residual against time (drift): |B| after the correction − its level (outliers not drawn)';
-  if (oTime) steps.push(() => charts.driftChart($('chart-drift'), oTime, ref ? o.magnitudeAfterNt : o.residualNt, outliers, ref));
-  if (t) steps.push(() => charts.bzChart($('chart-bz'), t.azimuthDeg, t.bzBeforeNt, t.bzAfterNt));
+  if (oTime) steps.push(() => charts.driftChart($('chart-drift'), o.chart, oTime, ref));
+  if (t) steps.push(() => charts.bzChart($('chart-bz'), t.chart.azimuth));
   steps.push(renderTrace, renderComponents);
   for (const f of steps) {
     await nextTask();
@@ -561,7 +569,7 @@ function renderComponents() {
   if (which === 'ortho' && !result.ortho) which = 'tilt';
   sel.value = which;
   const f = which === 'tilt' ? result.tilt : result.ortho;
-  charts.componentsChart($('chart-components'), f.correctedX, f.correctedY, f.correctedZ, result.time[which] || null);
+  charts.componentsChart($('chart-components'), f.chart, result.time[which] || null);
 }
 
 // ------------------------------------------------------------------ model choice, outliers, drift, site check

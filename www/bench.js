@@ -91,52 +91,65 @@ async function size({ label, fa, ft, runs }) {
 
 /**
  * Memory of reading + full fit of one file, in a fresh page: JS heap and wasm linear memory, bytes.
- * route 'store' is the page's: the file (a Blob) read in slices of 4 MiB into a TableReader whose
- * samples stay in wasm memory (finishStore), and calibrate on that store, with the chart series.
+ * route 'store' is the page's: the file (a Blob) read in slices of 4 MiB (the page's) into a TableReader told
+ * the file's size, whose samples stay in wasm memory (finishStore), and calibrate on that store,
+ * with the charts' data decimated in wasm to a page PAGE_COLUMNS pixels wide.
  * route 'columns' is the JS API on columns: the whole text, parseTable, fitOrthogonality.
  */
+/** The page's slices (www/engine.js SLICE_BYTES). */
+const SLICE_BYTES = 4 << 20;
+/** The width of the page the memory bench charts for (a 1080p screen's), pixel columns. */
+const PAGE_COLUMNS = 1920;
+
 async function memory({ fa, route = 'store' }) {
   // the live heap: garbage is collected first where the browser allows it (--js-flags=--expose-gc),
-  // outside the timed spans; `collect: false` inside them (the reading point)
-  const heap = (collect = true) => {
-    if (collect) globalThis.gc?.();
+  // outside the timed spans, and the collector given 100 ms to free the slices' buffers (freed
+  // after the collection: without the wait the reading after the file holds ~18 MB of them);
+  // `collect: false` inside the spans (the reading point)
+  const heap = async (collect = true) => {
+    if (collect) {
+      globalThis.gc?.();
+      await new Promise((res) => setTimeout(res, 100));
+      globalThis.gc?.();
+    }
     return performance.memory?.usedJSHeapSize ?? NaN;
   };
   const wasmBytes = () => wasm.memory.buffer.byteLength;
-  const points = [{ at: 'start', heap: heap(), wasm: wasmBytes() }];
+  const points = [{ at: 'start', heap: await heap(), wasm: wasmBytes() }];
   let n, r, t0, t1, tFit;
   if (route === 'store') {
     const r0 = await fetch(`/bench-data/${fa}`);
     if (!r0.ok) throw new Error(`/bench-data/${fa}: HTTP ${r0.status}`);
     const blob = await r0.blob();
-    points.push({ at: 'blob', heap: heap(), wasm: wasmBytes() });
+    points.push({ at: 'blob', heap: await heap(), wasm: wasmBytes() });
     t0 = performance.now();
     const reader = new TableReader();
-    for (let pos = 0; pos < blob.size; pos += 4 << 20) {
-      reader.push(new Uint8Array(await blob.slice(pos, Math.min(blob.size, pos + (4 << 20))).arrayBuffer()));
-      if (pos === 8 << 20) points.push({ at: 'reading', heap: heap(false), wasm: wasmBytes() });
+    reader.expectBytes(blob.size);
+    for (let pos = 0; pos < blob.size; pos += SLICE_BYTES) {
+      reader.push(new Uint8Array(await blob.slice(pos, Math.min(blob.size, pos + SLICE_BYTES)).arrayBuffer()));
+      if (pos === 8 << 20) points.push({ at: 'reading', heap: await heap(false), wasm: wasmBytes() });
     }
     const t = reader.finishStore();
     reader.free();
     t1 = performance.now();
     n = t.count;
-    points.push({ at: 'parse', heap: heap(), wasm: wasmBytes() });
+    points.push({ at: 'parse', heap: await heap(), wasm: wasmBytes() });
     tFit = performance.now();
-    r = calibrate({ orthogonality: t.store }, { orthogonality: { model: 'full' } }).orthogonality;
+    r = calibrate({ orthogonality: t.store }, { orthogonality: { model: 'full' }, chartColumns: PAGE_COLUMNS }).orthogonality;
     t.store.free();
   } else {
     const ta = await text(fa);
-    points.push({ at: 'text', heap: heap(), wasm: wasmBytes() });
+    points.push({ at: 'text', heap: await heap(), wasm: wasmBytes() });
     t0 = performance.now();
     const a = parseTable(ta);
     t1 = performance.now();
     n = a.x.length;
-    points.push({ at: 'parse', heap: heap(), wasm: wasmBytes() });
+    points.push({ at: 'parse', heap: await heap(), wasm: wasmBytes() });
     tFit = performance.now();
     r = fitOrthogonality(a.x, a.y, a.z, { model: 'full' });
   }
   const t2 = performance.now();
-  points.push({ at: 'fit', heap: heap(), wasm: wasmBytes() });
+  points.push({ at: 'fit', heap: await heap(), wasm: wasmBytes() });
   out.textContent += `memory (${route}): ${JSON.stringify(points)}\n`;
   return { n, route, parseSeconds: (t1 - t0) / 1000, fitSeconds: (t2 - tFit) / 1000, iterations: r.iterations, points };
 }

@@ -150,49 +150,43 @@ function utcTicks(u, splits) {
   });
 }
 
-/** A copy of a per-sample series with the samples at `indices` (0-based) set to NaN (not drawn, not counted). */
-export function without(series, indices) {
-  if (!indices.length) return series;
-  const r = Float64Array.from(series);
-  for (const i of indices) if (i >= 0 && i < r.length) r[i] = NaN;
-  return r;
-}
-
 /** A series drawn as points only (no line between them). */
 const dots = (label, stroke, size = 7) => ({ label, stroke, fill: stroke, width: 1, paths: () => null, points: { show: true, size, stroke, fill: stroke } });
 
+/** The x of a step's chart data (the wasm API's `chart`): its timeline's, else the sample numbers. */
+const xOf = (chart, ax) => ax.x || chart.x;
+
 /**
- * Fig. 2: |B| before and after the orthogonality correction, per sample or against time.
- * `outliers`: 0-based indices of the samples the robust fit left out, marked on the after series.
+ * Fig. 2: |B| before and after the orthogonality correction, per sample or against time
+ * (`time`: the timeline of chart.x). `chart`: the orthogonality result's chart data (decimated in
+ * wasm to the page's width); the samples the robust fit left out are marked on the after series.
  */
-export function magnitudeChart(el, before, after, { time = null, outliers = [] } = {}) {
+export function magnitudeChart(el, chart, time = null) {
   const ax = xAxisOf(time);
-  const ys = [before, after];
+  const ys = [chart.magnitudeBeforeNt, chart.magnitudeAfterNt];
   const series = [{ label: ax.label }, line('before', C.before), line('after', C.after)];
-  if (outliers.length) {
-    const marked = new Float64Array(after.length).fill(NaN);
-    for (const i of outliers) if (i >= 0 && i < after.length) marked[i] = after[i];
-    ys.push(marked);
+  if (chart.outlierMagnitudeNt.some(Number.isFinite)) {
+    ys.push(chart.outlierMagnitudeNt);
     series.push(dots('outlier (left out)', C.outlier));
   }
   render(el, {
     scales: ax.scales, ...(ax.tzDate ? { tzDate: ax.tzDate } : {}),
     axes: [ax.axis, axis('|B|, nT', { size: 64 })],
     series,
-  }, decimate(ys, columnsOf(el), 1, ax.x), before.length);
+  }, decimate(ys, columnsOf(el), 1, xOf(chart, ax)), chart.samples);
   el.dataset.x = ax.kind;
 }
 
 /**
- * The drift view against time; the outliers (0-based indices) are not drawn. Without a reference:
- * the |B| residual of each sample (after the correction, minus its level). With one (`ref`: its
- * times on the same axis as `time`, and its values): |B| after the correction and the reference's
- * F, on one axis (uPlot.join puts the two time grids together).
+ * The drift view against time (`time`: the timeline of chart.x), the outliers not drawn. Without a
+ * reference: the |B| residual of each sample (after the correction, minus its level). With one
+ * (`ref`: its times on the same axis as `time`, and its values): |B| after the correction and the
+ * reference's F, on one axis (uPlot.join puts the two time grids together).
  */
-export function driftChart(el, time, series, outliers = [], ref = null) {
+export function driftChart(el, chart, time, ref = null) {
   const ax = xAxisOf(time);
   const cols = columnsOf(el);
-  const mine = decimate([without(series, outliers)], cols, 1, ax.x);
+  const mine = decimate([ref ? chart.magnitudeAfterKeptNt : chart.residualKeptNt], cols, 1, xOf(chart, ax));
   let data = mine, lines = [line(ref ? '|B| after' : 'residual', C.after, { spanGaps: true })];
   if (ref) {
     const theirs = decimate([ref.values], cols, 1, ref.x);
@@ -203,7 +197,7 @@ export function driftChart(el, time, series, outliers = [], ref = null) {
     scales: ax.scales, ...(ax.tzDate ? { tzDate: ax.tzDate } : {}),
     axes: [ax.axis, axis(ref ? '|B|, F, nT' : '|B| residual, nT', { size: 64 })],
     series: [{ label: ax.label }, ...lines],
-  }, data, series.length);
+  }, data, chart.samples);
   el.dataset.x = ax.kind;
   el.dataset.reference = ref ? 'true' : 'false';
 }
@@ -267,16 +261,18 @@ export function paramsChart(el, traces, names) {
 }
 
 /**
- * Fig. 4: Bz before and after the tilt correction against azimuth. Up to 2 samples per pixel
- * column they are drawn in azimuth order; more are cut to each column's minimum and maximum.
+ * Fig. 4: Bz before and after the tilt correction against azimuth (`az`: the tilt result's
+ * chart.azimuth, decimated in wasm to the page's width). Up to 2 points per pixel column are
+ * drawn in azimuth order; more are cut to each column's minimum and maximum.
  */
-export function bzChart(el, azimuthDeg, before, after) {
+export function bzChart(el, az) {
+  const { x: azimuthDeg, bzBeforeNt: before, bzAfterNt: after } = az;
   const n = azimuthDeg.length, cols = columnsOf(el);
   let data;
   if (n <= 2 * cols) {
     const order = Array.from(azimuthDeg, (_, i) => i).sort((a, b) => azimuthDeg[a] - azimuthDeg[b]);
     const pick = (arr) => Float64Array.from(order, (i) => arr[i]);
-    data = [pick(azimuthDeg), pick(before), pick(after)];
+    data = [pick(azimuthDeg), gapsAsNull(pick(before)), gapsAsNull(pick(after))];
   } else {
     const w = 360 / cols;
     const xs = new Float64Array(2 * cols);
@@ -303,33 +299,31 @@ export function bzChart(el, azimuthDeg, before, after) {
     scales: { x: { time: false, range: [0, 360] } },
     axes: [axis('azimuth, degrees', { incrs: [30, 45, 90] }), axis('Bz, nT', { size: 64 })],
     series: [{ label: 'azimuth °' }, line('before', C.before), line('after', C.after)],
-  }, data, n);
+  }, data, az.samples);
 }
 
-/** The corrected components per sample, or against time (`time` as for magnitudeChart). */
-export function componentsChart(el, x, y, z, time = null) {
+/** The corrected components per sample, or against time (`chart` and `time` as for magnitudeChart). */
+export function componentsChart(el, chart, time = null) {
   const ax = xAxisOf(time);
   render(el, {
     scales: ax.scales, ...(ax.tzDate ? { tzDate: ax.tzDate } : {}),
     axes: [ax.axis, axis('nT', { size: 64 })],
     series: [{ label: ax.label }, line('Bx', C.x), line('By', C.y), line('Bz', C.z)],
-  }, decimate([x, y, z], columnsOf(el), 1, ax.x), x.length);
+  }, decimate([chart.correctedX, chart.correctedY, chart.correctedZ], columnsOf(el), 1, xOf(chart, ax)), chart.samples);
   el.dataset.x = ax.kind;
 }
 
-/** Histogram (20 bins over the combined range) of the residuals after step 1 (|B| − F) and step 2 (Bz − mean Bz). */
-export function histogramChart(el, before, after, unit = 'nT') {
-  let lo = Infinity, hi = -Infinity;
-  for (const a of [before, after]) for (let i = 0; i < a.length; i++) { const v = a[i]; if (v < lo) lo = v; if (v > hi) hi = v; }
-  const bins = 20;
-  const width = hi > lo ? (hi - lo) / bins : 1;
-  const centres = new Float64Array(bins);
-  for (let i = 0; i < bins; i++) centres[i] = lo + (i + 0.5) * width;
-  const count = (arr) => {
-    const c = new Array(bins).fill(0);
-    for (let i = 0; i < arr.length; i++) if (Number.isFinite(arr[i])) c[Math.min(bins - 1, Math.max(0, Math.floor((arr[i] - lo) / width)))]++;
-    return c;
-  };
+/**
+ * Histogram of the residuals after step 1 (|B| − F, outliers left out) and step 2 (Bz − mean Bz):
+ * each step's chart.histogram (binned in wasm, 20 bins over both steps' range), or null.
+ */
+export function histogramChart(el, step1, step2, unit = 'nT') {
+  const h = step1 || step2;
+  const centres = h ? h.centresNt : new Float64Array(0);
+  const width = h ? h.widthNt : 1;
+  const lo = centres.length ? centres[0] - width / 2 : 0, hi = centres.length ? centres[centres.length - 1] + width / 2 : 1;
+  const count = (s) => (s ? Array.from(s.counts) : new Array(centres.length).fill(0));
+  const total = (s) => (s ? s.counts.reduce((a, b) => a + b, 0) : 0);
   const bars = uPlot.paths.bars;
   render(el, {
     scales: { x: { time: false, range: [lo - width * 0.1, hi + width * 0.1] }, y: { range: (u, min, max) => [0, Math.max(1, max) * 1.1] } },
@@ -339,7 +333,7 @@ export function histogramChart(el, before, after, unit = 'nT') {
       { label: 'step 1: |B| − F', stroke: C.before, fill: 'rgba(211,84,0,0.35)', paths: bars({ size: [0.9, 60] }), points: { show: false } },
       { label: 'step 2: Bz − mean', stroke: C.after, fill: 'rgba(31,95,191,0.45)', paths: bars({ size: [0.5, 40] }), points: { show: false } },
     ],
-  }, [centres, count(before), count(after)], before.length + after.length);
+  }, [centres, count(step1), count(step2)], total(step1) + total(step2));
 }
 
 // ------------------------------------------------------------------ coverage views (canvas)
@@ -608,17 +602,18 @@ export function azimuthDegrees(az) {
 
 /**
  * A polar view of the samples' horizontal directions (a dot per degree of azimuth that holds a
- * sample: `degrees` from azimuthDegrees() or the worker); with azimuthDeg from a tilt fit, the 30°
- * sectors covered are filled. Returns { sectors, filled } (after a fit).
+ * sample: `degrees` from azimuthDegrees() or the worker); with `fitDegrees` (a tilt fit's
+ * chart.azimuthDegrees: the degrees of corrected azimuth that hold a sample), the 30° sectors
+ * covered are filled. Returns { sectors, filled } (after a fit).
  */
-export function azimuthCoverage(canvas, degrees, azimuthDeg = null) {
+export function azimuthCoverage(canvas, degrees, fitDegrees = null) {
   const { ctx, w, h } = prepCanvas(canvas);
   const cx = h / 2 + 4, cy = h / 2, R = h / 2 - 14;
   let filled = 0;
   const sectors = 12;
-  if (azimuthDeg) {
+  if (fitDegrees) {
     const hit = new Uint32Array(sectors);
-    for (let i = 0; i < azimuthDeg.length; i++) hit[Math.min(sectors - 1, Math.floor(((azimuthDeg[i] % 360) + 360) % 360 / 30))]++;
+    for (let d = 0; d < 360; d++) if (fitDegrees[d]) hit[Math.floor(d / 30)]++;
     for (let s = 0; s < sectors; s++) {
       if (hit[s]) filled++;
       ctx.beginPath();

@@ -136,6 +136,7 @@ export class Engine {
     return file.arrayBuffer().then((buf) => this.#inline(() => {
       const bytes = new Uint8Array(buf);
       const reader = new this.api.TableReader(options);
+      reader.expectBytes(bytes.length);
       let t;
       try {
         reader.push(bytes);

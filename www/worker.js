@@ -164,6 +164,7 @@ async function loadFile(id, file, options, limits) {
   if (file.size > maxBytes) throw new Error(limits.tooBigMessage || `the file is ${file.size} bytes, more than ${maxBytes}`);
   const progress = (frac, live = null) => self.postMessage({ id, progress: frac, live });
   const reader = new api.TableReader(options);
+  reader.expectBytes(file.size);
   let head = '';
   let t;
   try {

@@ -766,6 +766,9 @@ fn read_table(path: &Path, input: &InputArgs) -> Result<(Table, Vec<Vector3<f64>
     });
     let cannot = |e: std::io::Error| in_file(path, format!("cannot read the file: {e}"));
     let mut file = std::fs::File::open(path).map_err(cannot)?;
+    if let Ok(m) = file.metadata() {
+        reader.expect_bytes(m.len());
+    }
     let mut buf = vec![0u8; 1 << 20];
     loop {
         let n = file.read(&mut buf).map_err(cannot)?;

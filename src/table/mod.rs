@@ -149,7 +149,7 @@ pub enum UnitsSource {
 }
 
 /// The three field columns of a file, in nT.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Table {
     /// Field x component of each sample, nT.
     pub x_nt: Vec<f64>,

@@ -45,6 +45,9 @@ pub struct TableReader {
     out: Columns,
     /// Samples read so far (for progress).
     data_lines: usize,
+    /// The input's whole size, when told ([`expect_bytes`](Self::expect_bytes)), until room
+    /// for its samples is reserved.
+    expected_bytes: Option<u64>,
     /// Plain rows go through [`Layout::read_plain_row`] first (off only in the test that
     /// checks it against the general path).
     plain_rows: bool,
@@ -288,6 +291,7 @@ impl TableReader {
             records: Records::new(Delimiter::Comma),
             out: Columns::default(),
             data_lines: 0,
+            expected_bytes: None,
             plain_rows: true,
             #[cfg(test)]
             plain_hits: 0,
@@ -301,6 +305,37 @@ impl TableReader {
             plain_rows: false,
             ..Self::new(options)
         }
+    }
+
+    /// The input's whole size in bytes (a file's), when it is known before reading. Once
+    /// [`RESERVE_AFTER_SAMPLES`] samples are read, room for the rest is reserved from their
+    /// bytes per line (2 % more), so that the samples are not copied each time their vector
+    /// doubles: memory that a wasm instance never gives back (a million samples' 24 MB grew
+    /// through 12 MB and 6 MB copies before). A wrong size only costs that growth again.
+    pub fn expect_bytes(&mut self, total_bytes: u64) {
+        self.expected_bytes = Some(total_bytes);
+    }
+
+    /// Room for samples (for the test of [`expect_bytes`](Self::expect_bytes)).
+    #[cfg(test)]
+    pub(super) fn sample_capacity(&self) -> (usize, usize) {
+        (self.out.samples.capacity(), self.out.time_s.capacity())
+    }
+
+    /// Room for the rest of the input's samples, once enough are read to tell their size.
+    fn reserve_for_expected(&mut self) {
+        let Some(total) = self.expected_bytes else {
+            return;
+        };
+        let read = self.out.samples.len();
+        if read < RESERVE_AFTER_SAMPLES || self.offset == 0 {
+            return;
+        }
+        self.expected_bytes = None;
+        let per_sample = self.offset as f64 / read as f64;
+        let rest = total.saturating_sub(self.offset as u64) as f64 / per_sample;
+        let extra = (rest * 1.02) as usize + 16;
+        self.out.reserve(extra);
     }
 
     /// Read the next bytes of the file. Errors are kept for [`finish`](Self::finish).
@@ -358,6 +393,7 @@ impl TableReader {
             }
         }
         self.partial.extend_from_slice(&chunk[pos..]);
+        self.reserve_for_expected();
     }
 
     /// Samples read so far.
@@ -422,6 +458,8 @@ impl TableReader {
                 first: self.out.rejected.first().cloned(),
             });
         }
+        // What was reserved past the last sample (or left by doubling) goes back.
+        self.out.shrink_to_fit();
         let name = |e: &Option<ExtraColumn>| e.as_ref().map(|e| e.name.clone());
         let number = |e: &Option<ExtraColumn>| e.as_ref().map(|e| e.col + 1);
         let table = Table {
@@ -691,6 +729,33 @@ impl Columns {
         self.push_sample(row.field_nt, line);
     }
 
+    /// Room for `extra` more samples, in the columns the layout fills.
+    fn reserve(&mut self, extra: usize) {
+        self.samples.reserve_exact(extra);
+        self.lines.reserve_exact(extra);
+        for v in [
+            &mut self.time_s,
+            &mut self.temperature_c,
+            &mut self.heading_deg,
+        ] {
+            if !v.is_empty() {
+                v.reserve_exact(extra);
+            }
+        }
+    }
+
+    fn shrink_to_fit(&mut self) {
+        self.samples.shrink_to_fit();
+        self.lines.shrink_to_fit();
+        for v in [
+            &mut self.time_s,
+            &mut self.temperature_c,
+            &mut self.heading_deg,
+        ] {
+            v.shrink_to_fit();
+        }
+    }
+
     /// A sample (nT) and its line.
     #[inline]
     fn push_sample(&mut self, [x, y, z]: [f64; 3], line: usize) {
@@ -698,6 +763,9 @@ impl Columns {
         self.lines.push(line);
     }
 }
+
+/// Samples read before [`TableReader::expect_bytes`] reserves room for the rest of the input.
+pub const RESERVE_AFTER_SAMPLES: usize = 4096;
 
 /// Not blank and not a comment.
 fn is_content(s: &str) -> bool {

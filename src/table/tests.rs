@@ -1149,6 +1149,55 @@ fn the_plain_row_fast_path_equals_the_general_path() {
 }
 
 #[test]
+fn the_expected_size_reserves_the_samples_once_and_changes_nothing_read() {
+    // a header, a comment and rows of uneven widths (as a sensor's, the same all through the
+    // file), with a time column, in 64 KiB chunks
+    let mut text = String::from("# a comment\ntime,bx,by,bz\n");
+    for i in 0..40_000_u64 {
+        let (a, b) = ((i * 7919) % 100_003, (i * 104_729) % 99_991);
+        text.push_str(&format!(
+            "{},{a},{:.3},-{b}\n",
+            1_000_000 + i,
+            b as f64 / 7.0
+        ));
+    }
+    let read = |hint: bool| {
+        let mut r = TableReader::new(TableOptions::default());
+        if hint {
+            r.expect_bytes(text.len() as u64);
+        }
+        let mut reserved = None;
+        for chunk in text.as_bytes().chunks(1 << 16) {
+            r.push(chunk);
+            if r.samples() >= super::reader::RESERVE_AFTER_SAMPLES && reserved.is_none() {
+                reserved = Some(r.sample_capacity());
+            }
+        }
+        (r.sample_capacity(), reserved, r.finish().unwrap())
+    };
+    let ((cap, time_cap), reserved, hinted) = read(true);
+    let n = hinted.len();
+    assert_eq!(n, 40_000);
+    // room for every sample, reserved once (no growth after), and not 5 % more than needed
+    assert_eq!(reserved, Some((cap, time_cap)));
+    assert!(
+        cap >= n && (cap as f64) < 1.05 * n as f64,
+        "{cap} for {n} samples"
+    );
+    assert!(
+        time_cap >= n && (time_cap as f64) < 1.05 * n as f64,
+        "{time_cap}"
+    );
+    let (_, _, plain) = read(false);
+    assert_eq!(hinted, plain);
+    // a size far too small only leaves the vectors to grow as without it
+    let mut r = TableReader::new(TableOptions::default());
+    r.expect_bytes(10);
+    r.push(text.as_bytes());
+    assert_eq!(r.finish().unwrap(), plain);
+}
+
+#[test]
 fn finish_vectors_gives_the_samples_as_finish_gives_the_columns() {
     // in uneven chunks, with a rejected line and a time column: the same table either way
     let text = "t,x,y,z\n1,1,2,3\n2,4,x,6\n3,7,8,9\n4,-1.5,2e3,0\n";
