@@ -9,7 +9,8 @@
 //! as breaks in the line).
 //!
 //! [`orthogonality_chart`] and [`tilt_chart`] say which series each chart of a step shows;
-//! [`residual_histograms`] bins both steps' residuals over one range.
+//! [`charts`] bins both steps' residuals over one range ([`residual_histogram`]).
+//! Non-finite values are never extremes: a column without a finite value is a gap.
 
 use nalgebra::Vector3;
 
@@ -51,7 +52,9 @@ impl Extremes {
 
     #[inline]
     fn add(&mut self, v: f64, at: f64) {
-        // NaN compares false both ways: never an extreme
+        if !v.is_finite() {
+            return;
+        }
         if v < self.min {
             self.min = v;
             self.min_at = at;
@@ -176,6 +179,8 @@ pub fn by_azimuth<const K: usize>(
 /// series' finite values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Histogram {
+    /// The first bin's lower edge.
+    pub lo: f64,
     /// Each bin's centre.
     pub centres: Vec<f64>,
     /// Each bin's width (1 when the range is a single value).
@@ -193,6 +198,7 @@ impl Histogram {
             1.0
         };
         Histogram {
+            lo,
             centres: (0..HISTOGRAM_BINS)
                 .map(|i| lo + (i as f64 + 0.5) * width)
                 .collect(),
@@ -202,7 +208,7 @@ impl Histogram {
 
     /// The counts of the finite values per bin (the last bin takes `hi`).
     pub fn count(&self, values: impl Iterator<Item = f64>) -> Vec<u32> {
-        let lo = self.centres[0] - 0.5 * self.width;
+        let lo = self.lo;
         let mut counts = vec![0u32; HISTOGRAM_BINS];
         for v in values.filter(|v| v.is_finite()) {
             // (a bin number, clamped to the bins)
@@ -612,7 +618,8 @@ mod tests {
         let d = by_azimuth(n, 90, point);
         assert_eq!(d.x.len(), 180);
         assert_eq!((d.x[0], d.x[1]), (1.0, 3.0));
-        // bin 0 holds azimuths 0–4°: i = 7 (1.4°, −9) and i = 1807 (1.4°, 9), tied; the first the minimum
+        // bin 0 holds azimuths 0–4°: i = 7 (1.4°, −9) and i = 1807 (1.4° and a little more, 9):
+        // the minimum at the smaller azimuth comes first
         assert_eq!(d.series[0][0], -9.0);
         assert_eq!(d.series[0][1], 9.0);
         let (lo, hi) = range_of([&d.series[0][..]]);

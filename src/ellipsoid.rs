@@ -132,10 +132,18 @@ impl QuadraticMoments {
     /// The moments of readings (nT), in one pass about the first.
     #[must_use]
     pub fn of(samples: &[Vector3<f64>]) -> Self {
-        let each = |part: &[Vector3<f64>], _offset: usize| {
+        Self::of_kept(samples, None)
+    }
+
+    /// [`QuadraticMoments::of`] the readings `left_out` does not mark (all for `None`).
+    #[must_use]
+    pub fn of_kept(samples: &[Vector3<f64>], left_out: Option<&[bool]>) -> Self {
+        let each = |part: &[Vector3<f64>], offset: usize| {
             let mut m = Self::new();
-            for s in part {
-                m.push(s);
+            for (i, s) in part.iter().enumerate() {
+                if left_out.is_none_or(|l| !l[offset + i]) {
+                    m.push(s);
+                }
             }
             m
         };

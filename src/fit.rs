@@ -77,6 +77,9 @@ pub(crate) struct Solver<'a> {
 pub(crate) struct Problem<'a, M: SpreadModel> {
     pub model: &'a M,
     pub samples: &'a [Vector3<f64>],
+    /// The samples a robust refit leaves out (`None`: none): the others are fitted where they
+    /// are, numbered as among all (LM only; the paper's CG takes a copy of the kept ones).
+    pub left_out: Option<&'a [bool]>,
     pub level: Level<'a>,
     /// Start, internal units.
     pub start: &'a [f64],
@@ -85,6 +88,13 @@ pub(crate) struct Problem<'a, M: SpreadModel> {
 }
 
 impl<M: SpreadModel> Problem<'_, M> {
+    /// The samples fitted.
+    fn kept(&self) -> usize {
+        self.left_out.map_or(self.samples.len(), |m| {
+            m.iter().filter(|&&out| !out).count()
+        })
+    }
+
     fn to_reported(&self) -> Vec<f64> {
         self.kinds.iter().map(|k| k.to_reported()).collect()
     }
@@ -92,16 +102,22 @@ impl<M: SpreadModel> Problem<'_, M> {
     /// mean of `q − known` as the constant and zeros for the drift terms.
     fn level_start(&self, params: &[f64]) -> Result<Vec<f64>, FitError> {
         match self.level {
-            Level::Free => Ok(vec![mean_value(self.model, params, self.samples)?]),
+            Level::Free => Ok(vec![mean_value(
+                self.model,
+                params,
+                self.samples,
+                self.left_out,
+            )?]),
             Level::Fixed(_) => Ok(Vec::new()),
             Level::Series(s) => {
                 let q = crate::solver::values(self.model, params, self.samples)?;
                 let mut terms = vec![0.0; s.terms];
                 if let Some(c0) = terms.first_mut() {
-                    let n = q.len().max(1) as f64;
+                    let n = self.kept().max(1) as f64;
                     *c0 = q
                         .iter()
                         .enumerate()
+                        .filter(|&(i, _)| self.left_out.is_none_or(|m| !m[i]))
                         .map(|(i, q)| q - s.at(i, &[]))
                         .sum::<f64>()
                         / n;
@@ -117,8 +133,12 @@ impl<M: SpreadModel> Problem<'_, M> {
             Level::Free => terms[0],
             Level::Fixed(c) => c,
             Level::Series(s) => {
-                let n = self.samples.len().max(1) as f64;
-                (0..self.samples.len()).map(|i| s.at(i, terms)).sum::<f64>() / n
+                let n = self.kept().max(1) as f64;
+                (0..self.samples.len())
+                    .filter(|&i| self.left_out.is_none_or(|m| !m[i]))
+                    .map(|i| s.at(i, terms))
+                    .sum::<f64>()
+                    / n
             }
         }
     }
@@ -144,7 +164,18 @@ pub(crate) fn run_method<M: SpreadModel>(
         ));
     }
     let x0 = solver_vector(problem.start, &problem.level_start(problem.start)?);
-    let first = pass(problem.model, problem.samples, problem.level, &x0)?;
+    if problem.left_out.is_some() && solver.method != Method::Lm {
+        return Err(FitError::BadOption(
+            "a refit through a mask is run by the lm method only".into(),
+        ));
+    }
+    let first = pass(
+        problem.model,
+        problem.samples,
+        problem.level,
+        &x0,
+        problem.left_out,
+    )?;
     let condition = first.condition_number();
     if condition.is_nan() || condition > solver.max_condition {
         return Err(FitError::PoorCoverage {
@@ -182,6 +213,7 @@ fn run_lm<M: SpreadModel>(
     } = lm(
         problem.model,
         problem.samples,
+        problem.left_out,
         problem.level,
         x0,
         first,
@@ -190,12 +222,8 @@ fn run_lm<M: SpreadModel>(
     if x.iter().any(|v| !v.is_finite()) {
         return Err(diverged("lm", iterations, "the parameters are not finite"));
     }
-    let (std_err, correlation) = last.covariance(
-        n,
-        last.ssr,
-        problem.samples.len(),
-        solver.lm.covariance_cutoff,
-    );
+    let (std_err, correlation) =
+        last.covariance(n, last.ssr, problem.kept(), solver.lm.covariance_cutoff);
     let level_terms = x[n..].to_vec();
     Ok(SpreadFit {
         params: x[..n].to_vec(),
@@ -232,6 +260,7 @@ fn run_paper_cg<M: SpreadModel>(
         problem.samples,
         problem.level,
         &solver_vector(&cg.params, &level_terms),
+        None,
     )?;
     let (std_err, correlation) = at_end.covariance(
         n,
@@ -526,7 +555,7 @@ mod tests {
         level: Level<'a>,
         params: &[f64],
     ) -> Reference<'a, M> {
-        let c = mean_value(model, params, samples).unwrap();
+        let c = mean_value(model, params, samples, None).unwrap();
         let terms: &[f64] = if level == Level::Free { &[c] } else { &[] };
         Reference {
             model,
@@ -581,7 +610,7 @@ mod tests {
         ] {
             crate::lm::FORCE_TWO_LANES.with(|f| f.set(two));
             crate::parallel::SPLIT_FROM.with(|f| f.set(split));
-            let sums = pass(model, samples, level, problem.x.as_slice()).unwrap();
+            let sums = pass(model, samples, level, problem.x.as_slice(), None).unwrap();
             crate::lm::FORCE_TWO_LANES.with(|f| f.set(false));
             crate::parallel::SPLIT_FROM.with(|f| f.set(None));
             check_sums(&sums, &jtj, &jtr, what);
@@ -598,6 +627,36 @@ mod tests {
                 (sums.variance - variance).abs() <= 1e-9 * (ssr / n).max(1e-300),
                 "{what}: variance {} against {variance}",
                 sums.variance
+            );
+            // ... and through a left-out mask (a robust refit's), the sums of the kept samples
+            // (these models read no per-sample term, so the copy's renumbering is harmless)
+            let mask: Vec<bool> = (0..samples.len())
+                .map(|i| i % 3 == 1 || i + 1 == samples.len())
+                .collect();
+            let kept = crate::robust::kept(samples, &mask);
+            crate::lm::FORCE_TWO_LANES.with(|f| f.set(two));
+            crate::parallel::SPLIT_FROM.with(|f| f.set(split));
+            let masked = pass(model, samples, level, problem.x.as_slice(), Some(&mask)).unwrap();
+            crate::lm::FORCE_TWO_LANES.with(|f| f.set(false));
+            crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+            let copied = pass(model, &kept, level, problem.x.as_slice(), None).unwrap();
+            let near = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-9);
+            assert_eq!(masked.p, copied.p, "{what}");
+            for a in 0..masked.p {
+                assert!(
+                    near(masked.jtr[a], copied.jtr[a]),
+                    "{what}: masked Jᵀr[{a}]"
+                );
+                for b in 0..masked.p {
+                    assert!(
+                        near(masked.jtj[a][b], copied.jtj[a][b]),
+                        "{what}: masked JᵀJ[{a}][{b}]"
+                    );
+                }
+            }
+            assert!(
+                near(masked.ssr, copied.ssr) && near(masked.variance, copied.variance),
+                "{what}: masked Σr², variance"
             );
         }
     }
@@ -653,6 +712,7 @@ mod tests {
             &Problem {
                 model,
                 samples,
+                left_out: None,
                 level,
                 start,
                 kinds: &kinds,
@@ -756,7 +816,14 @@ mod tests {
     fn condition_number_sees_a_degenerate_problem() {
         let samples = crate::paper::table2();
         // A level turn determines the tilt well...
-        let good = pass(&VerticalModel, &samples, Level::Free, &[0.0, 0.0, 35000.0]).unwrap();
+        let good = pass(
+            &VerticalModel,
+            &samples,
+            Level::Free,
+            &[0.0, 0.0, 35000.0],
+            None,
+        )
+        .unwrap();
         assert!(good.condition_number() < 2.0, "{}", good.condition_number());
         // ...but not the full orthogonality model (no attitude has Z horizontal).
         let full = MagnitudeModel::for_kind(OrthogonalityModelKind::Full, false);
@@ -765,6 +832,7 @@ mod tests {
             &samples,
             Level::Free,
             &[0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 49000.0],
+            None,
         )
         .unwrap();
         assert!(bad.condition_number() > 1e5, "{}", bad.condition_number());

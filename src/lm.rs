@@ -66,16 +66,26 @@ pub(crate) struct Pass {
 /// The widest model the unrolled passes take.
 const MAX_UNROLLED: usize = 9;
 
-/// One pass: residuals and Jacobian rows are accumulated into `JᵀJ`, `Jᵀr` and `Σr²`.
+/// One pass: residuals and Jacobian rows are accumulated into `JᵀJ`, `Jᵀr` and `Σr²`, over
+/// the samples `left_out` does not mark (all of them for `None`; a robust refit's mask, so
+/// that the kept samples need no copy: sample `i` keeps its number, its level and its terms).
 pub(crate) fn pass<M: SpreadModel>(
     model: &M,
     samples: &[Vector3<f64>],
     level: Level<'_>,
     x: &[f64],
+    left_out: Option<&[bool]>,
 ) -> Result<Pass, FitError> {
     let n = model.n_params();
+    if let Some(m) = left_out {
+        if m.len() != samples.len() {
+            return Err(FitError::BadOption(
+                "the left-out mask and the samples differ in length".into(),
+            ));
+        }
+    }
     if let Level::Series(series) = level {
-        return pass_series(model, samples, series, 0.0, x);
+        return pass_series(model, samples, series, 0.0, x, left_out);
     }
     // Wider models than the unrolled passes take (and models that say so) go through the
     // general one; the unrolled copies are then not compiled for them.
@@ -90,7 +100,7 @@ pub(crate) fn pass<M: SpreadModel>(
                 0.0,
             ),
         };
-        return pass_series(model, samples, &series, constant, x);
+        return pass_series(model, samples, &series, constant, x, left_out);
     }
     let free = level == Level::Free;
     // The model's width as a constant, so that the inner loops unroll and lose their bounds
@@ -98,8 +108,8 @@ pub(crate) fn pass<M: SpreadModel>(
     macro_rules! dispatch {
         ($($k:literal)*) => {
             match (n, free) {
-                $(($k, true) => pass_p::<M, $k, true>(model, samples, level, x),
-                  ($k, false) => pass_p::<M, $k, false>(model, samples, level, x),)*
+                $(($k, true) => pass_p::<M, $k, true>(model, samples, level, x, left_out),
+                  ($k, false) => pass_p::<M, $k, false>(model, samples, level, x, left_out),)*
                 _ => Err(FitError::BadOption(format!(
                     "{n} parameters are more than the solver takes"
                 ))),
@@ -114,18 +124,20 @@ fn pass_p<M: SpreadModel, const N: usize, const FREE: bool>(
     samples: &[Vector3<f64>],
     level: Level<'_>,
     x: &[f64],
+    left_out: Option<&[bool]>,
 ) -> Result<Pass, FitError> {
     let at = model.at(&x[..N])?;
     let c = level_constant::<N>(level, x);
     // decided here, once, for both halves
     let lanes = Lanes::of_cpu();
-    let (sums, sum_r) = match crate::parallel::in_halves(samples, |half, offset| {
-        sums_p::<M, N, FREE>(model, &at, c, half, offset, lanes)
+    let part = |offset: usize, len: usize| left_out.map(|m| &m[offset..offset + len]);
+    let (sums, sum_r, kept) = match crate::parallel::in_halves(samples, |half, offset| {
+        sums_p::<M, N, FREE>(model, &at, c, half, offset, part(offset, half.len()), lanes)
     }) {
-        Some((a, b)) => (a.0.plus(&b.0), a.1 + b.1),
-        None => sums_p::<M, N, FREE>(model, &at, c, samples, 0, lanes),
+        Some((a, b)) => (a.0.plus(&b.0), a.1 + b.1, a.2 + b.2),
+        None => sums_p::<M, N, FREE>(model, &at, c, samples, 0, left_out, lanes),
     };
-    finish_pass(sums, samples.len(), sum_r)
+    finish_pass(sums, kept, sum_r)
 }
 
 /// The pass's fixed level, or the free level's current value (`x[N]`).
@@ -157,21 +169,24 @@ impl Lanes {
     }
 }
 
-/// The sums of one pass over `samples` (sample `offset + i` of the fit is `samples[i]`), in
-/// `lanes`, not yet finished; and `Σ r`.
+/// The sums of one pass over `samples` (sample `offset + i` of the fit is `samples[i]`, left
+/// out where `left_out[i]`), in `lanes`, not yet finished; `Σ r` and the samples summed.
 fn sums_p<M: SpreadModel, const N: usize, const FREE: bool>(
     model: &M,
     at: &M::At,
     c: f64,
     samples: &[Vector3<f64>],
     offset: usize,
+    left_out: Option<&[bool]>,
     lanes: Lanes,
-) -> (Pass, f64) {
+) -> (Pass, f64, usize) {
     match lanes {
         // SAFETY: `Lanes::FourAvx2` is only made on a CPU with AVX2 (`Lanes::of_cpu`).
         #[cfg(target_arch = "x86_64")]
-        Lanes::FourAvx2 => unsafe { sums_p_avx2::<M, N, FREE>(model, at, c, samples, offset) },
-        Lanes::Two => sums_p_lanes::<M, N, FREE, 2>(model, at, c, samples, offset),
+        Lanes::FourAvx2 => unsafe {
+            sums_p_avx2::<M, N, FREE>(model, at, c, samples, offset, left_out)
+        },
+        Lanes::Two => sums_p_lanes::<M, N, FREE, 2>(model, at, c, samples, offset, left_out),
     }
 }
 
@@ -203,8 +218,9 @@ unsafe fn sums_p_avx2<M: SpreadModel, const N: usize, const FREE: bool>(
     c: f64,
     samples: &[Vector3<f64>],
     offset: usize,
-) -> (Pass, f64) {
-    sums_p_lanes::<M, N, FREE, 4>(model, at, c, samples, offset)
+    left_out: Option<&[bool]>,
+) -> (Pass, f64, usize) {
+    sums_p_lanes::<M, N, FREE, 4>(model, at, c, samples, offset, left_out)
 }
 
 #[inline(always)]
@@ -214,7 +230,8 @@ fn sums_p_lanes<M: SpreadModel, const N: usize, const FREE: bool, const L: usize
     c: f64,
     samples: &[Vector3<f64>],
     offset: usize,
-) -> (Pass, f64) {
+    left_out: Option<&[bool]>,
+) -> (Pass, f64, usize) {
     // L samples at a time, each sum in L lanes (`[f64; L]`: sample i goes to lane i mod L),
     // so that the products and sums of L samples are one packed operation each (SSE2 and
     // wasm's simd128 for two lanes, AVX2 for four); the lanes are added at the end.
@@ -223,12 +240,18 @@ fn sums_p_lanes<M: SpreadModel, const N: usize, const FREE: bool, const L: usize
     let mut sum_g = [[0.0; L]; N];
     let (mut ssr, mut sum_r) = ([0.0; L], [0.0; L]);
     let mut gi = [0.0; N];
+    let mut kept = samples.len();
     for k in 0..samples.len().div_ceil(L) {
-        // A count that is not a multiple of L leaves lanes of zeros, which add nothing.
+        // A count that is not a multiple of L leaves lanes of zeros, which add nothing; so does
+        // a sample left out.
         let mut r = [0.0; L];
         let mut g = [[0.0; L]; N];
         for l in 0..L {
             let i = L * k + l;
+            if left_out.is_some_and(|m| m.get(i) == Some(&true)) {
+                kept -= 1;
+                continue;
+            }
             if let Some(s) = samples.get(i) {
                 r[l] = model.eval_at(at, offset + i, s, Some(&mut gi)) - c;
                 for a in 0..N {
@@ -280,10 +303,10 @@ fn sums_p_lanes<M: SpreadModel, const N: usize, const FREE: bool, const L: usize
             out.jtj[a][N] = -sg;
             out.jtj[N][a] = -sg;
         }
-        out.jtj[N][N] = samples.len() as f64;
+        out.jtj[N][N] = kept as f64;
         out.jtr[N] = -sum_r;
     }
-    (out, sum_r)
+    (out, sum_r, kept)
 }
 
 /// A pass with a moving level: the level's columns are `−τ_i^k`; no unrolling (the model's and
@@ -294,6 +317,7 @@ fn pass_series<M: SpreadModel>(
     series: &LevelSeries,
     constant: f64,
     x: &[f64],
+    left_out: Option<&[bool]>,
 ) -> Result<Pass, FitError> {
     let n = model.n_params();
     let m = series.terms;
@@ -322,7 +346,12 @@ fn pass_series<M: SpreadModel>(
     };
     let mut row = [0.0; MAX_PARAMS];
     let mut sum_r = 0.0;
+    let mut kept = 0;
     for (i, s) in samples.iter().enumerate() {
+        if left_out.is_some_and(|l| l[i]) {
+            continue;
+        }
+        kept += 1;
         let q = model.eval_at(&at, i, s, Some(&mut row[..n]));
         let mut c = constant + if known { series.known[i] } else { 0.0 };
         let t = if timed { series.tau[i] } else { 0.0 };
@@ -348,7 +377,7 @@ fn pass_series<M: SpreadModel>(
             out.jtj[a][b] = out.jtj[b][a];
         }
     }
-    finish_pass(out, samples.len(), sum_r)
+    finish_pass(out, kept, sum_r)
 }
 
 /// The objective and the finiteness check common to both passes.
@@ -517,6 +546,7 @@ pub(crate) struct LmOutcome {
 pub(crate) fn lm<M: SpreadModel>(
     model: &M,
     samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
     level: Level<'_>,
     mut x: Vec<f64>,
     mut current: Pass,
@@ -560,7 +590,7 @@ pub(crate) fn lm<M: SpreadModel>(
                 break 'outer Termination::ConvergedFtol;
             }
             let trial: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
-            let next = pass(model, samples, level, &trial);
+            let next = pass(model, samples, level, &trial, left_out);
             let accepted = match &next {
                 Ok(next) if predicted > 0.0 && next.ssr < current.ssr => {
                     Some((current.ssr - next.ssr) / predicted)

@@ -213,27 +213,33 @@ fn sphere_fit(samples: &[Vector3<f64>]) -> Option<(Vector3<f64>, f64)> {
 /// [`sphere_start`].
 fn start_model(
     samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
     kind: OrthogonalityModelKind,
     reference: Option<f64>,
     method: Method,
 ) -> OrthogonalityModel {
     if method == Method::Lm {
-        if let Some(start) = algebraic_start(samples, kind, reference) {
+        if let Some(start) = algebraic_start(samples, left_out, kind, reference) {
             return start;
         }
     }
-    sphere_start(samples, kind, reference)
+    match left_out {
+        // (the sphere is the fallback when the ellipsoid fails: rare, so a copy)
+        Some(m) => sphere_start(&crate::robust::kept(samples, m), kind, reference),
+        None => sphere_start(samples, kind, reference),
+    }
 }
 
 /// The algebraic ellipsoid's model: centred for the angles model, with offsets (kz = 1, or all
 /// three gains absolute with a reference field) for the full one.
 fn algebraic_start(
     samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
     kind: OrthogonalityModelKind,
     reference: Option<f64>,
 ) -> Option<OrthogonalityModel> {
     let full = kind != OrthogonalityModelKind::Angles;
-    let ellipsoid = QuadraticMoments::of(samples).algebraic_fit(full)?;
+    let ellipsoid = QuadraticMoments::of_kept(samples, left_out).algebraic_fit(full)?;
     let mut start = match reference {
         Some(f) if full => ellipsoid.with_reference(f)?,
         _ => ellipsoid.model,
@@ -662,11 +668,18 @@ fn fit_in_session(
             &options.robust,
             |s| s.norm(),
             |left_out| match left_out {
-                // Nothing left out: no copy of the samples.
-                None => fit_all(samples, series.as_ref(), dt.as_deref(), options).map(with_t0),
+                // Nothing left out, or LM: no copy of the samples (LM reads them through the
+                // mask: 24 MB fewer for 10⁶, which wasm memory would keep).
+                None => {
+                    fit_all(samples, None, series.as_ref(), dt.as_deref(), options).map(with_t0)
+                }
+                Some(m) if options.method == Method::Lm => {
+                    fit_all(samples, Some(m), series.as_ref(), dt.as_deref(), options).map(with_t0)
+                }
+                // the paper's CG (a reference mode) on a copy of the kept samples
                 Some(left_out) => {
                     let (s, level, d) = subset(left_out);
-                    fit_all(&s, level.as_ref(), d.as_deref(), options).map(with_t0)
+                    fit_all(&s, None, level.as_ref(), d.as_deref(), options).map(with_t0)
                 }
             },
             residuals_of,
@@ -682,7 +695,13 @@ fn fit_in_session(
         fit.outliers = trimmed.outliers;
         fit
     } else {
-        with_t0(fit_all(samples, series.as_ref(), dt.as_deref(), options)?)
+        with_t0(fit_all(
+            samples,
+            None,
+            series.as_ref(),
+            dt.as_deref(),
+            options,
+        )?)
     };
     if let Some(t) = session.time_s {
         let kept: Vec<bool> = {
@@ -756,9 +775,12 @@ fn level_of(fit: &OrthogonalityFit, series: Option<&LevelSeries>, i: usize) -> f
     }
 }
 
-/// The fit of every sample given (no outlier is left out), with a moving level when given.
+/// The fit of the samples `left_out` does not mark (every one for `None`), with a moving
+/// level when given. A mask is for the lm method (`series` and `dt` are then the whole
+/// run's, indexed as the samples): the kept samples are fitted where they are, no copy.
 fn fit_all(
     samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
     series: Option<&LevelSeries>,
     dt: Option<&[f64]>,
     options: &OrthogonalityOptions,
@@ -789,13 +811,21 @@ fn fit_all(
             .filter(|s| s.terms == 0)
             .map(|s| s.known.iter().sum::<f64>() / s.known.len().max(1) as f64)
     });
-    check_samples(
-        samples,
-        options.model.describe(),
-        n_params,
-        options.max_component_nt,
-    )?;
-    let start_point = start_model(samples, options.model, reference, options.method);
+    let kept = match left_out {
+        // (the values were checked before the robust rounds)
+        Some(m) => crate::fit::check_kept(samples, m, options.model.describe(), n_params)?,
+        None => {
+            check_samples(
+                samples,
+                options.model.describe(),
+                n_params,
+                options.max_component_nt,
+            )?;
+            samples.len()
+        }
+    };
+    let keep = |i: usize| left_out.is_none_or(|m| !m[i]);
+    let start_point = start_model(samples, left_out, options.model, reference, options.method);
     let solver = Solver {
         method: options.method,
         lm: &options.lm,
@@ -808,6 +838,7 @@ fn fit_all(
         let problem = Problem {
             model,
             samples,
+            left_out,
             level,
             start: &start,
             kinds: &kinds,
@@ -818,7 +849,7 @@ fn fit_all(
     // (or the fit refused), never reported with a standard error the data cannot back. An
     // axis whose reading hardly varies cannot have its scale told from its offset and the
     // field's level (a turn about that axis, or the field kept in the plane across it).
-    let flat = flat_axes(samples, options.min_axis_variation);
+    let flat = flat_axes(samples, left_out, options.min_axis_variation);
     let mut model = model;
     let mut coverage_warning = None;
     let to_fix = gains_to_fix(&model, &flat);
@@ -833,7 +864,10 @@ fn fit_all(
     let (mut fit, mut kinds) = run(&model)?;
     let inflated = inflated_gains(&model, &fit, options);
     if !inflated.is_empty() {
-        let (axis, rms_deg) = crate::geometry::weakest_direction(samples);
+        let (axis, rms_deg) = match left_out {
+            Some(m) => crate::geometry::weakest_direction(&crate::robust::kept(samples, m)),
+            None => crate::geometry::weakest_direction(samples),
+        };
         let why = format!(
             "the attitudes do not determine the gains {}: the other parameters mimic them (standard error above {} or variance inflated more than {}×; the directions least covered are near the sensor's {} axis, {rms_deg:.1} deg RMS from the plane across it)",
             names_of(&inflated),
@@ -866,7 +900,8 @@ fn fit_all(
             dt,
             kappa_axes: kappa_axes(&model),
         };
-        let (t_fit, terms) = fit_temperature_terms(&thermal, &fit, samples, level, &solver)?;
+        let (t_fit, terms) =
+            fit_temperature_terms(&thermal, &fit, samples, left_out, level, &solver)?;
         fit = t_fit;
         kinds = thermal.kinds();
         names.extend(thermal.thermal_names());
@@ -880,7 +915,13 @@ fn fit_all(
     let moving = |i: usize| series.map_or(0.0, |s| s.at(i, &fit.level_terms));
     let before = match series {
         None => flat.norm,
-        Some(_) => Spread::of_iter(samples.iter().enumerate().map(|(i, s)| s.norm() - known(i))),
+        Some(_) => Spread::of_iter(
+            samples
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| keep(i))
+                .map(|(i, s)| s.norm() - known(i)),
+        ),
     };
     let after = if temperature.is_none() && series.is_none() {
         // The corrected |B| straight into the sums: no copy of 8 bytes a sample.
@@ -888,13 +929,19 @@ fn fit_all(
             fitted.correction_matrix()?,
             Vector3::from(fitted.offsets_nt),
         );
-        let [after] = SpreadSums::of_items(samples, |s| [(inv * (s - o)).norm()]);
+        let [after] = SpreadSums::of_items_where(samples, keep, |s| [(inv * (s - o)).norm()]);
         after.spread()
     } else {
         let corrected = corrected_magnitudes(&fitted, temperature.as_ref(), samples, dt)?;
-        Spread::of_iter(corrected.iter().enumerate().map(|(i, m)| m - moving(i)))
+        Spread::of_iter(
+            corrected
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| keep(i))
+                .map(|(i, m)| m - moving(i)),
+        )
     };
-    let mut warnings = fit_warnings(&fitted, &fit, &names, samples.len(), n_params, options);
+    let mut warnings = fit_warnings(&fitted, &fit, &names, kept, n_params, options);
     warnings.extend(coverage_warning);
     if after.std_nt > options.little_improvement_ratio * before.std_nt && before.std_nt > 0.0 {
         warnings.push(format!(
@@ -903,7 +950,12 @@ fn fit_all(
         ));
     }
     if options.model == OrthogonalityModelKind::Angles && options.compare_with_full {
-        warnings.extend(full_model_comparison(samples, after.std_nt, options));
+        warnings.extend(match left_out {
+            Some(m) => {
+                full_model_comparison(&crate::robust::kept(samples, m), after.std_nt, options)
+            }
+            None => full_model_comparison(samples, after.std_nt, options),
+        });
     }
     Ok(OrthogonalityFit {
         model: fitted,
@@ -921,7 +973,7 @@ fn fit_all(
         sample_levels_nt: None,
         report: FitReport {
             method: options.method,
-            samples: samples.len(),
+            samples: kept,
             iterations: fit.iterations,
             termination: fit.termination,
             before,
@@ -935,9 +987,10 @@ fn fit_all(
 
 /// The axes (0, 1, 2 = X, Y, Z) whose raw readings vary by less than `min_variation` of the
 /// mean |B|, with the variation of each axis.
-fn flat_axes(samples: &[Vector3<f64>], min_variation: f64) -> FlatAxes {
+fn flat_axes(samples: &[Vector3<f64>], left_out: Option<&[bool]>, min_variation: f64) -> FlatAxes {
     // One pass (the passes over 10⁶ samples are bound by memory): each axis and |B1|.
-    let sums = SpreadSums::of_items(samples, |s| [s.x, s.y, s.z, s.norm()]);
+    let keep = |i: usize| left_out.is_none_or(|m| !m[i]);
+    let sums = SpreadSums::of_items_where(samples, keep, |s| [s.x, s.y, s.z, s.norm()]);
     let [x, y, z, norm] = sums.map(SpreadSums::mean_and_spread);
     let field = norm.0;
     let variation = [x, y, z].map(|(_, s)| s.std_nt / field.max(f64::MIN_POSITIVE));
@@ -1073,6 +1126,7 @@ fn fit_temperature_terms(
     thermal: &ThermalModel<'_>,
     without: &SpreadFit,
     samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
     level: Level<'_>,
     solver: &Solver<'_>,
 ) -> Result<(SpreadFit, TemperatureTerms), FitError> {
@@ -1083,6 +1137,7 @@ fn fit_temperature_terms(
     let problem = Problem {
         model: thermal,
         samples,
+        left_out,
         level,
         start: &start,
         kinds: &kinds,
@@ -1418,6 +1473,7 @@ mod start_tests {
         let problem = Problem {
             model: &model,
             samples,
+            left_out: None,
             level: Level::Free,
             start: &start,
             kinds: &kinds,
@@ -1457,7 +1513,7 @@ mod start_tests {
             (OrthogonalityModelKind::Angles, &full_data, 0.0, 1e-4),
         ];
         for (kind, samples, relative, sigmas) in cases {
-            let algebraic = start_model(samples, kind, None, Method::Lm);
+            let algebraic = start_model(samples, None, kind, None, Method::Lm);
             let sphere = sphere_start(samples, kind, None);
             assert_ne!(algebraic, sphere, "{kind:?}: the algebraic fit fell back");
             let new = lm_from(samples, kind, &algebraic);
@@ -1489,5 +1545,150 @@ mod start_tests {
                 old.level
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod mask_tests {
+    use super::*;
+
+    /// The refit through the left-out mask (the robust rounds' route for LM: no copy) equals
+    /// the fit of a copy of the kept samples, whatever the model, a moving level, temperature
+    /// terms, or the two halves' split.
+    #[test]
+    fn a_refit_through_the_mask_is_the_fit_of_the_kept_samples() {
+        let truth = OrthogonalityModel {
+            kind: OrthogonalityModelKind::Full,
+            alpha_deg: 0.6,
+            beta_deg: -0.8,
+            gamma_deg: -0.3,
+            gains: [1.003, 0.996, 1.0],
+            offsets_nt: [-330.0, -270.0, 200.0],
+        };
+        let samples = crate::simulate::simulate(&crate::simulate::SimulationOptions {
+            samples: 3001,
+            orthogonality: truth,
+            noise_nt: 1.0,
+            seed: 5,
+            ..crate::simulate::SimulationOptions::default()
+        })
+        .unwrap();
+        let mask: Vec<bool> = (0..samples.len())
+            .map(|i| i % 97 == 3 || i == 2999)
+            .collect();
+        let kept = crate::robust::kept(&samples, &mask);
+        let time: Vec<f64> = (0..samples.len()).map(|i| 0.5 * i as f64).collect();
+        // a temperature that rises and falls (not with the time)
+        let temperature: Vec<f64> = (0..samples.len())
+            .map(|i| 20.0 + 5.0 * (i as f64 * 0.01).sin())
+            .collect();
+        let t0 = temperature.iter().sum::<f64>() / temperature.len() as f64;
+        let dt: Vec<f64> = temperature.iter().map(|t| t - t0).collect();
+        let close = |a: f64, b: f64, what: &str, case: &str| {
+            assert!(
+                (a - b).abs() <= 1e-8 * a.abs().max(b.abs()).max(1e-9),
+                "{case}: {what}: {a} through the mask, {b} on the copy"
+            );
+        };
+        for split in [None, Some(100)] {
+            crate::parallel::SPLIT_FROM.with(|c| c.set(split));
+            for (case, model, drift, thermal) in [
+                ("angles", OrthogonalityModelKind::Angles, false, false),
+                ("full", OrthogonalityModelKind::Full, false, false),
+                (
+                    "full, drift term",
+                    OrthogonalityModelKind::Full,
+                    true,
+                    false,
+                ),
+                (
+                    "full, temperature terms",
+                    OrthogonalityModelKind::Full,
+                    false,
+                    true,
+                ),
+            ] {
+                let options = OrthogonalityOptions {
+                    model,
+                    drift_order: usize::from(drift),
+                    compare_with_full: false,
+                    ..OrthogonalityOptions::default()
+                };
+                let session = Session {
+                    time_s: drift.then_some(&time[..]),
+                    ..Session::default()
+                };
+                let series = session_level(samples.len(), &session, &options).unwrap();
+                let d = thermal.then_some(&dt[..]);
+                let masked = fit_all(&samples, Some(&mask), series.as_ref(), d, &options).unwrap();
+                let kept_dt = d.map(|d| crate::robust::kept(d, &mask));
+                let kept_series = series.as_ref().map(|s| s.subset(&mask));
+                let copied = fit_all(
+                    &kept,
+                    None,
+                    kept_series.as_ref(),
+                    kept_dt.as_deref(),
+                    &options,
+                )
+                .unwrap();
+                let case = format!("{case}, split {split:?}");
+                assert_eq!(masked.report.samples, kept.len(), "{case}");
+                assert_eq!(masked.report.samples, copied.report.samples, "{case}");
+                assert_eq!(masked.report.iterations, copied.report.iterations, "{case}");
+                assert_eq!(masked.report.warnings, copied.report.warnings, "{case}");
+                let (a, b) = (&masked.model, &copied.model);
+                for (what, x, y) in [
+                    ("alpha", a.alpha_deg, b.alpha_deg),
+                    ("beta", a.beta_deg, b.beta_deg),
+                    ("gamma", a.gamma_deg, b.gamma_deg),
+                    ("gain x", a.gains[0], b.gains[0]),
+                    ("offset y", a.offsets_nt[1], b.offsets_nt[1]),
+                    ("field", masked.field_nt, copied.field_nt),
+                    (
+                        "alpha sigma",
+                        masked.std_err.alpha_deg,
+                        copied.std_err.alpha_deg,
+                    ),
+                    (
+                        "after",
+                        masked.report.after.std_nt,
+                        copied.report.after.std_nt,
+                    ),
+                    (
+                        "before",
+                        masked.report.before.std_nt,
+                        copied.report.before.std_nt,
+                    ),
+                    (
+                        "condition",
+                        masked.report.condition_number,
+                        copied.report.condition_number,
+                    ),
+                ] {
+                    close(x, y, what, &case);
+                }
+                assert_eq!(masked.level_terms.len(), copied.level_terms.len(), "{case}");
+                for (x, y) in masked.level_terms.iter().zip(&copied.level_terms) {
+                    close(*x, *y, "level term", &case);
+                }
+                assert_eq!(masked.temperature.is_some(), thermal, "{case}");
+                if let (Some(p), Some(q)) = (&masked.temperature, &copied.temperature) {
+                    close(p.omega_nt_per_c[0], q.omega_nt_per_c[0], "omega x", &case);
+                    close(
+                        p.std_err.omega_nt_per_c[2],
+                        q.std_err.omega_nt_per_c[2],
+                        "omega z sigma",
+                        &case,
+                    );
+                }
+            }
+            crate::parallel::SPLIT_FROM.with(|c| c.set(None));
+        }
+        // the paper's CG is not run through a mask
+        let cg = OrthogonalityOptions {
+            method: Method::PaperCg,
+            ..OrthogonalityOptions::default()
+        };
+        assert!(fit_all(&samples, Some(&mask), None, None, &cg).is_err());
     }
 }

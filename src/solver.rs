@@ -260,24 +260,32 @@ pub(crate) fn solver_vector(params: &[f64], level_terms: &[f64]) -> Vec<f64> {
     x
 }
 
-/// Mean of `q` over the samples, in one pass without gradients.
+/// Mean of `q` over the samples `left_out` does not mark (all for `None`), in one pass
+/// without gradients.
 pub(crate) fn mean_value<M: SpreadModel>(
     model: &M,
     params: &[f64],
     samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
 ) -> Result<f64, FitError> {
     let at = model.at(params)?;
-    let each = |part: &[Vector3<f64>], offset: usize| -> f64 {
-        part.iter()
-            .enumerate()
-            .map(|(i, s)| model.eval_at(&at, offset + i, s, None))
-            .sum()
+    let each = |part: &[Vector3<f64>], offset: usize| -> (f64, usize) {
+        let mut sum = 0.0;
+        let mut kept = 0;
+        for (i, s) in part.iter().enumerate() {
+            if left_out.is_some_and(|m| m[offset + i]) {
+                continue;
+            }
+            sum += model.eval_at(&at, offset + i, s, None);
+            kept += 1;
+        }
+        (sum, kept)
     };
-    let sum = match crate::parallel::in_halves(samples, each) {
-        Some((a, b)) => a + b,
+    let (sum, kept) = match crate::parallel::in_halves(samples, each) {
+        Some((a, b)) => (a.0 + b.0, a.1 + b.1),
         None => each(samples, 0),
     };
-    Ok(sum / samples.len().max(1) as f64)
+    Ok(sum / kept.max(1) as f64)
 }
 
 pub(crate) fn diverged(
@@ -324,9 +332,9 @@ mod tests {
     #[test]
     fn the_mean_value_of_two_halves_numbers_the_samples_as_one_pass() {
         let samples = vec![Vector3::new(1.0, 2.0, 3.0); 21];
-        let one = mean_value(&SampleNumber, &[], &samples).unwrap();
+        let one = mean_value(&SampleNumber, &[], &samples, None).unwrap();
         crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
-        let two = mean_value(&SampleNumber, &[], &samples).unwrap();
+        let two = mean_value(&SampleNumber, &[], &samples, None).unwrap();
         crate::parallel::SPLIT_FROM.with(|f| f.set(None));
         assert_eq!((one, two), (10.0, 10.0));
     }

@@ -147,16 +147,8 @@ impl SpreadSums {
         self
     }
 
-    /// The sums of `f` of each item, the two halves of a long run on two threads
-    /// ([`crate::parallel`]).
-    pub(crate) fn of_items<T: Sync, const K: usize>(
-        items: &[T],
-        f: impl Fn(&T) -> [f64; K] + Sync,
-    ) -> [SpreadSums; K] {
-        Self::of_items_where(items, |_| true, f)
-    }
-
-    /// [`SpreadSums::of_items`] of the items whose index `keep` accepts.
+    /// The sums of `f` of each item whose index `keep` accepts, the two halves of a long run on
+    /// two threads ([`crate::parallel`]).
     pub(crate) fn of_items_where<T: Sync, const K: usize>(
         items: &[T],
         keep: impl Fn(usize) -> bool + Sync,
@@ -363,7 +355,7 @@ mod tests {
                 let (a, b) = (Spread::of(&v), Spread::of_iter(v.iter().copied()));
                 // and in two halves on two threads, merged
                 crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
-                let [halves] = SpreadSums::of_items(&v, |&x| [x]);
+                let [halves] = SpreadSums::of_items_where(&v, |_| true, |&x| [x]);
                 crate::parallel::SPLIT_FROM.with(|f| f.set(None));
                 let (mean_h, c) = halves.mean_and_spread();
                 for (what, s) in [("one pass", b), ("two halves", c)] {

@@ -796,6 +796,7 @@ fn solve_iteratively(
     let problem = Problem {
         model: &VerticalModel,
         samples: &b,
+        left_out: None,
         level: Level::Free,
         start: &[0.0, 0.0],
         kinds: &KINDS,

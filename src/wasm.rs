@@ -202,7 +202,10 @@ fn shell_keys(value: &JsValue, what: &str) -> Result<ShellKeys, JsValue> {
                         what,
                         format!(
                             "chartColumns must be a whole number of pixel columns from 1 to {MAX_CHART_COLUMNS}, not {}",
-                            js_sys::JSON::stringify(&v).map_or_else(|_| "that".into(), String::from)
+                            v.as_f64()
+                                .map(|f| f.to_string())
+                                .or_else(|| v.as_string().map(|t| format!("\"{t}\"")))
+                                .unwrap_or_else(|| v.js_typeof().as_string().unwrap_or_default())
                         ),
                     )
                 })?,

@@ -91,7 +91,8 @@ async function size({ label, fa, ft, runs }) {
 
 /**
  * Memory of reading + full fit of one file, in a fresh page: JS heap and wasm linear memory, bytes.
- * route 'store' is the page's: the file (a Blob) read in slices of 4 MiB (the page's) into a TableReader told
+ * route 'store' is the page's: the file (a Blob) read by its stream's BYOB reader in chunks of 4 MiB
+ * into one buffer (the page's worker reads a File so), pushed into a TableReader told
  * the file's size, whose samples stay in wasm memory (finishStore), and calibrate on that store,
  * with the charts' data decimated in wasm to a page PAGE_COLUMNS pixels wide.
  * route 'columns' is the JS API on columns: the whole text, parseTable, fitOrthogonality.
@@ -125,10 +126,21 @@ async function memory({ fa, route = 'store' }) {
     t0 = performance.now();
     const reader = new TableReader();
     reader.expectBytes(blob.size);
-    for (let pos = 0; pos < blob.size; pos += SLICE_BYTES) {
-      reader.push(new Uint8Array(await blob.slice(pos, Math.min(blob.size, pos + SLICE_BYTES)).arrayBuffer()));
-      if (pos === 8 << 20) points.push({ at: 'reading', heap: await heap(false), wasm: wasmBytes() });
+    // as www/worker.js fileBytes: the stream's BYOB reader into one buffer, refilled
+    const byob = blob.stream().getReader({ mode: 'byob' });
+    let buffer = new ArrayBuffer(SLICE_BYTES), filled = 0, done = false, pos = 0;
+    while (!done) {
+      const r = await byob.read(new Uint8Array(buffer, filled, SLICE_BYTES - filled));
+      done = r.done;
+      if (r.value) { buffer = r.value.buffer; filled += r.value.byteLength; }
+      if ((done || filled === SLICE_BYTES) && filled > 0) {
+        reader.push(new Uint8Array(buffer, 0, filled));
+        pos += filled;
+        filled = 0;
+        if (pos === 12 << 20) points.push({ at: 'reading', heap: await heap(false), wasm: wasmBytes() });
+      }
     }
+    buffer = null; // (the worker's goes with its generator)
     const t = reader.finishStore();
     reader.free();
     t1 = performance.now();

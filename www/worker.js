@@ -152,6 +152,39 @@ function sourceColumns(id, fields) {
 // ------------------------------------------------------------------ reading a file in slices
 
 /**
+ * A file's bytes in chunks of up to `chunkBytes`: read by the stream's BYOB reader into one
+ * buffer, handed back and refilled (no buffer per chunk left for the collector: 31 MB of
+ * slices left up to ~13 MB of garbage in the heap), or, where the browser has no BYOB reader
+ * for a Blob's stream, as File slices. Each chunk is a view to use before asking for the next.
+ */
+async function* fileBytes(file, chunkBytes) {
+  let byob = null;
+  try { byob = typeof file.stream === 'function' ? file.stream().getReader({ mode: 'byob' }) : null; } catch { byob = null; }
+  if (byob) {
+    let buffer = new ArrayBuffer(chunkBytes);
+    let filled = 0, done = false;
+    try {
+      while (!done) {
+        // fill the buffer (a read may give less), then hand it out
+        const r = await byob.read(new Uint8Array(buffer, filled, chunkBytes - filled));
+        done = r.done;
+        if (r.value) { buffer = r.value.buffer; filled += r.value.byteLength; } // the same memory, moved back
+        if ((done || filled === chunkBytes) && filled > 0) {
+          yield new Uint8Array(buffer, 0, filled);
+          filled = 0;
+        }
+      }
+    } finally {
+      if (!done) byob.cancel().catch(() => {});
+    }
+    return;
+  }
+  for (let pos = 0; pos < file.size; pos += chunkBytes) {
+    yield new Uint8Array(await file.slice(pos, Math.min(file.size, pos + chunkBytes)).arrayBuffer());
+  }
+}
+
+/**
  * Read a File in slices into the core's streaming TableReader (which does all the parsing:
  * line ends, a line or a character cut between slices, columns, units, rejected lines), whose
  * samples go into a SampleStore in wasm memory, kept as a source. Only the slicing and the
@@ -169,12 +202,11 @@ async function loadFile(id, file, options, limits) {
   let t;
   try {
     progress(0);
-    for (let pos = 0; pos < file.size;) {
-      const end = Math.min(file.size, pos + sliceBytes);
-      const bytes = new Uint8Array(await file.slice(pos, end).arrayBuffer());
+    let pos = 0;
+    for await (const bytes of fileBytes(file, sliceBytes)) {
       if (pos === 0) head = new TextDecoder('utf-8').decode(bytes.subarray(0, 4096));
       reader.push(bytes);
-      pos = end;
+      pos += bytes.length;
       if (reader.samples > maxSamples) throw new Error(limits.tooManyMessage || `more than ${maxSamples} samples`);
       // the live estimate of what has been read (the moments of the new samples only)
       const live = limits.live ? reader.estimate(limits.live === 'full') : null;

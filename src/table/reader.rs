@@ -45,9 +45,13 @@ pub struct TableReader {
     out: Columns,
     /// Samples read so far (for progress).
     data_lines: usize,
-    /// The input's whole size, when told ([`expect_bytes`](Self::expect_bytes)), until room
-    /// for its samples is reserved.
+    /// The input's whole size, when told ([`expect_bytes`](Self::expect_bytes)).
     expected_bytes: Option<u64>,
+    /// Where the bytes per sample are counted from: the input read and the samples when the
+    /// first samples came (past the header and the lines the layout was decided on).
+    anchor: Option<(usize, usize)>,
+    /// The sample count at which [`TableReader::reserve_for_expected`] looks again.
+    reserve_check_at: usize,
     /// Plain rows go through [`Layout::read_plain_row`] first (off only in the test that
     /// checks it against the general path).
     plain_rows: bool,
@@ -292,6 +296,8 @@ impl TableReader {
             out: Columns::default(),
             data_lines: 0,
             expected_bytes: None,
+            anchor: None,
+            reserve_check_at: 1,
             plain_rows: true,
             #[cfg(test)]
             plain_hits: 0,
@@ -308,10 +314,12 @@ impl TableReader {
     }
 
     /// The input's whole size in bytes (a file's), when it is known before reading. Once
-    /// [`RESERVE_AFTER_SAMPLES`] samples are read, room for the rest is reserved from their
-    /// bytes per line (2 % more), so that the samples are not copied each time their vector
-    /// doubles: memory that a wasm instance never gives back (a million samples' 24 MB grew
-    /// through 12 MB and 6 MB copies before). A wrong size only costs that growth again.
+    /// [`RESERVE_AFTER_SAMPLES`] samples are read past the first ones, room for the rest is
+    /// reserved from their bytes per sample (2 % more), and again whenever that room is full
+    /// and the rest would not fit, so that the samples are not copied each time
+    /// their vector doubles: memory that a wasm instance never gives back (a million samples'
+    /// 24 MB grew through 12 MB and 6 MB copies). A room the allocator refuses is not taken
+    /// (the vectors then grow as without it); at the end the room not used is given back.
     pub fn expect_bytes(&mut self, total_bytes: u64) {
         self.expected_bytes = Some(total_bytes);
     }
@@ -327,15 +335,25 @@ impl TableReader {
         let Some(total) = self.expected_bytes else {
             return;
         };
-        let read = self.out.samples.len();
-        if read < RESERVE_AFTER_SAMPLES || self.offset == 0 {
+        let n = self.out.samples.len();
+        let Some((from_offset, from_samples)) = self.anchor else {
+            self.anchor = Some((self.offset, n));
+            self.reserve_check_at = n + RESERVE_AFTER_SAMPLES;
             return;
-        }
-        self.expected_bytes = None;
-        let per_sample = self.offset as f64 / read as f64;
+        };
+        let counted = n - from_samples;
+        // (no sample line is shorter than "0,0,0\n")
+        let per_sample = ((self.offset - from_offset) as f64 / counted as f64).max(6.0);
         let rest = total.saturating_sub(self.offset as u64) as f64 / per_sample;
-        let extra = (rest * 1.02) as usize + 16;
-        self.out.reserve(extra);
+        let spare = self.out.samples.capacity() - n;
+        // (counts from a finite, non-negative estimate; the casts saturate)
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let (rest, wanted) = (rest as usize, (rest * 1.02) as usize);
+        if spare < rest && self.out.try_reserve(wanted.saturating_add(16)).is_err() {
+            self.expected_bytes = None;
+        }
+        // again when the room is full
+        self.reserve_check_at = self.out.samples.capacity().max(n + 1);
     }
 
     /// Read the next bytes of the file. Errors are kept for [`finish`](Self::finish).
@@ -386,6 +404,9 @@ impl TableReader {
                 line.clear();
                 self.partial = line;
             }
+            if self.out.samples.len() >= self.reserve_check_at && self.expected_bytes.is_some() {
+                self.reserve_for_expected();
+            }
             self.offset += term;
             pos = i + term;
             if self.fatal.is_some() {
@@ -393,7 +414,6 @@ impl TableReader {
             }
         }
         self.partial.extend_from_slice(&chunk[pos..]);
-        self.reserve_for_expected();
     }
 
     /// Samples read so far.
@@ -729,19 +749,21 @@ impl Columns {
         self.push_sample(row.field_nt, line);
     }
 
-    /// Room for `extra` more samples, in the columns the layout fills.
-    fn reserve(&mut self, extra: usize) {
-        self.samples.reserve_exact(extra);
-        self.lines.reserve_exact(extra);
+    /// Room for `extra` more samples, in the columns the layout fills; an error when the
+    /// allocator refuses it (what was reserved stays).
+    fn try_reserve(&mut self, extra: usize) -> Result<(), std::collections::TryReserveError> {
+        self.samples.try_reserve_exact(extra)?;
+        self.lines.try_reserve_exact(extra)?;
         for v in [
             &mut self.time_s,
             &mut self.temperature_c,
             &mut self.heading_deg,
         ] {
             if !v.is_empty() {
-                v.reserve_exact(extra);
+                v.try_reserve_exact(extra)?;
             }
         }
+        Ok(())
     }
 
     fn shrink_to_fit(&mut self) {
@@ -764,8 +786,9 @@ impl Columns {
     }
 }
 
-/// Samples read before [`TableReader::expect_bytes`] reserves room for the rest of the input.
-pub const RESERVE_AFTER_SAMPLES: usize = 4096;
+/// Samples read past the first ones before [`TableReader::expect_bytes`] reserves room for the
+/// rest of the input (their bytes per sample tell how many are left).
+pub const RESERVE_AFTER_SAMPLES: usize = 16384;
 
 /// Not blank and not a comment.
 fn is_content(s: &str) -> bool {

@@ -1150,10 +1150,16 @@ fn the_plain_row_fast_path_equals_the_general_path() {
 
 #[test]
 fn the_expected_size_reserves_the_samples_once_and_changes_nothing_read() {
-    // a header, a comment and rows of uneven widths (as a sensor's, the same all through the
-    // file), with a time column, in 64 KiB chunks
-    let mut text = String::from("# a comment\ntime,bx,by,bz\n");
-    for i in 0..40_000_u64 {
+    // 50 kB of comments and a header, then rows of uneven widths (as a sensor's, the same all
+    // through the file), with a time column, in 64 KiB chunks
+    let mut text = String::new();
+    for i in 0..1000 {
+        text.push_str(&format!(
+            "# a comment line of the instrument's header, number {i:04}\n"
+        ));
+    }
+    text.push_str("time,bx,by,bz\n");
+    for i in 0..100_000_u64 {
         let (a, b) = ((i * 7919) % 100_003, (i * 104_729) % 99_991);
         text.push_str(&format!(
             "{},{a},{:.3},-{b}\n",
@@ -1161,25 +1167,34 @@ fn the_expected_size_reserves_the_samples_once_and_changes_nothing_read() {
             b as f64 / 7.0
         ));
     }
-    let read = |hint: bool| {
+    let total = text.len() as u64;
+    let read = |expected: Option<u64>| {
         let mut r = TableReader::new(TableOptions::default());
-        if hint {
-            r.expect_bytes(text.len() as u64);
+        if let Some(t) = expected {
+            r.expect_bytes(t);
         }
-        let mut reserved = None;
+        let mut capacities = Vec::new();
         for chunk in text.as_bytes().chunks(1 << 16) {
             r.push(chunk);
-            if r.samples() >= super::reader::RESERVE_AFTER_SAMPLES && reserved.is_none() {
-                reserved = Some(r.sample_capacity());
-            }
+            capacities.push(r.sample_capacity());
         }
-        (r.sample_capacity(), reserved, r.finish().unwrap())
+        (capacities, r.finish().unwrap())
     };
-    let ((cap, time_cap), reserved, hinted) = read(true);
+    let (capacities, hinted) = read(Some(total));
     let n = hinted.len();
-    assert_eq!(n, 40_000);
-    // room for every sample, reserved once (no growth after), and not 5 % more than needed
-    assert_eq!(reserved, Some((cap, time_cap)));
+    assert_eq!(n, 100_000);
+    // room for every sample and time, reserved once (no growth after it), not 5 % more than
+    // needed: the header is not counted in the bytes per sample
+    let (cap, time_cap) = *capacities.last().unwrap();
+    let first = capacities
+        .iter()
+        .position(|&c| c == (cap, time_cap))
+        .unwrap();
+    assert!(
+        first < capacities.len() / 2,
+        "reserved at chunk {first} of {}",
+        capacities.len()
+    );
     assert!(
         cap >= n && (cap as f64) < 1.05 * n as f64,
         "{cap} for {n} samples"
@@ -1188,11 +1203,20 @@ fn the_expected_size_reserves_the_samples_once_and_changes_nothing_read() {
         time_cap >= n && (time_cap as f64) < 1.05 * n as f64,
         "{time_cap}"
     );
-    let (_, _, plain) = read(false);
+    let (plain_caps, plain) = read(None);
     assert_eq!(hinted, plain);
-    // a size far too small only leaves the vectors to grow as without it
+    // without it the vectors double: the same table, more room (and more copies)
+    assert!(plain_caps.last().unwrap().0 >= 131_072);
+    // a size too small leaves the vectors to grow as without it; one too large, a larger
+    // room (given back at the end); the table is the same
+    for wrong in [10, 3 * total] {
+        assert_eq!(read(Some(wrong)).1, plain, "{wrong} bytes expected");
+    }
+    let (caps, _) = read(Some(3 * total));
+    assert!(caps.last().unwrap().0 > 2 * n, "{:?}", caps.last());
+    // the whole file in one push: nothing to reserve after it
     let mut r = TableReader::new(TableOptions::default());
-    r.expect_bytes(10);
+    r.expect_bytes(total);
     r.push(text.as_bytes());
     assert_eq!(r.finish().unwrap(), plain);
 }
