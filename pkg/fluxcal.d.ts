@@ -643,13 +643,15 @@ export class SampleStore {
     free(): void;
     [Symbol.dispose](): void;
     /**
-     * `applyCalibration` of a document to these samples, at their temperatures when the
-     * document has temperature terms and the samples have a temperature column.
+     * `applyCalibration` of a document to these samples, `start` to `end` (default all, as
+     * [`SampleStoreJs::column`] takes them: a long run can be corrected a range at a time),
+     * at their temperatures when the document has temperature terms and the samples have a
+     * temperature column.
      *
      * # Errors
      * As `applyCalibration`.
      */
-    applyCalibration(doc: CalibrationDocument | string): Components & { total: Float64Array };
+    applyCalibration(doc: CalibrationDocument | string, start?: number | null, end?: number | null): Components & { total: Float64Array };
     /**
      * A copy of one column, samples `start` to `end` (default all): `"x"`, `"y"`, `"z"` (nT),
      * `"lines"`, `"timeS"`, `"temperatureC"`, `"headingDeg"`; `null` for a column the samples
@@ -940,7 +942,7 @@ export interface InitOutput {
     readonly parseReferenceSeries: (a: number, b: number) => [number, number, number];
     readonly parseSerial: (a: number, b: number, c: number, d: number, e: any, f: number) => [number, number, number];
     readonly parseTable: (a: number, b: number, c: any) => [number, number, number];
-    readonly samplestore_applyCalibration: (a: number, b: any) => [number, number, number];
+    readonly samplestore_applyCalibration: (a: number, b: any, c: number, d: number) => [number, number, number];
     readonly samplestore_column: (a: number, b: number, c: number, d: number, e: number) => [number, number, number];
     readonly samplestore_count: (a: number) => [number, number, number];
     readonly samplestore_directions: (a: number) => [number, number, number];

@@ -187,16 +187,20 @@ export class SampleStore {
         wasm.__wbg_samplestore_free(ptr, 0);
     }
     /**
-     * `applyCalibration` of a document to these samples, at their temperatures when the
-     * document has temperature terms and the samples have a temperature column.
+     * `applyCalibration` of a document to these samples, `start` to `end` (default all, as
+     * [`SampleStoreJs::column`] takes them: a long run can be corrected a range at a time),
+     * at their temperatures when the document has temperature terms and the samples have a
+     * temperature column.
      *
      * # Errors
      * As `applyCalibration`.
      * @param {CalibrationDocument | string} doc
+     * @param {number | null} [start]
+     * @param {number | null} [end]
      * @returns {Components & { total: Float64Array }}
      */
-    applyCalibration(doc) {
-        const ret = wasm.samplestore_applyCalibration(this.__wbg_ptr, doc);
+    applyCalibration(doc, start, end) {
+        const ret = wasm.samplestore_applyCalibration(this.__wbg_ptr, doc, isLikeNone(start) ? Number.MAX_SAFE_INTEGER : (start) >>> 0, isLikeNone(end) ? Number.MAX_SAFE_INTEGER : (end) >>> 0);
         if (ret[2]) {
             throw takeFromExternrefTable0(ret[1]);
         }

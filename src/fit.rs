@@ -388,6 +388,11 @@ pub(crate) fn check_kept(
     model: &'static str,
     params: usize,
 ) -> Result<usize, FitError> {
+    if left_out.len() != samples.len() {
+        return Err(FitError::BadOption(
+            "the left-out mask and the samples differ in length".into(),
+        ));
+    }
     let (mut kept, mut zero) = (0, None);
     for (i, (s, &out)) in samples.iter().zip(left_out).enumerate() {
         if !out {

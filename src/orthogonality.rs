@@ -806,10 +806,17 @@ fn fit_all(
         (None, None) => Level::Free,
     };
     let n_params = model.n_params() + level.free_terms();
+    // (the mean of the kept samples' reference readings: what the copy of them would give)
     let reference = reference.or_else(|| {
-        series
-            .filter(|s| s.terms == 0)
-            .map(|s| s.known.iter().sum::<f64>() / s.known.len().max(1) as f64)
+        series.filter(|s| s.terms == 0).map(|s| {
+            let (sum, count) = s
+                .known
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| left_out.is_none_or(|m| !m[i]))
+                .fold((0.0, 0usize), |(sum, count), (_, k)| (sum + k, count + 1));
+            sum / count.max(1) as f64
+        })
     });
     let kept = match left_out {
         // (the values were checked before the robust rounds)
@@ -950,12 +957,12 @@ fn fit_all(
         ));
     }
     if options.model == OrthogonalityModelKind::Angles && options.compare_with_full {
-        warnings.extend(match left_out {
-            Some(m) => {
-                full_model_comparison(&crate::robust::kept(samples, m), after.std_nt, options)
-            }
-            None => full_model_comparison(samples, after.std_nt, options),
-        });
+        warnings.extend(full_model_comparison(
+            samples,
+            left_out,
+            after.std_nt,
+            options,
+        ));
     }
     Ok(OrthogonalityFit {
         model: fitted,
@@ -1270,6 +1277,7 @@ fn fit_warnings(
 /// For the angles model: a warning when the full model brings |B| far lower.
 fn full_model_comparison(
     samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
     angles_std_nt: f64,
     options: &OrthogonalityOptions,
 ) -> Option<String> {
@@ -1279,7 +1287,12 @@ fn full_model_comparison(
         compare_with_full: false,
         ..options.clone()
     };
-    let full = fit_orthogonality(samples, &full_options).ok()?;
+    let full = match left_out {
+        // a robust round's refit: the full model on the same kept samples, through the mask
+        // (the angles fit's after and this one's are then of the same samples)
+        Some(m) => fit_all(samples, Some(m), None, None, &full_options).ok()?,
+        None => fit_orthogonality(samples, &full_options).ok()?,
+    };
     (full.report.after.std_nt < options.full_model_better_ratio * angles_std_nt).then(|| {
         format!(
             "the full model (gains and offsets) brings |B| std to {:.1} nT against {:.1} nT here: the angles model is absorbing offsets or gains it does not model",
@@ -1584,6 +1597,10 @@ mod mask_tests {
             .collect();
         let t0 = temperature.iter().sum::<f64>() / temperature.len() as f64;
         let dt: Vec<f64> = temperature.iter().map(|t| t - t0).collect();
+        // an absolute reference series (the field's level, read by a scalar magnetometer)
+        let reference: Vec<f64> = (0..samples.len())
+            .map(|i| 48_000.0 + 3.0 * (i as f64 * 0.003).sin())
+            .collect();
         let close = |a: f64, b: f64, what: &str, case: &str| {
             assert!(
                 (a - b).abs() <= 1e-8 * a.abs().max(b.abs()).max(1e-9),
@@ -1592,18 +1609,33 @@ mod mask_tests {
         };
         for split in [None, Some(100)] {
             crate::parallel::SPLIT_FROM.with(|c| c.set(split));
-            for (case, model, drift, thermal) in [
-                ("angles", OrthogonalityModelKind::Angles, false, false),
-                ("full", OrthogonalityModelKind::Full, false, false),
+            for (case, model, drift, thermal, referenced) in [
+                (
+                    "angles",
+                    OrthogonalityModelKind::Angles,
+                    false,
+                    false,
+                    false,
+                ),
+                ("full", OrthogonalityModelKind::Full, false, false, false),
                 (
                     "full, drift term",
                     OrthogonalityModelKind::Full,
                     true,
                     false,
+                    false,
                 ),
                 (
                     "full, temperature terms",
                     OrthogonalityModelKind::Full,
+                    false,
+                    true,
+                    false,
+                ),
+                (
+                    "full, reference series",
+                    OrthogonalityModelKind::Full,
+                    false,
                     false,
                     true,
                 ),
@@ -1615,7 +1647,8 @@ mod mask_tests {
                     ..OrthogonalityOptions::default()
                 };
                 let session = Session {
-                    time_s: drift.then_some(&time[..]),
+                    time_s: (drift || referenced).then_some(&time[..]),
+                    reference_nt: referenced.then_some(&reference[..]),
                     ..Session::default()
                 };
                 let series = session_level(samples.len(), &session, &options).unwrap();

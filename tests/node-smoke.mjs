@@ -53,6 +53,8 @@ const col = stored.store.column('y');
 check('a store column is a copy of the samples', col instanceof Float64Array && col.length === 20 && col[3] === t.table1.y[3] && stored.store.column('lines', 2, 4)[0] === 4 && stored.store.column('timeS') === null);
 const applied = stored.store.applyCalibration(both.document), appliedCols = applyCalibration(both.document, t.table1.x, t.table1.y, t.table1.z);
 check('applyCalibration on a store equals it on columns, to the bit', applied.total.every((v, i) => v === appliedCols.total[i]) && applied.x.every((v, i) => v === appliedCols.x[i]), `${applied.total[0]} vs ${appliedCols.total[0]}`);
+const part = stored.store.applyCalibration(both.document, 5, 12);
+check('applyCalibration of a range of a store is that range of the whole, to the bit', part.x.length === 7 && part.total.every((v, i) => v === applied.total[5 + i]) && part.z.every((v, i) => v === applied.z[5 + i]) && stored.store.applyCalibration(both.document, 18, 99).x.length === 2, `${part.x.length}`);
 stored.store.free();
 try {
   calibrate({ orthogonality: stored.store });

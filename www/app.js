@@ -6,7 +6,7 @@ import init, * as wasm from '../pkg/fluxcal.js';
 import { Engine, MAX_FILE_BYTES, tooBigMessage } from './engine.js';
 import * as charts from './charts.js';
 import { readFileText, wireDropZone, CaptureStore, HistoryStore, SerialCapture, serialSupported } from './sources.js';
-import { download, samplesCsvBlob } from './exports.js';
+import { download, samplesCsvBlob, samplesCsvBlobOf } from './exports.js';
 import * as guided from './guided.js';
 import { $, el, message, fixed, sig } from './dom.js';
 
@@ -647,13 +647,22 @@ function renderSiteCheck(sc) {
 
 // ------------------------------------------------------------------ output
 
+/**
+ * A stored source corrected with `doc`, a range of samples at a time (the worker corrects each
+ * range in wasm: a million samples' corrected columns are never whole in JS or in wasm), with
+ * each sample's file line when it came from a file: what samplesCsvBlobOf reads.
+ */
+const correctedRanges = (source, doc, withLines) => async (from, to) => {
+  // at each sample's temperature, when the document has temperature terms and the file a temperature column
+  const a = await engine.apply(source, doc, from, to);
+  const { lines } = withLines ? await engine.columns(source, ['lines'], from, to) : { lines: null };
+  return { ...a, lines };
+};
+
 async function exportCorrected(step) {
   const src = step.source;
   try {
-    // at each sample's temperature, when the document has temperature terms and the file a temperature column
-    const a = await engine.apply(src.source, result.doc);
-    const { lines } = src.kind === 'file' ? await engine.columns(src.source, ['lines']) : { lines: null };
-    const blob = await samplesCsvBlob({ ...a, lines }, `${step.label} samples from ${src.name}, corrected with the fitted calibration (fluxcal ${wasm.version()}), nT`);
+    const blob = await samplesCsvBlobOf(src.count, correctedRanges(src.source, result.doc, src.kind === 'file'), `${step.label} samples from ${src.name}, corrected with the fitted calibration (fluxcal ${wasm.version()}), nT`);
     download(`fluxcal-corrected-${step.key === 'ortho' ? 'step1' : 'step2'}.csv`, blob, 'text/csv');
   } catch (e) {
     showError(`Corrected CSV: ${message(e)}`);
@@ -686,11 +695,9 @@ async function applyToFile(file) {
     if (file.size > MAX_FILE_BYTES) throw new Error(tooBigMessage(file.size));
     $('apply-status').textContent = `reading ${file.name}…`;
     got = await engine.load(file, {}, (f) => { $('apply-status').textContent = `reading ${file.name}… ${Math.floor(f * 100)} %`; });
-    const a = await engine.apply(got.source, doc);
-    const { lines } = await engine.columns(got.source, ['lines']);
-    const blob = await samplesCsvBlob({ ...a, lines }, `${file.name} corrected with ${loadedDoc ? 'a loaded' : 'the fitted'} calibration (fluxcal ${wasm.version()}), nT`);
+    const blob = await samplesCsvBlobOf(got.count, correctedRanges(got.source, doc, true), `${file.name} corrected with ${loadedDoc ? 'a loaded' : 'the fitted'} calibration (fluxcal ${wasm.version()}), nT`);
     applied = { name: file.name, blob };
-    $('apply-status').textContent = `${file.name}: ${a.x.length} samples corrected${got.rejectedCount ? `, ${got.rejectedCount} lines rejected` : ''}. Download below.`;
+    $('apply-status').textContent = `${file.name}: ${got.count} samples corrected${got.rejectedCount ? `, ${got.rejectedCount} lines rejected` : ''}. Download below.`;
   } catch (e) {
     $('apply-status').textContent = `${file.name}: not corrected.`;
     showError(`Apply to ${file.name}: ${message(e)}`);

@@ -107,7 +107,7 @@ export class Engine {
     return v;
   }
 
-  #column(s, field) { return field === 'rejectedLines' ? s.store.rejectedLines() : s.store.column(field); }
+  #column(s, field, from = null, to = null) { return field === 'rejectedLines' ? s.store.rejectedLines() : s.store.column(field, from ?? undefined, to ?? undefined); }
 
   /** Call a wasm API function by name; resolves with its result or rejects with its Error. */
   call(fn, ...args) {
@@ -168,19 +168,22 @@ export class Engine {
     return this.#inline(() => this.#putLocal(new this.api.SampleStore(x, y, z, { timeS, temperatureC, rejectedLines })));
   }
 
-  /** Copies of a source's columns (e.g. ['lines']). */
-  columns(source, fields) {
-    if (this.worker) return this.#post({ op: 'columns', source, fields });
+  /** Copies of a source's columns (e.g. ['lines']), of the samples from..to (0-based, end excluded; all by default). */
+  columns(source, fields, from = null, to = null) {
+    if (this.worker) return this.#post({ op: 'columns', source, fields, from, to });
     return this.#inline(() => {
       const s = this.#source(source);
-      return Object.fromEntries(fields.map((f) => [f, this.#column(s, f)]));
+      return Object.fromEntries(fields.map((f) => [f, this.#column(s, f, from, to)]));
     });
   }
 
-  /** applyCalibration of a document to a stored source's samples (at their temperatures, when they have them). */
-  apply(source, doc) {
-    if (this.worker) return this.#post({ op: 'apply', source, doc });
-    return this.#inline(() => this.#source(source).store.applyCalibration(doc));
+  /**
+   * applyCalibration of a document to a stored source's samples from..to (0-based, end
+   * excluded; all by default), at their temperatures when they have them.
+   */
+  apply(source, doc, from = null, to = null) {
+    if (this.worker) return this.#post({ op: 'apply', source, doc, from, to });
+    return this.#inline(() => this.#source(source).store.applyCalibration(doc, from ?? undefined, to ?? undefined));
   }
 
   release(source) {

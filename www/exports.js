@@ -58,14 +58,22 @@ const nextTask = () => new Promise((r) => setTimeout(r, 0));
  * The same CSV as samplesCsv, as a Blob built in parts of `rows` rows with a pause between them,
  * so that a million rows never freeze the page. onProgress(fraction) after each part.
  */
-export async function samplesCsvBlob(cols, comment = '', type = 'text/csv', { rows = 20000, onProgress = () => {} } = {}) {
-  const { x } = cols;
+export async function samplesCsvBlob(cols, comment = '', type = 'text/csv', opts = {}) {
+  const pick = (a, from, to) => (a ? a.subarray ? a.subarray(from, to) : a.slice(from, to) : null);
+  const part = (from, to) => ({ x: pick(cols.x, from, to), y: pick(cols.y, from, to), z: pick(cols.z, from, to), total: pick(cols.total, from, to), t: pick(cols.t, from, to), utc: pick(cols.utc, from, to), lines: pick(cols.lines, from, to), temperatureC: pick(cols.temperatureC, from, to) });
+  return samplesCsvBlobOf(cols.x.length, part, comment, type, opts);
+}
+
+/**
+ * The same CSV for `n` samples whose columns `part(from, to)` gives (or resolves to) a range at
+ * a time, as samplesCsv takes them: a long run is never whole in memory (the worker corrects
+ * each range of a stored source in turn).
+ */
+export async function samplesCsvBlobOf(n, part, comment = '', type = 'text/csv', { rows = 20000, onProgress = () => {} } = {}) {
   const parts = [];
-  const n = x.length;
   for (let from = 0; from < n || from === 0; from += rows) {
     const to = Math.min(n, from + rows);
-    const pick = (a) => (a ? a.subarray ? a.subarray(from, to) : a.slice(from, to) : null);
-    let text = samplesCsv({ x: pick(cols.x), y: pick(cols.y), z: pick(cols.z), total: pick(cols.total), t: pick(cols.t), utc: pick(cols.utc), lines: pick(cols.lines), temperatureC: pick(cols.temperatureC) }, from === 0 ? comment : '', from + 1);
+    let text = samplesCsv(await part(from, to), from === 0 ? comment : '', from + 1);
     if (from > 0) text = text.slice(text.indexOf('\n') + 1); // the header line once
     parts.push(new Blob([text])); // encoded now, a part at a time, not all at the end
     onProgress(to / Math.max(1, n));

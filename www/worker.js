@@ -5,8 +5,8 @@
 //   {id, op:'load', file, options, limits}           -> {id, progress, live}…, then {id, ok, value}
 //     (limits.live 'full' | 'angles': each progress carries the live estimate of what was read)
 //   {id, op:'put', x, y, z, timeS?, temperatureC?, rejectedLines?} -> {id, ok, value}   samples from the page (transferred)
-//   {id, op:'columns', source, fields}               -> {id, ok, value}   copies of a stored source's columns
-//   {id, op:'apply', source, doc}                    -> {id, ok, value}   applyCalibration to a stored source
+//   {id, op:'columns', source, fields, from?, to?}   -> {id, ok, value}   copies of a stored source's columns (a range of samples)
+//   {id, op:'apply', source, doc, from?, to?}        -> {id, ok, value}   applyCalibration to a stored source (a range of samples)
 //   {op:'release', source}                           (no reply)
 // A source's samples live in wasm memory, in a SampleStore (the file's slices go into the
 // TableReader, whose samples become the store's when it finishes; its x, y, z, lines, rejected
@@ -43,8 +43,8 @@ self.onmessage = async (ev) => {
     let value;
     if (msg.op === 'load') value = await loadFile(id, msg.file, msg.options || {}, msg.limits || {});
     else if (msg.op === 'put') value = putColumns(msg);
-    else if (msg.op === 'columns') value = sourceColumns(msg.source, msg.fields);
-    else if (msg.op === 'apply') value = source(msg.source).store.applyCalibration(msg.doc);
+    else if (msg.op === 'columns') value = sourceColumns(msg.source, msg.fields, msg.from, msg.to);
+    else if (msg.op === 'apply') value = source(msg.source).store.applyCalibration(msg.doc, msg.from ?? undefined, msg.to ?? undefined);
     else {
       if (!allowed.has(msg.fn)) throw new Error(`the worker has no function ${msg.fn}`);
       value = api[msg.fn](...resolve(msg.args));
@@ -64,9 +64,9 @@ function source(id) {
   return s;
 }
 
-/** A copy of a stored source's column (x, y, z, lines, timeS, temperatureC, headingDeg) or its rejected lines. */
-function columnOf(s, field) {
-  return field === 'rejectedLines' ? s.store.rejectedLines() : s.store.column(field);
+/** A copy of a stored source's column (x, y, z, lines, timeS, temperatureC, headingDeg; of the samples from..to when given) or its rejected lines. */
+function columnOf(s, field, from = null, to = null) {
+  return field === 'rejectedLines' ? s.store.rejectedLines() : s.store.column(field, from ?? undefined, to ?? undefined);
 }
 
 /** Replace {$step} markers by the sources' stores and {$source, field} markers by copies of their columns. */
@@ -142,10 +142,10 @@ function putColumns(m) {
   return putSource(store);
 }
 
-function sourceColumns(id, fields) {
+function sourceColumns(id, fields, from = null, to = null) {
   const s = source(id);
   const out = {};
-  for (const f of fields) out[f] = columnOf(s, f);
+  for (const f of fields) out[f] = columnOf(s, f, from, to);
   return out;
 }
 

@@ -349,6 +349,8 @@ impl TableReader {
         // (counts from a finite, non-negative estimate; the casts saturate)
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let (rest, wanted) = (rest as usize, (rest * 1.02) as usize);
+        // (at least an eighth more: an estimate that falls does not copy the vectors often)
+        let wanted = wanted.max(n / 8);
         if spare < rest && self.out.try_reserve(wanted.saturating_add(16)).is_err() {
             self.expected_bytes = None;
         }

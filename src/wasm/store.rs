@@ -238,8 +238,10 @@ impl SampleStoreJs {
         directions_object(&self.data()?.samples)
     }
 
-    /// `applyCalibration` of a document to these samples, at their temperatures when the
-    /// document has temperature terms and the samples have a temperature column.
+    /// `applyCalibration` of a document to these samples, `start` to `end` (default all, as
+    /// [`SampleStoreJs::column`] takes them: a long run can be corrected a range at a time),
+    /// at their temperatures when the document has temperature terms and the samples have a
+    /// temperature column.
     ///
     /// # Errors
     /// As `applyCalibration`.
@@ -247,9 +249,15 @@ impl SampleStoreJs {
     pub fn apply_calibration(
         &self,
         #[wasm_bindgen(unchecked_param_type = "CalibrationDocument | string")] doc: JsValue,
+        start: Option<usize>,
+        end: Option<usize>,
     ) -> Result<Object, JsValue> {
         let d = self.data()?;
-        apply_to(doc, &d.samples, d.temperature_c.as_deref())
+        let n = d.samples.len();
+        let end = end.unwrap_or(n).min(n);
+        let start = start.unwrap_or(0).min(end);
+        let temperature = d.temperature_c.as_deref().map(|t| &t[start..end]);
+        apply_to(doc, &d.samples[start..end], temperature)
     }
 }
 
