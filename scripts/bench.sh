@@ -284,7 +284,7 @@ goal(f"wasm within 1.3× of native (every case, N = {sizes_n[top]})", None if no
      "–" if not big else "; ".join(f"{g} {r:.2f}×" for g, _, r in big))
 p6 = wasm.get(("parse", "1000000"))
 goal("parsing a 10⁶-line CSV ≤ 1 s in wasm", None if p6 is None else p6["seconds"] <= 1.0,
-     "not measured (--quick)" if p6 is None else f"{p6['seconds']*1e3:.0f} ms (in a fresh page: parseTable's first, cold call {memory_columns['parseSeconds']*1e3:.0f} ms; the file in slices of 4 MiB into a SampleStore {memory['parseSeconds']*1e3:.0f} ms)" if memory and memory_columns and memory["n"] == 1000000 else f"{p6['seconds']*1e3:.0f} ms")
+     "not measured (--quick)" if p6 is None else f"{p6['seconds']*1e3:.0f} ms (in a fresh page: parseTable's first, cold call {memory_columns['parseSeconds']*1e3:.0f} ms; the file's stream in 4 MiB chunks into a SampleStore {memory['parseSeconds']*1e3:.0f} ms)" if memory and memory_columns and memory["n"] == 1000000 else f"{p6['seconds']*1e3:.0f} ms")
 n_mem = rss["n"]
 budget = 4 * 24 * n_mem / 1e6  # MB, 4× the raw samples (3 × f64 each)
 goal(f"native peak RSS ≤ 4× raw samples (fit-ortho --model full, N = {sizes_n[str(n_mem)]}, budget {budget:.1f} MB)",
@@ -298,7 +298,7 @@ if memory:
     if memory_columns:
         ch, cw = memory_columns["jsHeapPeakBytes"] / 1e6, memory_columns["wasmMemoryBytes"] / 1e6
         cols = f"; the JS API on columns (parseTable of the text, fitOrthogonality): {ch:.1f} + {cw:.1f} = {ch + cw:.1f} MB"
-    goal(f"page peak memory ≤ 2.5× raw samples (the page's route: the file in slices into a SampleStore, calibrate, full model, N = {sizes_n[memory['label']]}, budget {budget_w:.1f} MB)",
+    goal(f"page peak memory ≤ 2.5× raw samples (the page's route: the file's stream in chunks into a SampleStore, calibrate with the charts decimated in wasm, full model, N = {sizes_n[memory['label']]}, budget {budget_w:.1f} MB)",
          heap + wmem <= budget_w,
          f"JS heap {heap:.1f} MB + wasm memory {wmem:.1f} MB = {heap + wmem:.1f} MB; renderer peak RSS grew {grow:.1f} MB "
          f"(also counts the typed arrays outside the JS heap){cols}")

@@ -7,7 +7,7 @@
 // paper-cg) over the CSV files of DATA_DIR. The files reach the page by fetch('/bench-data/F'),
 // answered by a Playwright route from DATA_DIR (serve.mjs itself never serves them).
 // Prints one JSON line per case: {case, n, label, seconds (median of K batches), …}, then a
-// {case: "memory", route} line for each route (the page's: slices into a TableReader's store, then
+// {case: "memory", route} line for each route (the page's: the file's stream in chunks into a TableReader's store, then
 // calibrate on it; the columns': parseTable of the text, fitOrthogonality) of the largest attitudes
 // file, read and fitted (full model) in a fresh page: the JS heap (performance.memory, precise), the wasm linear memory (it only
 // grows, so its last size is its peak) and the renderer process's peak RSS (VmHWM) growth.
