@@ -67,7 +67,7 @@ export interface SerialOptions {
 
 /** The streaming table reader: push a file's bytes in slices, then finish(). */
 export interface TableReaderLike {
-    /** The file's whole size in bytes, before the first push: room for its samples is reserved once. */
+    /** The file's whole size in bytes, before the first push: room for its samples is reserved from the first ones' bytes per line (and topped up when it fills). */
     expectBytes(totalBytes: number): void;
     push(bytes: Uint8Array): void;
     readonly samples: number;
@@ -662,6 +662,15 @@ export class SampleStore {
      */
     column(name: string, start?: number | null, end?: number | null): Float64Array | null;
     /**
+     * The coverage views' bins of the samples' directions (`geometry::coverage_bins`):
+     * `{ grid: Uint32Array(180 × 120), azimuthDegrees: Uint8Array(360) }`, so that the page
+     * draws a million samples' coverage without a per-sample series.
+     *
+     * # Errors
+     * A store whose samples were released.
+     */
+    coverageBins(): { grid: Uint32Array; azimuthDegrees: Uint8Array };
+    /**
      * The direction of each sample, as `directions` returns it.
      *
      * # Errors
@@ -721,8 +730,8 @@ export class TableReader {
     estimate(full: boolean): LiveEstimate | null;
     /**
      * The file's whole size in bytes (`File.size`), before its first bytes: room for its
-     * samples is then reserved once, from the bytes per line of the first few thousand, instead
-     * of growing by copies that the wasm memory never gives back.
+     * samples is then reserved from the bytes per line of the first ones (and topped up when
+     * it fills), instead of growing by doubling copies that wasm memory never gives back.
      */
     expectBytes(total_bytes: number): void;
     /**
@@ -945,6 +954,7 @@ export interface InitOutput {
     readonly samplestore_applyCalibration: (a: number, b: any, c: number, d: number) => [number, number, number];
     readonly samplestore_column: (a: number, b: number, c: number, d: number, e: number) => [number, number, number];
     readonly samplestore_count: (a: number) => [number, number, number];
+    readonly samplestore_coverageBins: (a: number) => [number, number, number];
     readonly samplestore_directions: (a: number) => [number, number, number];
     readonly samplestore_has: (a: number) => [number, number, number];
     readonly samplestore_new: (a: any, b: any, c: any, d: any) => [number, number, number];

@@ -244,6 +244,22 @@ export class SampleStore {
         return ret[0] >>> 0;
     }
     /**
+     * The coverage views' bins of the samples' directions (`geometry::coverage_bins`):
+     * `{ grid: Uint32Array(180 × 120), azimuthDegrees: Uint8Array(360) }`, so that the page
+     * draws a million samples' coverage without a per-sample series.
+     *
+     * # Errors
+     * A store whose samples were released.
+     * @returns {{ grid: Uint32Array; azimuthDegrees: Uint8Array }}
+     */
+    coverageBins() {
+        const ret = wasm.samplestore_coverageBins(this.__wbg_ptr);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
      * The direction of each sample, as `directions` returns it.
      *
      * # Errors
@@ -350,8 +366,8 @@ export class TableReader {
     }
     /**
      * The file's whole size in bytes (`File.size`), before its first bytes: room for its
-     * samples is then reserved once, from the bytes per line of the first few thousand, instead
-     * of growing by copies that the wasm memory never gives back.
+     * samples is then reserved from the bytes per line of the first ones (and topped up when
+     * it fills), instead of growing by doubling copies that wasm memory never gives back.
      * @param {number} total_bytes
      */
     expectBytes(total_bytes) {

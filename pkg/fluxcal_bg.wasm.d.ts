@@ -30,6 +30,7 @@ export const parseTable: (a: number, b: number, c: any) => [number, number, numb
 export const samplestore_applyCalibration: (a: number, b: any, c: number, d: number) => [number, number, number];
 export const samplestore_column: (a: number, b: number, c: number, d: number, e: number) => [number, number, number];
 export const samplestore_count: (a: number) => [number, number, number];
+export const samplestore_coverageBins: (a: number) => [number, number, number];
 export const samplestore_directions: (a: number) => [number, number, number];
 export const samplestore_has: (a: number) => [number, number, number];
 export const samplestore_new: (a: any, b: any, c: any, d: any) => [number, number, number];

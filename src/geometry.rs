@@ -102,6 +102,59 @@ pub fn directions_deg(b: &[Vector3<f64>]) -> (Vec<f64>, Vec<f64>) {
     (azimuth, elevation)
 }
 
+/// Azimuth bins of the coverage grid: 2° each.
+pub const COVERAGE_AZIMUTH_BINS: usize = 180;
+/// z bins of the coverage grid: 1/60 of z = sin(elevation) each (equal areas on the sphere).
+pub const COVERAGE_Z_BINS: usize = 120;
+
+/// What the page's coverage views draw of a run's directions, without a per-sample series.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CoverageBins {
+    /// Samples per bin, z bin `e` (from +Z down) times [`COVERAGE_AZIMUTH_BINS`] plus azimuth
+    /// bin `a`: the page's equal-area cells are unions of these bins.
+    pub counts: Vec<u32>,
+    /// Which 1° of azimuth (0–359) holds a sample.
+    pub azimuth_degrees: Vec<bool>,
+}
+
+/// [`CoverageBins`] of the samples' directions ([`directions_deg`]), in one pass. The bins are
+/// charts.js `binOf`'s (the page bins a live capture's directions there): azimuth bin
+/// `⌊az / 2⌋`, z bin `⌊(1 − sin el) · 60⌋`, each clamped to the grid.
+#[must_use]
+pub fn coverage_bins(b: &[Vector3<f64>]) -> CoverageBins {
+    let mut counts = vec![0u32; COVERAGE_AZIMUTH_BINS * COVERAGE_Z_BINS];
+    let mut azimuth_degrees = vec![false; 360];
+    for v in b {
+        let az = azimuth_deg(v);
+        let n = v.norm();
+        let el = if n > 0.0 {
+            (v.z / n).clamp(-1.0, 1.0).asin().to_degrees()
+        } else {
+            0.0
+        };
+        if !(az >= 0.0 && el >= -90.0) {
+            continue;
+        }
+        // (bin numbers of finite, non-negative values, clamped to the grid; the sine as JS
+        // takes it, el · π / 180)
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let (a, e, d) = (
+            ((az / 2.0).floor() as usize).min(COVERAGE_AZIMUTH_BINS - 1),
+            (((1.0 - (el * std::f64::consts::PI / 180.0).sin()) * 60.0)
+                .floor()
+                .max(0.0) as usize)
+                .min(COVERAGE_Z_BINS - 1),
+            (az.floor() as usize).min(359),
+        );
+        counts[e * COVERAGE_AZIMUTH_BINS + a] += 1;
+        azimuth_degrees[d] = true;
+    }
+    CoverageBins {
+        counts,
+        azimuth_degrees,
+    }
+}
+
 /// The direction the samples' field directions cover least, as seen by the sensor: the
 /// eigenvector of the smallest eigenvalue of the scatter `(1/N) Σ u uᵀ` of the unit
 /// directions `u` about the origin, and the RMS angle (degrees) of the directions from the
@@ -154,6 +207,36 @@ pub fn describe_axis(d: &Vector3<f64>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_coverage_bins_hold_every_sample_at_its_direction() {
+        // the poles, the equator's seam at 0/360°, a zero and a non-finite sample
+        let b = [
+            Vector3::new(0.0, 0.0, 5e4),
+            Vector3::new(0.0, 0.0, -5e4),
+            Vector3::new(3e4, -1e-9, 0.0),
+            Vector3::new(-3e4, 3e4, 3e4 * 2f64.sqrt()),
+            Vector3::zeros(),
+            Vector3::new(f64::NAN, 1.0, 1.0),
+        ];
+        let c = coverage_bins(&b);
+        assert_eq!(c.counts.len(), COVERAGE_AZIMUTH_BINS * COVERAGE_Z_BINS);
+        // the non-finite sample is in no bin; the zero vector at azimuth 0, elevation 0
+        assert_eq!(c.counts.iter().sum::<u32>(), 5);
+        let at = |e: usize, a: usize| c.counts[e * COVERAGE_AZIMUTH_BINS + a];
+        assert_eq!(at(0, 0), 1, "+Z: the first z bin");
+        assert_eq!(at(COVERAGE_Z_BINS - 1, 0), 1, "-Z: the last z bin");
+        assert_eq!(
+            at(60, 179),
+            1,
+            "just below 360 deg on the equator: the last azimuth bin"
+        );
+        assert_eq!(at(60, 0), 1, "the zero vector");
+        // 135° azimuth, 45° elevation: z bin ⌊(1 − sin 45°) · 60⌋ = 17
+        assert_eq!(at(17, 67), 1);
+        let degrees: Vec<usize> = (0..360).filter(|&d| c.azimuth_degrees[d]).collect();
+        assert_eq!(degrees, vec![0, 135, 359]);
+    }
 
     #[test]
     fn the_gap_of_samples_is_the_gap_of_their_azimuths() {

@@ -806,18 +806,6 @@ fn fit_all(
         (None, None) => Level::Free,
     };
     let n_params = model.n_params() + level.free_terms();
-    // (the mean of the kept samples' reference readings: what the copy of them would give)
-    let reference = reference.or_else(|| {
-        series.filter(|s| s.terms == 0).map(|s| {
-            let (sum, count) = s
-                .known
-                .iter()
-                .enumerate()
-                .filter(|&(i, _)| left_out.is_none_or(|m| !m[i]))
-                .fold((0.0, 0usize), |(sum, count), (_, k)| (sum + k, count + 1));
-            sum / count.max(1) as f64
-        })
-    });
     let kept = match left_out {
         // (the values were checked before the robust rounds)
         Some(m) => crate::fit::check_kept(samples, m, options.model.describe(), n_params)?,
@@ -831,6 +819,18 @@ fn fit_all(
             samples.len()
         }
     };
+    // (the mean of the kept samples' reference readings: what the copy of them would give)
+    let reference = reference.or_else(|| {
+        series.filter(|s| s.terms == 0).map(|s| {
+            let (sum, count) = s
+                .known
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| left_out.is_none_or(|m| !m[i]))
+                .fold((0.0, 0usize), |(sum, count), (_, k)| (sum + k, count + 1));
+            sum / count.max(1) as f64
+        })
+    });
     let keep = |i: usize| left_out.is_none_or(|m| !m[i]);
     let start_point = start_model(samples, left_out, options.model, reference, options.method);
     let solver = Solver {
@@ -1494,16 +1494,21 @@ mod start_tests {
         run_method(&solver, &problem).unwrap()
     }
 
-    #[test]
-    fn the_algebraic_start_converges_in_two_passes_to_the_same_minimum() {
-        let full_truth = OrthogonalityModel {
+    /// The full-model sensor the tests simulate: non-orthogonal, with gains and offsets.
+    pub(super) fn full_truth() -> OrthogonalityModel {
+        OrthogonalityModel {
             kind: OrthogonalityModelKind::Full,
             alpha_deg: 0.6,
             beta_deg: -0.8,
             gamma_deg: -0.3,
             gains: [1.003, 0.996, 1.0],
             offsets_nt: [-330.0, -270.0, 200.0],
-        };
+        }
+    }
+
+    #[test]
+    fn the_algebraic_start_converges_in_two_passes_to_the_same_minimum() {
+        let full_truth = full_truth();
         let simulated = |truth: OrthogonalityModel| {
             crate::simulate::simulate(&crate::simulate::SimulationOptions {
                 samples: 10_000,
@@ -1570,14 +1575,7 @@ mod mask_tests {
     /// terms, or the two halves' split.
     #[test]
     fn a_refit_through_the_mask_is_the_fit_of_the_kept_samples() {
-        let truth = OrthogonalityModel {
-            kind: OrthogonalityModelKind::Full,
-            alpha_deg: 0.6,
-            beta_deg: -0.8,
-            gamma_deg: -0.3,
-            gains: [1.003, 0.996, 1.0],
-            offsets_nt: [-330.0, -270.0, 200.0],
-        };
+        let truth = super::start_tests::full_truth();
         let samples = crate::simulate::simulate(&crate::simulate::SimulationOptions {
             samples: 3001,
             orthogonality: truth,
@@ -1609,41 +1607,37 @@ mod mask_tests {
         };
         for split in [None, Some(100)] {
             crate::parallel::SPLIT_FROM.with(|c| c.set(split));
-            for (case, model, drift, thermal, referenced) in [
+            // (what, model, a drift term, temperature terms, a reference series, the
+            // comparison with the full model: the angles model's default)
+            let cases = [
+                ("angles", OrthogonalityModelKind::Angles, [false; 4]),
                 (
-                    "angles",
+                    "angles, compared",
                     OrthogonalityModelKind::Angles,
-                    false,
-                    false,
-                    false,
+                    [false, false, false, true],
                 ),
-                ("full", OrthogonalityModelKind::Full, false, false, false),
+                ("full", OrthogonalityModelKind::Full, [false; 4]),
                 (
                     "full, drift term",
                     OrthogonalityModelKind::Full,
-                    true,
-                    false,
-                    false,
+                    [true, false, false, false],
                 ),
                 (
-                    "full, temperature terms",
+                    "full, temperature",
                     OrthogonalityModelKind::Full,
-                    false,
-                    true,
-                    false,
+                    [false, true, false, false],
                 ),
                 (
-                    "full, reference series",
+                    "full, reference",
                     OrthogonalityModelKind::Full,
-                    false,
-                    false,
-                    true,
+                    [false, false, true, false],
                 ),
-            ] {
+            ];
+            for (case, model, [drift, thermal, referenced, compared]) in cases {
                 let options = OrthogonalityOptions {
                     model,
                     drift_order: usize::from(drift),
-                    compare_with_full: false,
+                    compare_with_full: compared,
                     ..OrthogonalityOptions::default()
                 };
                 let session = Session {

@@ -326,36 +326,31 @@ fn set_charts(
         columns,
     )
     .map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
-    if let (Some((obj, ..)), Some((chart, counts))) = (orthogonality, &c.orthogonality) {
-        let js = decimated_js(&chart.samples, OrthogonalityChart::SERIES)?;
-        set(&js, "xIsTime", &JsValue::from(chart.x_is_time))?;
+    // a step's chart: its series, whether x is time, its histogram; set on its result
+    let put = |obj: &Object, js: Object, x_is_time: bool, counts: &[u32]| {
+        set(&js, "xIsTime", &JsValue::from(x_is_time))?;
         set(
             &js,
             "histogram",
             &histogram_js(&c.histogram, counts)?.into(),
         )?;
-        set(obj, "chart", &js.into())?;
+        set(obj, "chart", &js.into())
+    };
+    if let (Some((obj, ..)), Some((chart, counts))) = (orthogonality, &c.orthogonality) {
+        let js = decimated_js(&chart.samples, OrthogonalityChart::SERIES)?;
+        put(obj, js, chart.x_is_time, counts)?;
     }
     if let (Some((obj, ..)), Some((chart, counts))) = (tilt, &c.tilt) {
         let js = decimated_js(&chart.samples, TiltChart::SAMPLE_SERIES)?;
-        set(&js, "xIsTime", &JsValue::from(chart.x_is_time))?;
-        set(
-            &js,
-            "azimuth",
-            &decimated_js(&chart.azimuth, TiltChart::AZIMUTH_SERIES)?.into(),
-        )?;
+        let azimuth = decimated_js(&chart.azimuth, TiltChart::AZIMUTH_SERIES)?;
+        set(&js, "azimuth", &azimuth.into())?;
         let degrees: Vec<u8> = chart.azimuth_degrees.iter().map(|&d| u8::from(d)).collect();
         set(
             &js,
             "azimuthDegrees",
             &js_sys::Uint8Array::from(&degrees[..]).into(),
         )?;
-        set(
-            &js,
-            "histogram",
-            &histogram_js(&c.histogram, counts)?.into(),
-        )?;
-        set(obj, "chart", &js.into())?;
+        put(obj, js, chart.x_is_time, counts)?;
     }
     Ok(())
 }
@@ -469,8 +464,8 @@ impl TableReaderJs {
     }
 
     /// The file's whole size in bytes (`File.size`), before its first bytes: room for its
-    /// samples is then reserved once, from the bytes per line of the first few thousand, instead
-    /// of growing by copies that the wasm memory never gives back.
+    /// samples is then reserved from the bytes per line of the first ones (and topped up when
+    /// it fills), instead of growing by doubling copies that wasm memory never gives back.
     #[wasm_bindgen(js_name = expectBytes)]
     pub fn expect_bytes(&mut self, total_bytes: f64) {
         if let Some(r) = &mut self.inner {
@@ -790,14 +785,25 @@ fn step_from_columns(v: &JsValue, what: &str) -> Result<StepData, JsValue> {
         f64_field(v, key, what)?.ok_or_else(|| option_error(what, format!("missing field `{key}`")))
     };
     let (x, y, z) = (column("x")?, column("y")?, column("z")?);
+    // a per-sample column of another length is refused here, not cut or read past later
+    let per_sample = |key: &str| -> Result<Option<Vec<f64>>, JsValue> {
+        let c = f64_field(v, key, what)?;
+        match &c {
+            Some(c) if c.len() != x.len() => Err(option_error(
+                what,
+                format!("{key} has {} values for {} samples", c.len(), x.len()),
+            )),
+            _ => Ok(c),
+        }
+    };
     Ok(StepData {
         samples: samples(&x, &y, &z)?,
         rejected_lines: optional_field(v, "rejectedLines", what)?.unwrap_or_default(),
-        lines: f64_field(v, "lines", what)?.map(|l| l.iter().map(|&v| v as usize).collect()),
+        lines: per_sample("lines")?.map(|l| l.iter().map(|&v| v as usize).collect()),
         units_source: optional_field(v, "unitsSource", what)?,
-        time_s: f64_field(v, "timeS", what)?,
-        temperature_c: f64_field(v, "temperatureC", what)?,
-        heading_deg: f64_field(v, "headingDeg", what)?,
+        time_s: per_sample("timeS")?,
+        temperature_c: per_sample("temperatureC")?,
+        heading_deg: per_sample("headingDeg")?,
     })
 }
 

@@ -65,7 +65,7 @@ export interface SerialOptions {
 
 /** The streaming table reader: push a file's bytes in slices, then finish(). */
 export interface TableReaderLike {
-  /** The file's whole size in bytes, before the first push: room for its samples is reserved once. */
+  /** The file's whole size in bytes, before the first push: room for its samples is reserved from the first ones' bytes per line (and topped up when it fills). */
   expectBytes(totalBytes: number): void;
   push(bytes: Uint8Array): void;
   readonly samples: number;

@@ -53,6 +53,24 @@ const col = stored.store.column('y');
 check('a store column is a copy of the samples', col instanceof Float64Array && col.length === 20 && col[3] === t.table1.y[3] && stored.store.column('lines', 2, 4)[0] === 4 && stored.store.column('timeS') === null);
 const applied = stored.store.applyCalibration(both.document), appliedCols = applyCalibration(both.document, t.table1.x, t.table1.y, t.table1.z);
 check('applyCalibration on a store equals it on columns, to the bit', applied.total.every((v, i) => v === appliedCols.total[i]) && applied.x.every((v, i) => v === appliedCols.x[i]), `${applied.total[0]} vs ${appliedCols.total[0]}`);
+// The coverage bins made in wasm equal the directions binned as the worker used to in JS
+// (charts.js binOf's rule), on a simulated sphere of attitudes
+{
+  const { simulate } = await import('../pkg/fluxcal.js');
+  const sim = simulate({ samples: 20000, seed: 9 });
+  const st = new SampleStore(sim.x, sim.y, sim.z);
+  const bins = st.coverageBins(), d = st.directions();
+  const grid = new Uint32Array(180 * 120), degrees = new Uint8Array(360);
+  for (let i = 0; i < d.azimuthDeg.length; i++) {
+    const a = d.azimuthDeg[i], e = d.elevationDeg[i];
+    if (!(a >= 0) || !(e >= -90)) continue;
+    grid[Math.min(119, Math.max(0, Math.floor((1 - Math.sin((e * Math.PI) / 180)) * 60))) * 180 + Math.min(179, Math.floor(a / 2))]++;
+    degrees[Math.min(359, Math.floor(a))] = 1;
+  }
+  const differ = grid.reduce((k, v, i) => k + (v !== bins.grid[i]), 0);
+  check('coverageBins equals the directions binned in JS', bins.grid instanceof Uint32Array && bins.grid.length === 21600 && differ === 0 && bins.azimuthDegrees.every((v, i) => v === degrees[i]) && bins.grid.reduce((a, b) => a + b, 0) === 20000, `${differ} bins differ`);
+  st.free();
+}
 const part = stored.store.applyCalibration(both.document, 5, 12);
 check('applyCalibration of a range of a store is that range of the whole, to the bit', part.x.length === 7 && part.total.every((v, i) => v === applied.total[5 + i]) && part.z.every((v, i) => v === applied.z[5 + i]) && stored.store.applyCalibration(both.document, 18, 99).x.length === 2, `${part.x.length}`);
 stored.store.free();

@@ -145,10 +145,8 @@ async function loadFileNow(step, file, options) {
   return true;
 }
 
-/** The coverage views' bins: made by the worker, or here from the directions (inline engine). */
-const coverage = (got) => (got.grid
-  ? { grid: charts.DirectionGrid.of(got.grid, got.count), azimuthDegrees: got.azimuthDegrees }
-  : { grid: new charts.DirectionGrid().add(got), azimuthDegrees: charts.azimuthDegrees(got.azimuthDeg) });
+/** The coverage views' bins of a loaded source (made in wasm by its store's coverageBins). */
+const coverage = (got) => ({ grid: charts.DirectionGrid.of(got.grid, got.count), azimuthDegrees: got.azimuthDegrees });
 
 const textFile = (name, text) => new File([text], name, { type: 'text/plain' });
 

@@ -93,7 +93,8 @@ async function size({ label, fa, ft, runs }) {
  * Memory of reading + full fit of one file, in a fresh page: JS heap and wasm linear memory, bytes.
  * route 'store' is the page's: the file (a Blob) read by its stream's BYOB reader in chunks of 4 MiB
  * into one buffer (the page's worker reads a File so), pushed into a TableReader told
- * the file's size, whose samples stay in wasm memory (finishStore), and calibrate on that store,
+ * the file's size, whose samples stay in wasm memory (finishStore), the coverage bins the page
+ * gets with the source (coverageBins), and calibrate on that store,
  * with the charts' data decimated in wasm to a page PAGE_COLUMNS pixels wide.
  * route 'columns' is the JS API on columns: the whole text, parseTable, fitOrthogonality.
  */
@@ -141,8 +142,10 @@ async function memory({ fa, route = 'store' }) {
       }
     }
     buffer = null; // (the worker's goes with its generator)
+    byob.releaseLock();
     const t = reader.finishStore();
     reader.free();
+    t.store.coverageBins(); // what the worker gives the page with a loaded source
     t1 = performance.now();
     n = t.count;
     points.push({ at: 'parse', heap: await heap(), wasm: wasmBytes() });

@@ -428,7 +428,7 @@ const BAND_START = BAND_CELLS.reduce((a, n) => (a.push(a[a.length - 1] + n), a),
 export const CELLS = BAND_START[BAND_CELLS.length];
 const zOfBin = (e) => 1 - e / 60; // z at the upper edge of z bin e
 
-/** The fine bin of a direction (degrees), or -1: the rule the worker's coverageBins repeats. */
+/** The fine bin of a direction (degrees), or -1: the rule the core's geometry::coverage_bins repeats (a live capture is binned here). */
 export function binOf(az, el) {
   if (!(az >= 0) || !(el >= -90)) return -1;
   const a = Math.min(AZ_BINS - 1, Math.floor(az / 2));
@@ -593,16 +593,9 @@ export function sphereCoverage(canvas, dirs) {
   return { ...sum, samples: grid.samples };
 }
 
-/** Which 1° of azimuth holds a sample: the dots of the polar view. */
-export function azimuthDegrees(az) {
-  const deg = new Uint8Array(360);
-  for (let i = 0; i < az.length; i++) if (az[i] >= 0) deg[Math.min(359, Math.floor(az[i]))] = 1;
-  return deg;
-}
-
 /**
  * A polar view of the samples' horizontal directions (a dot per degree of azimuth that holds a
- * sample: `degrees` from azimuthDegrees() or the worker); with `fitDegrees` (a tilt fit's
+ * sample: `degrees`, a store's coverageBins().azimuthDegrees); with `fitDegrees` (a tilt fit's
  * chart.azimuthDegrees: the degrees of corrected azimuth that hold a sample), the 30° sectors
  * covered are filled. Returns { sectors, filled } (after a fit).
  */

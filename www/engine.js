@@ -126,7 +126,7 @@ export class Engine {
    * in wasm memory). Resolves to { source, count, columns, units, delimiter, hasHeader,
    * unitsSource, hasTime, hasTemperature, hasHeading, timeColumn, temperatureColumn, rejectedLines
    * (the first 200), rejectedCount, head (the first 4 KB of text), first (5 samples), and the
-   * coverage: grid and azimuthDegrees (worker) or azimuthDeg and elevationDeg (inline) }.
+   * coverage: grid and azimuthDegrees (the store's coverageBins) }.
    */
   load(file, options = {}, onProgress = () => {}, { live = null } = {}) {
     if (file.size > MAX_FILE_BYTES) return Promise.reject(new Error(tooBigMessage(file.size)));
@@ -154,8 +154,8 @@ export class Engine {
   #putLocal(store) {
     const id = this.nextLocal++;
     this.local.set(id, { store });
-    const d = store.directions();
-    return { source: id, count: store.count, azimuthDeg: d.azimuthDeg, elevationDeg: d.elevationDeg };
+    const { grid, azimuthDegrees } = store.coverageBins();
+    return { source: id, count: store.count, grid, azimuthDegrees };
   }
 
   /**

@@ -111,29 +111,16 @@ function transferables(v, out = new Set(), depth = 0) {
 }
 
 /**
- * The coverage views' bins of the samples' directions (from the wasm API's directions): counts per
- * equal-area bin of 2° of azimuth × 1/60 of z = sin(elevation) (charts.js binOf and DirectionGrid,
- * whose 120 equal-area cells are unions of these bins) and which 1° of azimuth holds a sample, so
- * that the page draws a million samples without receiving or looping over them.
+ * Keep a store as a source (its samples stay in wasm memory); the page gets the coverage views'
+ * bins (the wasm API's coverageBins: counts per equal-area bin of 2° of azimuth × 1/60 of z, the
+ * bins of charts.js binOf and DirectionGrid, and which 1° of azimuth holds a sample), so that it
+ * draws a million samples' coverage without a per-sample series.
  */
-function coverageBins(store) {
-  const d = store.directions();
-  const grid = new Uint32Array(180 * 120), degrees = new Uint8Array(360);
-  const az = d.azimuthDeg, el = d.elevationDeg;
-  for (let i = 0; i < az.length; i++) {
-    const a = az[i], e = el[i];
-    if (!(a >= 0) || !(e >= -90)) continue;
-    grid[Math.min(119, Math.max(0, Math.floor((1 - Math.sin((e * Math.PI) / 180)) * 60))) * 180 + Math.min(179, Math.floor(a / 2))]++;
-    degrees[Math.min(359, Math.floor(a))] = 1;
-  }
-  return { grid, azimuthDegrees: degrees };
-}
-
-/** Keep a store as a source (its samples stay in wasm memory); the page gets the coverage bins. */
 function putSource(store) {
   const id = nextSource++;
   sources.set(id, { store });
-  return { source: id, count: store.count, ...coverageBins(store) };
+  const { grid, azimuthDegrees } = store.coverageBins();
+  return { source: id, count: store.count, grid, azimuthDegrees };
 }
 
 /** Samples the page sent (a serial capture), kept in a store. */

@@ -238,6 +238,30 @@ impl SampleStoreJs {
         directions_object(&self.data()?.samples)
     }
 
+    /// The coverage views' bins of the samples' directions (`geometry::coverage_bins`):
+    /// `{ grid: Uint32Array(180 × 120), azimuthDegrees: Uint8Array(360) }`, so that the page
+    /// draws a million samples' coverage without a per-sample series.
+    ///
+    /// # Errors
+    /// A store whose samples were released.
+    #[wasm_bindgen(js_name = coverageBins, unchecked_return_type = "{ grid: Uint32Array; azimuthDegrees: Uint8Array }")]
+    pub fn coverage_bins(&self) -> Result<Object, JsValue> {
+        let c = crate::geometry::coverage_bins(&self.data()?.samples);
+        let obj = Object::new();
+        set(
+            &obj,
+            "grid",
+            &js_sys::Uint32Array::from(&c.counts[..]).into(),
+        )?;
+        let degrees: Vec<u8> = c.azimuth_degrees.iter().map(|&d| u8::from(d)).collect();
+        set(
+            &obj,
+            "azimuthDegrees",
+            &js_sys::Uint8Array::from(&degrees[..]).into(),
+        )?;
+        Ok(obj)
+    }
+
     /// `applyCalibration` of a document to these samples, `start` to `end` (default all, as
     /// [`SampleStoreJs::column`] takes them: a long run can be corrected a range at a time),
     /// at their temperatures when the document has temperature terms and the samples have a

@@ -88,8 +88,16 @@ export default async function large({ test, open, root, art, T, text, waitResult
     const beforeCsv = await s.page.evaluate(() => window.__main.report());
     // the corrected CSV of a million rows, written in parts
     const csv = await downloadText(s.page, 'export-csv-ortho');
-    const rows = csv.text.split('\n').filter((l) => /^\d/.test(l)).length;
-    assert.equal(rows, 1000000);
+    // (corrected in the worker 20 000 samples at a time: one header, every sample in order
+    // with its file line, across the parts' seams)
+    const textLines = csv.text.split('\n');
+    const data = textLines.filter((l) => /^\d/.test(l));
+    assert.equal(data.length, 1000000);
+    const headers = textLines.filter((l) => l.startsWith('sample,'));
+    assert.deepEqual(headers, ['sample,line,x_nt,y_nt,z_nt,total_nt']);
+    const line1 = Number(data[0].split(',')[1]); // the file's line of sample 1 (after its header)
+    assert.ok(line1 >= 2 && line1 <= 3, data[0]);
+    for (const k of [1, 20000, 20001, 40001, 1000000]) assert.ok(data[k - 1].startsWith(`${k},${line1 + k - 1},`), `row ${k}: ${data[k - 1]}`);
     await rm(csv.file, { force: true });
     const r = await s.page.evaluate(() => window.__main.report());
     console.log(`     10⁶ samples (${(size / 1e6).toFixed(1)} MB, by ${how}): read in ${readMs} ms, fitted and charted in ${fitMs} ms; progress shown: ${pct.join(', ')} %`);
