@@ -129,12 +129,15 @@ async function memory({ fa, route = 'store' }) {
     reader.expectBytes(blob.size);
     // as www/worker.js fileBytes: the stream's BYOB reader into one buffer, refilled
     const byob = blob.stream().getReader({ mode: 'byob' });
-    let buffer = new ArrayBuffer(SLICE_BYTES), filled = 0, done = false, pos = 0;
+    let buffer = new ArrayBuffer(SLICE_BYTES), filled = 0, done = false, pos = 0, total = 0;
     while (!done) {
-      const r = await byob.read(new Uint8Array(buffer, filled, SLICE_BYTES - filled));
+      // (the read that ends the stream with a 1-byte view, as the worker's)
+      const atEnd = total >= blob.size;
+      const r = await byob.read(atEnd ? new Uint8Array(1) : new Uint8Array(buffer, filled, SLICE_BYTES - filled));
       done = r.done;
-      if (r.value) { buffer = r.value.buffer; filled += r.value.byteLength; }
-      if ((done || filled === SLICE_BYTES) && filled > 0) {
+      if (atEnd) continue;
+      if (r.value) { buffer = r.value.buffer; filled += r.value.byteLength; total += r.value.byteLength; }
+      if ((done || filled === SLICE_BYTES || total >= blob.size) && filled > 0) {
         reader.push(new Uint8Array(buffer, 0, filled));
         pos += filled;
         filled = 0;

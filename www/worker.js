@@ -149,14 +149,22 @@ async function* fileBytes(file, chunkBytes) {
   try { byob = typeof file.stream === 'function' ? file.stream().getReader({ mode: 'byob' }) : null; } catch { byob = null; }
   if (byob) {
     let buffer = new ArrayBuffer(chunkBytes);
-    let filled = 0, done = false;
+    let filled = 0, total = 0, done = false;
     try {
       while (!done) {
-        // fill the buffer (a read may give less), then hand it out
-        const r = await byob.read(new Uint8Array(buffer, filled, chunkBytes - filled));
+        // Fill the buffer (a read may give less), then hand it out. Once the file's size is
+        // read, the read that ends the stream gets a 1-byte view: Chromium keeps the view given
+        // to that read (4 MiB a file, measured by the memory bench, if it were the buffer).
+        const atEnd = total >= file.size;
+        const r = await byob.read(atEnd ? new Uint8Array(1) : new Uint8Array(buffer, filled, chunkBytes - filled));
         done = r.done;
-        if (r.value) { buffer = r.value.buffer; filled += r.value.byteLength; } // the same memory, moved back
-        if ((done || filled === chunkBytes) && filled > 0) {
+        const got = r.value ? r.value.byteLength : 0;
+        if (atEnd) {
+          if (got) yield r.value; // bytes past the size (a file that grew): as they come
+          continue;
+        }
+        if (r.value) { buffer = r.value.buffer; filled += got; total += got; } // the same memory, moved back
+        if ((done || filled === chunkBytes || total >= file.size) && filled > 0) {
           yield new Uint8Array(buffer, 0, filled);
           filled = 0;
         }
