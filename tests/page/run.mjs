@@ -58,8 +58,9 @@ const browser = await launchChromium();
 const localUrl = (u) => u.startsWith(origin + '/') || u.startsWith('file:') || u.startsWith('data:') || u.startsWith('blob:');
 
 /** A fresh context and page that record every problem the tests must fail on. */
-async function open(url = server.url, { viewport = { width: 1366, height: 768 }, init = null, initArg = undefined, longtasks = false } = {}) {
-  const context = await browser.newContext({ viewport, acceptDownloads: true });
+async function open(url = server.url, { viewport = { width: 1366, height: 768 }, init = null, initArg = undefined, longtasks = false, before = null } = {}) {
+  const context = await browser.newContext({ viewport, acceptDownloads: true, ...(before ? { serviceWorkers: 'block' } : {}) });
+  if (before) await before(context); // routes set before the page (and its worker) load
   if (init) await context.addInitScript(init, initArg);
   if (longtasks) await context.addInitScript(watchMainThread);
   const page = await context.newPage();
@@ -212,6 +213,41 @@ await test('files: paper_table1.csv and paper_table2.csv through the pickers', a
   await waitResults(s.page);
   assertPaper(await readFigures(s.page));
   await s.close();
+});
+
+await test('files: a browser without BYOB stream readers reads a file by File.slice, to the same samples and fit', async () => {
+  // 9 MB: lines cut at the 4 MiB chunks' seams either way
+  const file = path.join(art, 'slices.csv');
+  const rows = ['bx,by,bz'];
+  const pkg = await nodePkg();
+  const sim = pkg.simulate({ samples: 300000, seed: 11, orthogonality: { alphaDeg: 0.4, betaDeg: -0.3, gammaDeg: 0.2 } });
+  for (let i = 0; i < sim.x.length; i++) rows.push(`${sim.x[i].toFixed(3)},${sim.y[i].toFixed(3)},${sim.z[i].toFixed(3)}`);
+  await writeFile(file, rows.join('\n') + '\n');
+  const fitted = async (s) => {
+    await s.page.setInputFiles('[data-testid="ortho-file"]', file);
+    await s.page.waitForFunction(() => /300000 samples/.test(document.querySelector('[data-testid="ortho-source"]').textContent), null, { timeout: 60000 });
+    await anglesModel(s.page);
+    await s.page.click('[data-testid="run"]');
+    await waitResults(s.page);
+    return [await text(s.page, 'ortho-source'), await text(s.page, 'result-alpha'), await text(s.page, 'result-beta'), await text(s.page, 'result-gamma')];
+  };
+  let served = 0;
+  const withoutByob = await open(undefined, {
+    before: (context) => context.route('**/worker.js', async (route) => {
+      const res = await route.fetch();
+      served++;
+      // a File without stream(): the worker's fileBytes takes File.slice
+      await route.fulfill({ response: res, body: `Blob.prototype.stream = undefined;\n${await res.text()}` });
+    }),
+  });
+  const a = await fitted(withoutByob);
+  assert.ok(served >= 1, 'the worker without stream() was served');
+  await withoutByob.close();
+  const withByob = await open();
+  const b = await fitted(withByob);
+  await withByob.close();
+  assert.deepEqual(a, b);
+  assert.ok(Math.abs(Number(a[1]) - 0.4) < 0.01, `alpha ${a[1]}`);
 });
 
 await test('files: a µT file with a bad line; units and columns can be changed', async () => {
