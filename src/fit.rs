@@ -380,6 +380,21 @@ fn survey_values(samples: &[Vector3<f64>], limit_nt: f64) -> (bool, bool) {
     }
 }
 
+/// The samples a fit is given, checked: every one by [`check_samples`] (`None`), or those a
+/// robust round's mask keeps by [`check_kept`]. Their number.
+pub(crate) fn check_fitted(
+    samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
+    model: &'static str,
+    params: usize,
+    limit_nt: f64,
+) -> Result<usize, FitError> {
+    match left_out {
+        Some(m) => check_kept(samples, m, model, params),
+        None => check_samples(samples, model, params, limit_nt).map(|()| samples.len()),
+    }
+}
+
 /// [`check_samples`] of the samples `left_out` does not mark, whose values were checked
 /// already ([`check_values`]): enough of them, and none all zeros. Their number.
 pub(crate) fn check_kept(

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::ellipsoid::QuadraticMoments;
 use crate::error::FitError;
 use crate::fit::{
-    check_samples, check_values, correlation_warnings, reported_trace, run_method, Correlation,
+    check_fitted, check_values, correlation_warnings, reported_trace, run_method, Correlation,
     FitReport, Problem, Solver, SpreadFit,
 };
 use crate::lm::LmSettings;
@@ -806,19 +806,14 @@ fn fit_all(
         (None, None) => Level::Free,
     };
     let n_params = model.n_params() + level.free_terms();
-    let kept = match left_out {
-        // (the values were checked before the robust rounds)
-        Some(m) => crate::fit::check_kept(samples, m, options.model.describe(), n_params)?,
-        None => {
-            check_samples(
-                samples,
-                options.model.describe(),
-                n_params,
-                options.max_component_nt,
-            )?;
-            samples.len()
-        }
-    };
+    // (with a mask, the values were checked before the robust rounds)
+    let kept = check_fitted(
+        samples,
+        left_out,
+        options.model.describe(),
+        n_params,
+        options.max_component_nt,
+    )?;
     // (the mean of the kept samples' reference readings: what the copy of them would give)
     let reference = reference.or_else(|| {
         series.filter(|s| s.terms == 0).map(|s| {

@@ -299,7 +299,7 @@ mod tests {
 }
 
 use crate::fit::{
-    check_samples, correlation_warnings, reported_trace, run_method, Correlation, FitReport,
+    check_fitted, correlation_warnings, reported_trace, run_method, Correlation, FitReport,
     Problem, Solver, TraceStep,
 };
 use crate::geometry::largest_gap_of;
@@ -878,13 +878,7 @@ fn fit_tilt_all(
     left_out: Option<&[bool]>,
     options: &TiltOptions,
 ) -> Result<TiltFit, FitError> {
-    let count = match left_out {
-        None => {
-            check_samples(samples, "tilt fit", 3, options.max_component_nt)?;
-            samples.len()
-        }
-        Some(o) => crate::fit::check_kept(samples, o, "tilt fit", 3)?,
-    };
+    let count = check_fitted(samples, left_out, "tilt fit", 3, options.max_component_nt)?;
     let (c, offset) = match &options.orthogonality {
         Some(m) => (m.correction_matrix()?, Vector3::from(m.offsets_nt)),
         None => (Matrix3::identity(), Vector3::zeros()),
