@@ -339,10 +339,17 @@ pub(crate) fn check_samples(
     params: usize,
     limit_nt: f64,
 ) -> Result<(), FitError> {
-    let (all_within, any_zero) = survey_values(samples, limit_nt);
-    if !all_within {
-        refuse_bad_value(samples, limit_nt)?;
-    }
+    let checked = check_values(samples, limit_nt)?;
+    check_count_and_zeros(samples, checked, model, params)
+}
+
+/// [`check_samples`] after [`check_values`]: enough samples, and none all zeros.
+fn check_count_and_zeros(
+    samples: &[Vector3<f64>],
+    checked: CheckedValues,
+    model: &'static str,
+    params: usize,
+) -> Result<(), FitError> {
     let need = params + 1;
     if samples.len() < need {
         return Err(FitError::TooFewSamples {
@@ -351,12 +358,20 @@ pub(crate) fn check_samples(
             got: samples.len(),
         });
     }
-    if any_zero {
+    if checked.any_zero {
         if let Some(i) = samples.iter().position(|s| *s == Vector3::zeros()) {
             return Err(FitError::ZeroSample { index: i + 1 });
         }
     }
     Ok(())
+}
+
+/// What [`check_values`] found of samples whose values it accepted: whether any is all zeros
+/// (found in the same pass). A robust fit checks the values once and gives this to each
+/// round's fit, which then needs no pass of its own ([`check_fitted`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CheckedValues {
+    pub any_zero: bool,
 }
 
 /// One pass without a branch per sample (the passes over 10⁶ samples are bound by memory):
@@ -380,18 +395,21 @@ fn survey_values(samples: &[Vector3<f64>], limit_nt: f64) -> (bool, bool) {
     }
 }
 
-/// The samples a fit is given, checked: every one by [`check_samples`] (`None`), or those a
-/// robust round's mask keeps by [`check_kept`]. Their number.
+/// The samples a fit is given, checked: every one by [`check_samples`] (`None`), or by its
+/// count and zeros when `checked` says that [`check_values`] accepted them already, or those
+/// a robust round's mask keeps by [`check_kept`]. Their number.
 pub(crate) fn check_fitted(
     samples: &[Vector3<f64>],
     left_out: Option<&[bool]>,
+    checked: Option<CheckedValues>,
     model: &'static str,
     params: usize,
     limit_nt: f64,
 ) -> Result<usize, FitError> {
-    match left_out {
-        Some(m) => check_kept(samples, m, model, params),
-        None => check_samples(samples, model, params, limit_nt).map(|()| samples.len()),
+    match (left_out, checked) {
+        (Some(m), _) => check_kept(samples, m, model, params),
+        (None, Some(c)) => check_count_and_zeros(samples, c, model, params).map(|()| samples.len()),
+        (None, None) => check_samples(samples, model, params, limit_nt).map(|()| samples.len()),
     }
 }
 
@@ -433,11 +451,15 @@ pub(crate) fn check_kept(
 }
 
 /// Refuse non-finite samples and components beyond `limit_nt`.
-pub(crate) fn check_values(samples: &[Vector3<f64>], limit_nt: f64) -> Result<(), FitError> {
-    if survey_values(samples, limit_nt).0 {
-        return Ok(());
+pub(crate) fn check_values(
+    samples: &[Vector3<f64>],
+    limit_nt: f64,
+) -> Result<CheckedValues, FitError> {
+    let (all_within, any_zero) = survey_values(samples, limit_nt);
+    if !all_within {
+        refuse_bad_value(samples, limit_nt)?;
     }
-    refuse_bad_value(samples, limit_nt)
+    Ok(CheckedValues { any_zero })
 }
 
 /// The refusal of the first sample with a non-finite component or one beyond `limit_nt`.

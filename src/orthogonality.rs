@@ -15,8 +15,8 @@ use serde::{Deserialize, Serialize};
 use crate::ellipsoid::QuadraticMoments;
 use crate::error::FitError;
 use crate::fit::{
-    check_fitted, check_values, correlation_warnings, reported_trace, run_method, Correlation,
-    FitReport, Problem, Solver, SpreadFit,
+    check_fitted, check_values, correlation_warnings, reported_trace, run_method, CheckedValues,
+    Correlation, FitReport, Problem, Solver, SpreadFit,
 };
 use crate::lm::LmSettings;
 use crate::paper_cg::PaperCgOptions;
@@ -662,7 +662,7 @@ fn fit_in_session(
         fit
     };
     let mut fit = if options.robust.enabled {
-        check_values(samples, options.max_component_nt)?;
+        let checked = Some(check_values(samples, options.max_component_nt)?);
         let trimmed = trimmed_fit(
             samples,
             &options.robust,
@@ -670,16 +670,30 @@ fn fit_in_session(
             |left_out| match left_out {
                 // Nothing left out, or LM: no copy of the samples (LM reads them through the
                 // mask: 24 MB fewer for 10⁶, which wasm memory would keep).
-                None => {
-                    fit_all(samples, None, series.as_ref(), dt.as_deref(), options).map(with_t0)
-                }
-                Some(m) if options.method == Method::Lm => {
-                    fit_all(samples, Some(m), series.as_ref(), dt.as_deref(), options).map(with_t0)
-                }
+                None => fit_all(
+                    samples,
+                    None,
+                    checked,
+                    series.as_ref(),
+                    dt.as_deref(),
+                    options,
+                )
+                .map(with_t0),
+                Some(m) if options.method == Method::Lm => fit_all(
+                    samples,
+                    Some(m),
+                    checked,
+                    series.as_ref(),
+                    dt.as_deref(),
+                    options,
+                )
+                .map(with_t0),
                 // the paper's CG (a reference mode) on a copy of the kept samples
                 Some(left_out) => {
                     let (s, level, d) = subset(left_out);
-                    fit_all(&s, None, level.as_ref(), d.as_deref(), options).map(with_t0)
+                    // (the copy's values were checked with the run's: a zero among them is
+                    // looked for when the run has one)
+                    fit_all(&s, None, checked, level.as_ref(), d.as_deref(), options).map(with_t0)
                 }
             },
             residuals_of,
@@ -697,6 +711,7 @@ fn fit_in_session(
     } else {
         with_t0(fit_all(
             samples,
+            None,
             None,
             series.as_ref(),
             dt.as_deref(),
@@ -781,6 +796,7 @@ fn level_of(fit: &OrthogonalityFit, series: Option<&LevelSeries>, i: usize) -> f
 fn fit_all(
     samples: &[Vector3<f64>],
     left_out: Option<&[bool]>,
+    checked: Option<CheckedValues>,
     series: Option<&LevelSeries>,
     dt: Option<&[f64]>,
     options: &OrthogonalityOptions,
@@ -810,6 +826,7 @@ fn fit_all(
     let kept = check_fitted(
         samples,
         left_out,
+        checked,
         options.model.describe(),
         n_params,
         options.max_component_nt,
@@ -1282,12 +1299,10 @@ fn full_model_comparison(
         compare_with_full: false,
         ..options.clone()
     };
-    let full = match left_out {
-        // a robust round's refit: the full model on the same kept samples, through the mask
-        // (the angles fit's after and this one's are then of the same samples)
-        Some(m) => fit_all(samples, Some(m), None, None, &full_options).ok()?,
-        None => fit_orthogonality(samples, &full_options).ok()?,
-    };
+    // The full model fitted to the same samples as the angles model (the kept ones of a robust
+    // round, through its mask), without rounds of its own: the two fits' after spreads are then
+    // of the same samples, on every path.
+    let full = fit_all(samples, left_out, None, None, None, &full_options).ok()?;
     (full.report.after.std_nt < options.full_model_better_ratio * angles_std_nt).then(|| {
         format!(
             "the full model (gains and offsets) brings |B| std to {:.1} nT against {:.1} nT here: the angles model is absorbing offsets or gains it does not model",
@@ -1642,11 +1657,13 @@ mod mask_tests {
                 };
                 let series = session_level(samples.len(), &session, &options).unwrap();
                 let d = thermal.then_some(&dt[..]);
-                let masked = fit_all(&samples, Some(&mask), series.as_ref(), d, &options).unwrap();
+                let masked =
+                    fit_all(&samples, Some(&mask), None, series.as_ref(), d, &options).unwrap();
                 let kept_dt = d.map(|d| crate::robust::kept(d, &mask));
                 let kept_series = series.as_ref().map(|s| s.subset(&mask));
                 let copied = fit_all(
                     &kept,
+                    None,
                     None,
                     kept_series.as_ref(),
                     kept_dt.as_deref(),
@@ -1711,6 +1728,6 @@ mod mask_tests {
             method: Method::PaperCg,
             ..OrthogonalityOptions::default()
         };
-        assert!(fit_all(&samples, Some(&mask), None, None, &cg).is_err());
+        assert!(fit_all(&samples, Some(&mask), None, None, None, &cg).is_err());
     }
 }

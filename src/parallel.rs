@@ -37,6 +37,51 @@ pub(crate) fn in_halves<S: Sync, T: Send>(
     None
 }
 
+/// `f` of each item into its place in a new vector, the two halves on two threads as in
+/// [`in_halves`] (one pass otherwise): the same values as `items.iter().map(f).collect()`.
+pub(crate) fn map_in_halves<S: Sync, T: Send + Copy + Default>(
+    items: &[S],
+    f: impl Fn(&S) -> T + Sync,
+) -> Vec<T> {
+    let mut out = vec![T::default(); items.len()];
+    #[cfg(not(target_arch = "wasm32"))]
+    if items.len() >= min_items() {
+        let mid = items.len() / 16 * 8;
+        let (first, second) = items.split_at(mid);
+        let (out_first, out_second) = out.split_at_mut(mid);
+        let fill = |from: &[S], to: &mut [T]| {
+            for (o, x) in to.iter_mut().zip(from) {
+                *o = f(x);
+            }
+        };
+        // The second half's job, taken by the other thread, or by this one when the system
+        // refuses a thread (the halves are then filled one after the other).
+        let job = std::sync::Mutex::new(Some((second, out_second)));
+        let run = || {
+            let taken = job.lock().map(|mut j| j.take()).unwrap_or(None);
+            if let Some((from, to)) = taken {
+                fill(from, to);
+            }
+        };
+        std::thread::scope(|scope| {
+            let other = std::thread::Builder::new()
+                .name("fluxcal-half".into())
+                .spawn_scoped(scope, run);
+            fill(first, out_first);
+            if let Ok(h) = other {
+                // a panic in the other half is a bug: it goes on as one
+                h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+            }
+        });
+        run();
+        return out;
+    }
+    for (o, x) in out.iter_mut().zip(items) {
+        *o = f(x);
+    }
+    out
+}
+
 #[cfg(not(target_arch = "wasm32"))]
 fn min_items() -> usize {
     #[cfg(test)]
@@ -50,4 +95,19 @@ fn min_items() -> usize {
 thread_local! {
     /// Set by a test to split short passes as long ones are.
     pub(crate) static SPLIT_FROM: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_map_in_halves_is_the_map_in_one_pass() {
+        let items: Vec<u32> = (0..1003).collect();
+        let one: Vec<u64> = items.iter().map(|&i| u64::from(i) * 3 + 1).collect();
+        super::SPLIT_FROM.with(|f| f.set(Some(1)));
+        let halves = super::map_in_halves(&items, |&i| u64::from(i) * 3 + 1);
+        super::SPLIT_FROM.with(|f| f.set(None));
+        assert_eq!(halves, one);
+        assert_eq!(super::map_in_halves(&items, |&i| u64::from(i) * 3 + 1), one);
+        assert!(super::map_in_halves(&[] as &[u32], |&i| i).is_empty());
+    }
 }

@@ -311,7 +311,7 @@ pub(crate) fn kept<T: Copy>(items: &[T], left_out: &[bool]) -> Vec<T> {
 pub(crate) fn trimmed_fit<F>(
     samples: &[Vector3<f64>],
     options: &RobustOptions,
-    screen: impl Fn(&Vector3<f64>) -> f64,
+    screen: impl Fn(&Vector3<f64>) -> f64 + Sync,
     fit: impl Fn(Option<&[bool]>) -> Result<F, FitError>,
     residuals_of: impl Fn(&F) -> Result<Vec<f64>, FitError>,
 ) -> Result<Trimmed<F>, FitError> {
@@ -325,13 +325,10 @@ pub(crate) fn trimmed_fit<F>(
         samples.iter().map(&screen).collect()
     };
     let (med, spread) = median_and_spread(&screened, options.min_spread_nt);
-    let mut out: Vec<bool> = samples
-        .iter()
-        .map(|s| {
-            let q = screen(s);
-            !q.is_finite() || (q - med).abs() > options.screen_sigmas * spread
-        })
-        .collect();
+    let mut out: Vec<bool> = crate::parallel::map_in_halves(samples, |s| {
+        let q = screen(s);
+        !q.is_finite() || (q - med).abs() > options.screen_sigmas * spread
+    });
     if out.iter().filter(|&&o| o).count() > max_out {
         out.iter_mut().for_each(|o| *o = false);
     }
@@ -349,10 +346,9 @@ pub(crate) fn trimmed_fit<F>(
         // The fit levels the kept residuals at zero: their spread about zero is the scale.
         let (_, s) = median_and_spread_where(&residuals, Some(&out), options.min_spread_nt);
         spread_nt = s;
-        let next: Vec<bool> = residuals
-            .iter()
-            .map(|r| !r.is_finite() || r.abs() > options.threshold_sigmas * spread_nt)
-            .collect();
+        let next: Vec<bool> = crate::parallel::map_in_halves(&residuals, |r| {
+            !r.is_finite() || r.abs() > options.threshold_sigmas * spread_nt
+        });
         let count = next.iter().filter(|&&o| o).count();
         if count > max_out {
             warnings.push(format!(

@@ -190,6 +190,40 @@ impl SpreadSums {
     }
 }
 
+/// The smallest and largest `f(item)` of the items `left_out` does not mark (every item for
+/// `None`; NaN values are passed over): (∞, −∞) for none. One pass, in two halves on long runs.
+pub(crate) fn range_where<T: Sync>(
+    items: &[T],
+    left_out: Option<&[bool]>,
+    f: impl Fn(&T) -> f64 + Sync,
+) -> (f64, f64) {
+    let each = |part: &[T], offset: usize| {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut take = |v: f64| {
+            // (comparisons, not `min`: no NaN handling per value; NaN compares false)
+            if v < lo {
+                lo = v;
+            }
+            if v > hi {
+                hi = v;
+            }
+        };
+        match left_out {
+            None => part.iter().for_each(|x| take(f(x))),
+            Some(m) => part
+                .iter()
+                .zip(&m[offset..offset + part.len()])
+                .filter(|(_, &out)| !out)
+                .for_each(|(x, _)| take(f(x))),
+        }
+        (lo, hi)
+    };
+    match crate::parallel::in_halves(items, each) {
+        Some(((lo1, hi1), (lo2, hi2))) => (lo1.min(lo2), hi1.max(hi2)),
+        None => each(items, 0),
+    }
+}
+
 /// How many values [`Spread::of_iter`] sums about one shift.
 const SPREAD_BLOCK: usize = 1024;
 
@@ -322,6 +356,29 @@ pub fn trend(points: &[(f64, f64)]) -> Option<Trend> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_range_of_the_kept_items_in_halves_is_that_of_one_pass() {
+        let values: Vec<f64> = (0..1000)
+            .map(|i| ((i * 7919) % 1000) as f64 - 500.0)
+            .chain([f64::NAN])
+            .collect();
+        // the extremes left out, one in each half
+        let low = values.iter().position(|&v| v == -500.0).unwrap();
+        let high = values.iter().position(|&v| v == 499.0).unwrap();
+        let mut mask = vec![false; values.len()];
+        (mask[low], mask[high]) = (true, true);
+        for split in [None, Some(1)] {
+            crate::parallel::SPLIT_FROM.with(|f| f.set(split));
+            let all = range_where(&values, None, |&v| v);
+            let kept = range_where(&values, Some(&mask), |&v| v);
+            let none = range_where(&values, Some(&vec![true; values.len()]), |&v| v);
+            crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+            assert_eq!(all, (-500.0, 499.0), "split {split:?}");
+            assert_eq!(kept, (-499.0, 498.0), "split {split:?}");
+            assert_eq!(none, (f64::INFINITY, f64::NEG_INFINITY), "split {split:?}");
+        }
+    }
 
     #[test]
     fn spread_of_a_known_series() {

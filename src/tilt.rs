@@ -217,7 +217,7 @@ mod tests {
         assert!(close(masked.information, copied.information));
         // Too few kept samples are refused with the kept count.
         let few: Vec<bool> = (0..turn.len()).map(|i| i >= 3).collect();
-        let e = fit_tilt_all(&turn, Some(&few), &plain).unwrap_err();
+        let e = fit_tilt_all(&turn, Some(&few), None, &plain).unwrap_err();
         assert!(
             matches!(
                 e,
@@ -233,7 +233,7 @@ mod tests {
         let mut left_out = vec![false; turn.len()];
         left_out[3] = true;
         turn[5] = Vector3::zeros();
-        let e = fit_tilt_all(&turn, Some(&left_out), &plain).unwrap_err();
+        let e = fit_tilt_all(&turn, Some(&left_out), None, &plain).unwrap_err();
         assert!(matches!(e, FitError::ZeroSample { index: 6 }), "{e:?}");
     }
 
@@ -299,8 +299,8 @@ mod tests {
 }
 
 use crate::fit::{
-    check_fitted, correlation_warnings, reported_trace, run_method, Correlation, FitReport,
-    Problem, Solver, TraceStep,
+    check_fitted, correlation_warnings, reported_trace, run_method, CheckedValues, Correlation,
+    FitReport, Problem, Solver, TraceStep,
 };
 use crate::geometry::largest_gap_of;
 use crate::lm::{LmSettings, Pass};
@@ -748,11 +748,7 @@ fn solve_closed_form(
     // Bz after both corrections is w·C·(b − o) = (Cᵀw)·b − (Cᵀw)·o.
     let w = angles.correction_matrix().row(2).transpose();
     let wc = c.transpose() * w;
-    let (lo, hi) = crate::robust::kept_iter(samples, left_out)
-        .map(|b| wc.dot(b))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
+    let (lo, hi) = crate::stats::range_where(samples, left_out, |b| wc.dot(b));
     Ok(Solution {
         angles,
         std_err,
@@ -838,25 +834,26 @@ fn solve_iteratively(
 /// [`FitError::PoorCoverage`], [`FitError::Diverged`], [`FitError::InvalidModel`].
 pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltFit, FitError> {
     if !options.robust.enabled {
-        return fit_tilt_all(samples, None, options);
+        return fit_tilt_all(samples, None, None, options);
     }
-    crate::fit::check_values(samples, options.max_component_nt)?;
+    let checked = crate::fit::check_values(samples, options.max_component_nt)?;
     let trimmed = crate::robust::trimmed_fit(
         samples,
         &options.robust,
         |s| s.norm(),
         // the samples read through the mask: no copy of them
-        |left_out| fit_tilt_all(samples, left_out, options),
+        |left_out| fit_tilt_all(samples, left_out, Some(checked), options),
         |fit| {
             let (c, o) = match &options.orthogonality {
                 Some(m) => (m.correction_matrix()?, Vector3::from(m.offsets_nt)),
                 None => (Matrix3::identity(), Vector3::zeros()),
             };
-            let row = fit.angles.correction_matrix().row(2) * c;
-            Ok(samples
-                .iter()
-                .map(|s| (row * (s - o))[0] - fit.vertical_nt)
-                .collect())
+            // Bz after both corrections minus the level: (Cᵀw)·b − ((Cᵀw)·o + level)
+            let wc = c.transpose() * fit.angles.correction_matrix().row(2).transpose();
+            let level = wc.dot(&o) + fit.vertical_nt;
+            Ok(crate::parallel::map_in_halves(samples, |s| {
+                wc.dot(s) - level
+            }))
         },
     )?;
     let mut fit = trimmed.fit;
@@ -872,13 +869,22 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
 }
 
 /// The tilt fit of the samples `left_out` does not mark: every sample for `None`; with a mask
-/// (a robust round's), their values were checked already and no copy of them is made.
+/// (a robust round's), no copy of them is made. A robust round gives what the check of the
+/// values found (`checked`), which is not made again.
 fn fit_tilt_all(
     samples: &[Vector3<f64>],
     left_out: Option<&[bool]>,
+    checked: Option<CheckedValues>,
     options: &TiltOptions,
 ) -> Result<TiltFit, FitError> {
-    let count = check_fitted(samples, left_out, "tilt fit", 3, options.max_component_nt)?;
+    let count = check_fitted(
+        samples,
+        left_out,
+        checked,
+        "tilt fit",
+        3,
+        options.max_component_nt,
+    )?;
     let (c, offset) = match &options.orthogonality {
         Some(m) => (m.correction_matrix()?, Vector3::from(m.offsets_nt)),
         None => (Matrix3::identity(), Vector3::zeros()),
