@@ -742,10 +742,13 @@ fn read_reference(path: Option<&Path>) -> Result<Option<ReferenceSeries>, Failur
     Ok(Some(series))
 }
 
-/// Read a table file through the core's streaming reader, in slices.
+/// Read a table file through the core's streaming reader, in slices: its two halves on two
+/// threads (`fluxcal::table::read_in_halves`), each from its own handle on the file.
 /// The table and its samples (nT) as vectors (the table's three columns are left empty).
 fn read_table(path: &Path, input: &InputArgs) -> Result<(Table, Vec<Vector3<f64>>), Failure> {
-    use std::io::Read;
+    use std::io::{Read, Seek, SeekFrom};
+    /// Bytes read at a time.
+    const SLICE_BYTES: usize = 1 << 20;
     let columns = match &input.columns {
         Some(c) if c.len() != 3 => {
             return Err(Failure(format!(
@@ -759,24 +762,55 @@ fn read_table(path: &Path, input: &InputArgs) -> Result<(Table, Vec<Vector3<f64>
         })),
         None => None,
     };
-    let mut reader = TableReader::new(TableOptions {
+    let options = TableOptions {
         columns,
         units: input.units,
         ..TableOptions::default()
-    });
+    };
     let cannot = |e: std::io::Error| in_file(path, format!("cannot read the file: {e}"));
-    let mut file = std::fs::File::open(path).map_err(cannot)?;
-    if let Ok(m) = file.metadata() {
-        reader.expect_bytes(m.len());
-    }
-    let mut buf = vec![0u8; 1 << 20];
-    loop {
-        let n = file.read(&mut buf).map_err(cannot)?;
-        if n == 0 {
-            break;
+    let open_at = |at: u64| -> Result<std::fs::File, Failure> {
+        let mut file = std::fs::File::open(path).map_err(cannot)?;
+        if at > 0 {
+            file.seek(SeekFrom::Start(at)).map_err(cannot)?;
         }
-        reader.push(&buf[..n]);
+        Ok(file)
+    };
+    // A file's bytes, pushed slice by slice to its end.
+    let push_all = |reader: &mut TableReader, mut file: Box<dyn Read>| -> Result<(), Failure> {
+        let mut buf = vec![0u8; SLICE_BYTES];
+        loop {
+            let n = file.read(&mut buf).map_err(cannot)?;
+            if n == 0 {
+                return Ok(());
+            }
+            reader.push(&buf[..n]);
+        }
+    };
+    let meta = std::fs::metadata(path).map_err(cannot)?;
+    if !meta.is_file() {
+        // a pipe or a device (`/dev/stdin`): read in order to its end
+        let mut reader = TableReader::new(options);
+        push_all(&mut reader, Box::new(open_at(0)?))?;
+        return reader.finish_vectors().map_err(|e| in_file(path, e));
     }
+    let size = meta.len();
+    // Bytes `from..to` (a file cut shorter meanwhile ends the part).
+    let read = |reader: &mut TableReader, from: u64, to: u64| -> Result<(), Failure> {
+        push_all(reader, Box::new(open_at(from)?.take(to - from)))
+    };
+    let line_start_from = |at: u64| -> Result<Option<u64>, Failure> {
+        let mut window = Vec::new();
+        open_at(at)?
+            .take(1 << 16)
+            .read_to_end(&mut window)
+            .map_err(cannot)?;
+        Ok(window
+            .iter()
+            .position(|&b| b == b'\n')
+            .map(|i| at + i as u64 + 1))
+    };
+    // A file that grows while it is read (a logger still writing) is read to its size now.
+    let reader = fluxcal::table::read_in_halves(options, size, read, line_start_from)?;
     reader.finish_vectors().map_err(|e| in_file(path, e))
 }
 

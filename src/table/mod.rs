@@ -28,7 +28,7 @@ mod tests;
 use std::fmt;
 use std::str::FromStr;
 
-pub use reader::TableReader;
+pub use reader::{read_in_halves, TableReader, HEAD_BYTES, PARALLEL_MIN_BYTES};
 
 use crate::columns::quote_limited;
 pub use crate::units::{ParseUnitsError, Units, MAX_PLAUSIBLE_NT};

@@ -58,6 +58,9 @@ pub struct TableReader {
     /// Rows the fast path read (for that test).
     #[cfg(test)]
     pub(super) plain_hits: usize,
+    /// A reader of a later part of the input ([`TableReader::fork`]): its first line is not
+    /// the file's, and its line numbers count from the part's start until it is joined.
+    continuation: bool,
 }
 
 /// A line held until the layout is decided: its text, or why it is not UTF-8.
@@ -92,6 +95,9 @@ struct Columns {
     /// The last sample's time and line, which the next sample's time must be after.
     last_time: Option<(Time, usize)>,
     rejected: Vec<RejectedLine>,
+    /// Lines rejected because their time was not after the previous sample's (their reasons
+    /// name that sample's line).
+    time_order_rejections: usize,
 }
 
 /// The records' parser: `csv_core` for quoted fields (a quoted field may span lines), a plain
@@ -301,6 +307,7 @@ impl TableReader {
             plain_rows: true,
             #[cfg(test)]
             plain_hits: 0,
+            continuation: false,
         }
     }
 
@@ -437,6 +444,81 @@ impl TableReader {
         self.line_no
     }
 
+    /// A reader for a later part of the same input, to be read on another thread and then
+    /// [`join`](Self::join)ed: it reads with this reader's layout (decided from the lines read
+    /// so far) and is given the bytes from a line start on. `None` until the layout is decided,
+    /// after an error, or inside a quoted record.
+    #[must_use]
+    pub fn fork(&self) -> Option<TableReader> {
+        let layout = self.layout.as_ref()?;
+        if self.fatal.is_some() || self.records.open_since.is_some() {
+            return None;
+        }
+        Some(TableReader {
+            // (the header and `sep=` lines are this reader's: none lies in the later part)
+            layout: Some(Layout {
+                skip_lines: Vec::new(),
+                ..layout.clone()
+            }),
+            records: Records::new(layout.delimiter),
+            plain_rows: self.plain_rows,
+            continuation: true,
+            ..TableReader::new(self.options.clone())
+        })
+    }
+
+    /// Take in what `later`, a [`fork`](Self::fork) of this reader, read from the line start
+    /// where this reader's bytes stopped: the same samples, lines and rejections as if this
+    /// reader had read those bytes itself. Refused (`later` is given back, and its bytes must
+    /// be pushed to this reader instead) when that cannot be told for sure from the two
+    /// parts: this reader did not stop at a line end outside a quoted record; `later` met an
+    /// error, a quoted record it did not close, or a time out of order (whose reason names
+    /// another line); or its first time is not after this reader's last one.
+    ///
+    /// # Errors
+    /// `later` itself, when refused.
+    pub fn join(&mut self, later: TableReader) -> Result<(), Box<TableReader>> {
+        let first_time_after = match (self.out.last_time, later.out.time_s.first()) {
+            (Some((last, _)), Some(&first)) => first > last.seconds,
+            _ => true,
+        };
+        let seamless = self.fatal.is_none()
+            && self.layout.is_some()
+            && self.partial.is_empty()
+            && !self.cr_pending
+            && self.records.open_since.is_none()
+            && later.continuation
+            && later.fatal.is_none()
+            && later.records.open_since.is_none()
+            && later.out.time_order_rejections == 0
+            && first_time_after;
+        if !seamless {
+            return Err(Box::new(later));
+        }
+        let base = self.line_no;
+        let (out, theirs) = (&mut self.out, later.out);
+        out.samples.extend_from_slice(&theirs.samples);
+        out.lines.extend(theirs.lines.iter().map(|l| l + base));
+        out.time_s.extend_from_slice(&theirs.time_s);
+        out.temperature_c.extend_from_slice(&theirs.temperature_c);
+        out.heading_deg.extend_from_slice(&theirs.heading_deg);
+        if let Some((t, line)) = theirs.last_time {
+            out.last_time = Some((t, line + base));
+        }
+        out.rejected
+            .extend(theirs.rejected.into_iter().map(|r| RejectedLine {
+                line: r.line + base,
+                ..r
+            }));
+        self.line_no += later.line_no;
+        self.offset += later.offset;
+        self.data_lines += later.data_lines;
+        // An unended last line (or a `\r` at the very end) is finished as this reader's.
+        self.partial = later.partial;
+        self.cr_pending = later.cr_pending;
+        Ok(())
+    }
+
     /// The end of the file: the table, or why there is none.
     ///
     /// # Errors
@@ -527,7 +609,7 @@ impl TableReader {
         self.line_no += 1;
         let start = self.offset;
         self.offset += bytes.len();
-        if self.line_no == 1 {
+        if self.line_no == 1 && !self.continuation {
             if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
                 return self.fail(not_text("it starts with a UTF-16 byte-order mark"));
             }
@@ -736,6 +818,7 @@ impl Columns {
                         t.describe(),
                         prev.describe()
                     );
+                    self.time_order_rejections += 1;
                     return self.rejected.push(RejectedLine { line, reason });
                 }
             }
@@ -791,6 +874,95 @@ impl Columns {
 /// Samples read past the first ones before [`TableReader::expect_bytes`] reserves room for the
 /// rest of the input (their bytes per sample tell how many are left).
 pub const RESERVE_AFTER_SAMPLES: usize = 16384;
+
+/// From this many bytes on, [`read_in_halves`] reads the input's two halves on two threads.
+pub const PARALLEL_MIN_BYTES: u64 = 4 << 20;
+/// How many bytes at a time [`read_in_halves`] reads first, on one thread, until the layout is
+/// decided (from a header and ten rows) and the rest can be cut in two.
+pub const HEAD_BYTES: u64 = 64 << 10;
+
+/// Read an input of `total` bytes (a file's) in two halves on two threads, with the same
+/// result as one reader given every byte in order: the layout is decided from the first
+/// [`HEAD_BYTES`]; the rest is cut at the line start `line_start_from(total / 2)` gives; a
+/// [`fork`](TableReader::fork) reads the second part while this thread reads the first, and
+/// [`join`](TableReader::join) puts them together. Where the join is refused, the second part
+/// is read again after the first (as one reader would). `read(reader, from, to)` pushes bytes
+/// `from..to` of the input to `reader`; `line_start_from(at)` is the offset just after the
+/// first `\n` at or after byte `at`, or `None` without one. Inputs under
+/// [`PARALLEL_MIN_BYTES`], and wasm builds (one thread), are read in order.
+///
+/// # Errors
+/// The first error of `read` or `line_start_from` (an input that cannot be read).
+pub fn read_in_halves<E: Send>(
+    options: TableOptions,
+    total: u64,
+    read: impl Fn(&mut TableReader, u64, u64) -> Result<(), E> + Sync,
+    line_start_from: impl Fn(u64) -> Result<Option<u64>, E>,
+) -> Result<TableReader, E> {
+    let cut = Cut {
+        head_bytes: HEAD_BYTES,
+        min_bytes: PARALLEL_MIN_BYTES,
+    };
+    read_in_halves_cut(options, total, cut, read, line_start_from).map(|(reader, _)| reader)
+}
+
+/// Where [`read_in_halves`] cuts (smaller in tests).
+#[derive(Clone, Copy)]
+pub(super) struct Cut {
+    pub head_bytes: u64,
+    pub min_bytes: u64,
+}
+
+/// [`read_in_halves`] with `cut`'s sizes; also whether the two parts were joined.
+pub(super) fn read_in_halves_cut<E: Send>(
+    options: TableOptions,
+    total: u64,
+    cut: Cut,
+    read: impl Fn(&mut TableReader, u64, u64) -> Result<(), E> + Sync,
+    line_start_from: impl Fn(u64) -> Result<Option<u64>, E>,
+) -> Result<(TableReader, bool), E> {
+    let mut first = TableReader::new(options);
+    first.expect_bytes(total);
+    // the head, and more until the layout is decided (or half the input is read)
+    let mut head_end = 0;
+    while head_end < total && (head_end == 0 || (first.layout.is_none() && head_end < total / 2)) {
+        let to = total.min(head_end + cut.head_bytes);
+        read(&mut first, head_end, to)?;
+        head_end = to;
+    }
+    let split = if cfg!(target_arch = "wasm32") || total < cut.min_bytes {
+        None
+    } else {
+        line_start_from(total / 2)?.filter(|&s| s > head_end && s < total)
+    };
+    let (Some(split), Some(mut second)) = (split, first.fork()) else {
+        read(&mut first, head_end, total)?;
+        return Ok((first, false));
+    };
+    second.expect_bytes(total - split);
+    let (mine, theirs) = std::thread::scope(|scope| {
+        let other = std::thread::Builder::new()
+            .name("fluxcal-read".into())
+            .spawn_scoped(scope, || read(&mut second, split, total).map(|()| second));
+        let mine = read(&mut first, head_end, split);
+        let theirs = match other {
+            Ok(h) => Some(h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))),
+            // a system that refuses a thread: the second part is read after the first
+            Err(_) => None,
+        };
+        (mine, theirs)
+    });
+    mine?;
+    let joined = match theirs {
+        Some(Ok(second)) => first.join(second).is_ok(),
+        Some(Err(e)) => return Err(e),
+        None => false,
+    };
+    if !joined {
+        read(&mut first, split, total)?;
+    }
+    Ok((first, joined))
+}
 
 /// Not blank and not a comment.
 fn is_content(s: &str) -> bool {

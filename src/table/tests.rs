@@ -1267,3 +1267,101 @@ fn finish_vectors_gives_the_samples_as_finish_gives_the_columns() {
         empty().finish_vectors().unwrap_err().to_string()
     );
 }
+
+/// [`reader::read_in_halves_cut`] over `bytes` cut at `split` (a line start), read in slices of
+/// `slice` bytes: the reader and whether the parts were joined.
+fn read_cut_at(bytes: &[u8], split: usize, slice: usize) -> (Result<Table, String>, bool) {
+    let cut = reader::Cut {
+        head_bytes: 40,
+        min_bytes: 0,
+    };
+    let read = |r: &mut TableReader, from: u64, to: u64| -> Result<(), ()> {
+        for part in bytes[from as usize..to as usize].chunks(slice) {
+            r.push(part);
+        }
+        Ok(())
+    };
+    let (reader, joined) = reader::read_in_halves_cut(
+        TableOptions::default(),
+        bytes.len() as u64,
+        cut,
+        read,
+        |_| Ok(Some(split as u64)),
+    )
+    .unwrap();
+    (reader.finish().map_err(|e| e.to_string()), joined)
+}
+
+#[test]
+fn a_file_read_in_two_halves_on_two_threads_gives_the_table_one_reader_gives() {
+    // Plain rows and rejected ones in both parts, a time column, CRLF, and no line end at the
+    // end; then the cases the join refuses (the second part read again): a time that goes
+    // back at the seam, a quoted record across it, a NUL byte after it.
+    let mut timed = String::from("time,bx,by,bz,temp\r\n");
+    for i in 0..60 {
+        let row = match i {
+            14 => format!("{},1,2,3,20", 1000 + i - 5),
+            30 => "12,x,3,4,20".to_string(),
+            51 => "bad line".to_string(),
+            _ => format!("{},{},{},{}.5,{}", 1000 + i, i, 2 * i, -i, 20 + i % 3),
+        };
+        timed.push_str(&row);
+        timed.push_str("\r\n");
+    }
+    timed.push_str("2000,1,1,1,21");
+    let rows = |from: usize, to: usize, t: bool| -> String {
+        (from..to)
+            .map(|i| match t {
+                true => format!("{i},{i},1,2\n"),
+                false => format!("{i},1,2\n"),
+            })
+            .collect()
+    };
+    let quoted = format!(
+        "bx,by,bz\n{}\"10\",\"11\n\",12\n{}",
+        rows(0, 14, false),
+        rows(20, 30, false)
+    );
+    let nul = format!(
+        "bx,by,bz\n{}16\u{0},17,18\n{}",
+        rows(0, 14, false),
+        rows(20, 30, false)
+    );
+    let back_at_seam = format!("t,bx,by,bz\n{}{}", rows(0, 20, true), rows(15, 30, true));
+    let mut joins = [0usize; 4];
+    for (case, text) in [&timed, &quoted, &nul, &back_at_seam].iter().enumerate() {
+        let bytes = text.as_bytes();
+        let whole = parse_table_bytes(bytes, &TableOptions::default()).map_err(|e| e.to_string());
+        let starts = (1..bytes.len()).filter(|&i| bytes[i - 1] == b'\n');
+        for split in starts {
+            for slice in [1, 7, bytes.len()] {
+                let (halves, joined) = read_cut_at(bytes, split, slice);
+                joins[case] += usize::from(joined);
+                let at = format!("case {case}, split at byte {split}, slices of {slice}");
+                match (&whole, &halves) {
+                    (Ok(a), Ok(b)) => {
+                        assert_eq!(
+                            (&a.x_nt, &a.y_nt, &a.z_nt),
+                            (&b.x_nt, &b.y_nt, &b.z_nt),
+                            "{at}"
+                        );
+                        assert_eq!(a.lines, b.lines, "{at}");
+                        assert_eq!(a.time_s, b.time_s, "{at}");
+                        assert_eq!(a.temperature_c, b.temperature_c, "{at}");
+                        assert_eq!(a.rejected_lines, b.rejected_lines, "{at}");
+                    }
+                    (Err(a), Err(b)) => assert_eq!(a, b, "{at}"),
+                    (a, b) => panic!("{at}: {a:?} vs {b:?}"),
+                }
+            }
+        }
+    }
+    let timed = parse_table(&timed, &TableOptions::default()).unwrap();
+    assert_eq!(timed.rejected_lines.len(), 3);
+    // The timed file is joined at the seams after its head and its time going back; the
+    // quoted record and the time going back refuse the seams before them (and at them); a
+    // file with an error is never joined.
+    assert!(joins[0] > 100, "{joins:?}");
+    assert!(joins[1] > 0 && joins[3] > 0, "{joins:?}");
+    assert_eq!(joins[2], 0);
+}
