@@ -407,17 +407,19 @@ pub(crate) fn check_fitted(
     limit_nt: f64,
 ) -> Result<usize, FitError> {
     match (left_out, checked) {
-        (Some(m), _) => check_kept(samples, m, model, params),
+        (Some(m), checked) => check_kept(samples, m, checked, model, params),
         (None, Some(c)) => check_count_and_zeros(samples, c, model, params).map(|()| samples.len()),
         (None, None) => check_samples(samples, model, params, limit_nt).map(|()| samples.len()),
     }
 }
 
 /// [`check_samples`] of the samples `left_out` does not mark, whose values were checked
-/// already ([`check_values`]): enough of them, and none all zeros. Their number.
+/// already ([`check_values`]): enough of them, and none all zeros (looked for only when
+/// `checked` does not say there is none). Their number.
 pub(crate) fn check_kept(
     samples: &[Vector3<f64>],
     left_out: &[bool],
+    checked: Option<CheckedValues>,
     model: &'static str,
     params: usize,
 ) -> Result<usize, FitError> {
@@ -426,15 +428,20 @@ pub(crate) fn check_kept(
             "the left-out mask and the samples differ in length".into(),
         ));
     }
-    let (mut kept, mut zero) = (0, None);
-    for (i, (s, &out)) in samples.iter().zip(left_out).enumerate() {
-        if !out {
-            kept += 1;
-            if zero.is_none() && *s == Vector3::zeros() {
-                zero = Some(i);
+    let (kept, zero) = if checked.is_some_and(|c| !c.any_zero) {
+        (left_out.iter().filter(|&&out| !out).count(), None)
+    } else {
+        let (mut kept, mut zero) = (0, None);
+        for (i, (s, &out)) in samples.iter().zip(left_out).enumerate() {
+            if !out {
+                kept += 1;
+                if zero.is_none() && *s == Vector3::zeros() {
+                    zero = Some(i);
+                }
             }
         }
-    }
+        (kept, zero)
+    };
     // in check_samples' order: the count, then a zero sample
     let need = params + 1;
     if kept < need {
