@@ -310,6 +310,20 @@ fn main() {
             });
         }
         let Some(tilt_fit) = tilt_fit else { continue };
+        // least squares alone (robust fitting off), as the full model's ortho_full_plain
+        let tilt_plain = TiltOptions {
+            robust: fluxcal::RobustOptions {
+                enabled: false,
+                ..fluxcal::RobustOptions::default()
+            },
+            ..tilt.clone()
+        };
+        if let Ok(fit) = fit_tilt(&d.turn, &tilt_plain) {
+            report_tilt("tilt_plain", nt, &fit);
+            bench("tilt_plain", nt, &mut || {
+                black_box(fit_tilt(black_box(&d.turn), &tilt_plain).ok());
+            });
+        }
 
         let doc = CalibrationDocument::new(
             Some(OrthogonalitySection::from_fit(&full_fit, None, Vec::new())),

@@ -459,7 +459,7 @@ impl TurnLevels {
     ) -> Self {
         let [h, v] = crate::stats::SpreadSums::of_items_where(
             raw,
-            |i| left_out.is_none_or(|m| !m[i]),
+            |i| crate::robust::is_kept(left_out, i),
             |s| {
                 let b = c * (s - o);
                 // |B| of nT-sized readings neither overflows nor underflows: no hypot

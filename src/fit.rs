@@ -117,7 +117,7 @@ impl<M: SpreadModel> Problem<'_, M> {
                     *c0 = q
                         .iter()
                         .enumerate()
-                        .filter(|&(i, _)| self.left_out.is_none_or(|m| !m[i]))
+                        .filter(|&(i, _)| crate::robust::is_kept(self.left_out, i))
                         .map(|(i, q)| q - s.at(i, &[]))
                         .sum::<f64>()
                         / n;
@@ -135,7 +135,7 @@ impl<M: SpreadModel> Problem<'_, M> {
             Level::Series(s) => {
                 let n = self.kept().max(1) as f64;
                 (0..self.samples.len())
-                    .filter(|&i| self.left_out.is_none_or(|m| !m[i]))
+                    .filter(|&i| crate::robust::is_kept(self.left_out, i))
                     .map(|i| s.at(i, terms))
                     .sum::<f64>()
                     / n

@@ -151,7 +151,7 @@ fn level_constant<const N: usize>(level: Level<'_>, x: &[f64]) -> f64 {
 
 /// How many lanes a pass sums in.
 #[derive(Clone, Copy)]
-enum Lanes {
+pub(crate) enum Lanes {
     Two,
     /// Four, compiled for AVX2: only made by [`Lanes::of_cpu`] on a CPU that has it.
     #[cfg(target_arch = "x86_64")]
@@ -160,7 +160,7 @@ enum Lanes {
 
 impl Lanes {
     /// The CPU's: four with AVX2, else two.
-    fn of_cpu() -> Self {
+    pub(crate) fn of_cpu() -> Self {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") && !two_lanes_forced() {
             return Lanes::FourAvx2;

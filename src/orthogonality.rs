@@ -838,12 +838,12 @@ fn fit_all(
                 .known
                 .iter()
                 .enumerate()
-                .filter(|&(i, _)| left_out.is_none_or(|m| !m[i]))
+                .filter(|&(i, _)| crate::robust::is_kept(left_out, i))
                 .fold((0.0, 0usize), |(sum, count), (_, k)| (sum + k, count + 1));
             sum / count.max(1) as f64
         })
     });
-    let keep = |i: usize| left_out.is_none_or(|m| !m[i]);
+    let keep = |i: usize| crate::robust::is_kept(left_out, i);
     let start_point = start_model(samples, left_out, options.model, reference, options.method);
     let solver = Solver {
         method: options.method,
@@ -1008,7 +1008,7 @@ fn fit_all(
 /// mean |B|, with the variation of each axis.
 fn flat_axes(samples: &[Vector3<f64>], left_out: Option<&[bool]>, min_variation: f64) -> FlatAxes {
     // One pass (the passes over 10⁶ samples are bound by memory): each axis and |B1|.
-    let keep = |i: usize| left_out.is_none_or(|m| !m[i]);
+    let keep = |i: usize| crate::robust::is_kept(left_out, i);
     let sums = SpreadSums::of_items_where(samples, keep, |s| [s.x, s.y, s.z, s.norm()]);
     let [x, y, z, norm] = sums.map(SpreadSums::mean_and_spread);
     let field = norm.0;

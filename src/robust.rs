@@ -287,6 +287,13 @@ pub(crate) fn median_and_spread(values: &[f64], min_spread: f64) -> (f64, f64) {
     median_and_spread_where(values, None, min_spread)
 }
 
+/// Whether sample `i` is fitted: `left_out` (a robust round's mask) does not mark it, or
+/// there is no mask.
+#[inline]
+pub(crate) fn is_kept(left_out: Option<&[bool]>, i: usize) -> bool {
+    left_out.is_none_or(|m| !m[i])
+}
+
 /// The items `left_out` does not mark (every item for `None`), in order.
 pub(crate) fn kept_iter<'a, T>(
     items: &'a [T],
@@ -295,7 +302,7 @@ pub(crate) fn kept_iter<'a, T>(
     items
         .iter()
         .enumerate()
-        .filter(move |&(i, _)| left_out.is_none_or(|o| !o[i]))
+        .filter(move |&(i, _)| is_kept(left_out, i))
         .map(|(_, x)| x)
 }
 

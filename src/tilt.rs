@@ -147,6 +147,90 @@ mod tests {
         );
     }
 
+    /// The survey's sums in lanes (two, and four with AVX2) are those of one sample at a
+    /// time (the sums to rounding, the extremes and azimuth bins exactly), with a mask that
+    /// leaves out samples inside groups of lanes, a length that is no multiple of four, and
+    /// a sample on the vertical (no azimuth).
+    #[test]
+    fn the_turn_sums_in_lanes_are_those_of_one_sample_at_a_time() {
+        let mut samples: Vec<Vector3<f64>> = (0..1003)
+            .map(|i| {
+                let a = (0.33 * f64::from(i)).to_radians();
+                let h = 20_000.0 + 500.0 * (f64::from(i) / 9.0).sin();
+                Vector3::new(h * a.cos(), h * a.sin(), 40_000.0 + 50.0 * a.sin())
+            })
+            .collect();
+        samples[500] = Vector3::new(0.0, 0.0, 45_000.0);
+        let mut mask = vec![false; samples.len()];
+        for i in [0, 5, 6, 7, 13, 998, 1002] {
+            mask[i] = true;
+        }
+        let c = OrthogonalityModel::angles(0.6, -0.8, -0.1)
+            .correction_matrix()
+            .unwrap();
+        let o = Vector3::new(-30.0, 20.0, 10.0);
+        for left_out in [None, Some(&mask[..])] {
+            // one sample at a time
+            let mut sums = MomentSums::default();
+            let mut bins = AzimuthBins::new();
+            let (mut h_sum, mut total, mut trig) = (0.0, 0.0, [0.0; 5]);
+            let (mut h, mut z) = (Vec::new(), Vec::new());
+            for (i, raw) in samples.iter().enumerate() {
+                if !crate::robust::is_kept(left_out, i) {
+                    continue;
+                }
+                sums.add(raw);
+                let v = c * (raw - o);
+                let hv = v.xy().norm();
+                (h_sum, total) = (h_sum + hv, total + v.norm());
+                h.push(hv);
+                z.push(v.z);
+                if hv > 0.0 {
+                    let (cos, sin) = (v.x / hv, v.y / hv);
+                    for (t, x) in trig
+                        .iter_mut()
+                        .zip([cos, sin, cos * cos, cos * sin, sin * sin])
+                    {
+                        *t += x;
+                    }
+                }
+                bins.add_at(AzimuthBins::diamond(v.x, v.y), v.x, v.y);
+            }
+            let one = sums.finish();
+            let extremes = |v: &[f64]| {
+                let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                (lo, v.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+            };
+            let mut lanes = vec![("two", turn_sums_lanes::<2>(&samples, left_out, &c, &o))];
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2 (checked above).
+                lanes.push(("four", unsafe {
+                    turn_sums_avx2(&samples, left_out, &c, &o)
+                }));
+            }
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(1.0);
+            for (name, t) in lanes {
+                let what = format!("{name} lanes, mask {}", left_out.is_some());
+                assert_eq!(t.moments.n, one.n, "{what}");
+                assert!((t.moments.mean - one.mean).norm() <= 1e-9, "{what}");
+                assert!(
+                    (t.moments.scatter - one.scatter).norm() <= 1e-9 * one.scatter.norm(),
+                    "{what}"
+                );
+                assert!(close(t.h_sum, h_sum) && close(t.total_sum, total), "{what}");
+                assert!(
+                    t.trig.iter().zip(&trig).all(|(a, b)| close(*a, *b)),
+                    "{what}"
+                );
+                assert_eq!((t.h_lo, t.h_hi), extremes(&h), "{what}");
+                assert_eq!((t.z_lo, t.z_hi), extremes(&z), "{what}");
+                assert_eq!(t.bins.lo, bins.lo, "{what}");
+                assert_eq!(t.bins.hi, bins.hi, "{what}");
+            }
+        }
+    }
+
     /// A robust round's refit reads the turn through its mask: the same fit as the samples
     /// kept, copied and fitted without robust trimming (to rounding: the halves split
     /// elsewhere), in one pass and in two halves; its sample count is the kept ones'.
@@ -424,16 +508,22 @@ impl AzimuthBins {
         }
     }
 
+    /// The diamond angle of (x, y), 0..4, monotonic in the azimuth; NaN at the origin.
     #[inline]
-    fn add(&mut self, x: f64, y: f64) {
+    fn diamond(x: f64, y: f64) -> f64 {
         let p = y / (x.abs() + y.abs());
-        let d = if x < 0.0 {
+        if x < 0.0 {
             2.0 - p
         } else if y < 0.0 {
             4.0 + p
         } else {
             p
-        };
+        }
+    }
+
+    /// A sample at (x, y), whose diamond angle is `d` (passed over when not finite).
+    #[inline]
+    fn add_at(&mut self, d: f64, x: f64, y: f64) {
         if !d.is_finite() {
             return;
         }
@@ -508,54 +598,19 @@ struct TurnSums {
 }
 
 impl TurnSums {
-    /// The sums of the samples that `left_out` (as long as `samples`) does not mark.
+    /// The sums of the samples that `left_out` (as long as `samples`) does not mark, in lanes
+    /// of four samples with AVX2 (chosen at run time), else two (wasm's simd128).
     fn of(
         samples: &[Vector3<f64>],
         left_out: Option<&[bool]>,
         c: &Matrix3<f64>,
         offset: &Vector3<f64>,
     ) -> Self {
-        let mut sums = MomentSums::default();
-        let mut bins = AzimuthBins::new();
-        let (mut h_sum, mut h_lo, mut h_hi) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
-        let (mut z_lo, mut z_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut total_sum = 0.0;
-        let (mut sc, mut ss, mut scc, mut scs, mut sss) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for (i, raw) in samples.iter().enumerate() {
-            if left_out.is_some_and(|o| o[i]) {
-                continue;
-            }
-            sums.add(raw);
-            let v = c * (raw - offset);
-            let h2 = v.x * v.x + v.y * v.y;
-            let h = h2.sqrt();
-            h_sum += h;
-            h_lo = h_lo.min(h);
-            h_hi = h_hi.max(h);
-            total_sum += (h2 + v.z * v.z).sqrt();
-            z_lo = z_lo.min(v.z);
-            z_hi = z_hi.max(v.z);
-            if h > 0.0 {
-                let inv_h = 1.0 / h;
-                let (cos, sin) = (v.x * inv_h, v.y * inv_h);
-                sc += cos;
-                ss += sin;
-                scc += cos * cos;
-                scs += cos * sin;
-                sss += sin * sin;
-            }
-            bins.add(v.x, v.y);
-        }
-        Self {
-            moments: sums.finish(),
-            bins,
-            h_sum,
-            h_lo,
-            h_hi,
-            z_lo,
-            z_hi,
-            total_sum,
-            trig: [sc, ss, scc, scs, sss],
+        match crate::lm::Lanes::of_cpu() {
+            // SAFETY: `Lanes::FourAvx2` is only made on a CPU with AVX2 (`Lanes::of_cpu`).
+            #[cfg(target_arch = "x86_64")]
+            crate::lm::Lanes::FourAvx2 => unsafe { turn_sums_avx2(samples, left_out, c, offset) },
+            crate::lm::Lanes::Two => turn_sums_lanes::<2>(samples, left_out, c, offset),
         }
     }
 
@@ -574,6 +629,130 @@ impl TurnSums {
             *a += b;
         }
         self
+    }
+}
+
+/// [`turn_sums_lanes`] in four lanes, compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn turn_sums_avx2(
+    samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
+    c: &Matrix3<f64>,
+    offset: &Vector3<f64>,
+) -> TurnSums {
+    turn_sums_lanes::<4>(samples, left_out, c, offset)
+}
+
+/// [`TurnSums::of`] summing `L` samples at a time, each sum in `L` lanes (`[f64; L]`: sample
+/// `i` goes to lane `i mod L`) that the compiler can keep in one SIMD register, without a
+/// branch per sample; the lanes are added at the end, so only the order of the sums differs
+/// from one sample at a time. The azimuth bins are filled in order, one sample at a time. A
+/// group of `L` with a sample left out (or the last, short one) is summed one sample at a time
+/// into the lanes.
+#[inline(always)]
+fn turn_sums_lanes<const L: usize>(
+    samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
+    c: &Matrix3<f64>,
+    offset: &Vector3<f64>,
+) -> TurnSums {
+    let mut bins = AzimuthBins::new();
+    // The moments' shift: the first sample summed (as `MomentSums::add` takes it).
+    let Some(shift) = (0..samples.len())
+        .find(|&i| crate::robust::is_kept(left_out, i))
+        .map(|i| samples[i])
+    else {
+        return TurnSums {
+            moments: MomentSums::default().finish(),
+            bins,
+            h_sum: 0.0,
+            h_lo: f64::INFINITY,
+            h_hi: f64::NEG_INFINITY,
+            z_lo: f64::INFINITY,
+            z_hi: f64::NEG_INFINITY,
+            total_sum: 0.0,
+            trig: [0.0; 5],
+        };
+    };
+    let m: [[f64; 3]; 3] = [0, 1, 2].map(|r| [c[(r, 0)], c[(r, 1)], c[(r, 2)]]);
+    let o = [offset.x, offset.y, offset.z];
+    let mut count = 0usize;
+    let mut s = [[0.0; L]; 3];
+    let mut products = [[0.0; L]; 6];
+    let (mut h_sum, mut total_sum) = ([0.0; L], [0.0; L]);
+    let mut trig = [[0.0; L]; 5];
+    let (mut h_lo, mut h_hi) = ([f64::INFINITY; L], [f64::NEG_INFINITY; L]);
+    let (mut z_lo, mut z_hi) = ([f64::INFINITY; L], [f64::NEG_INFINITY; L]);
+    // One sample into lane j; its corrected horizontal components and diamond angle, for the
+    // bins.
+    let mut add = |j: usize, b: &Vector3<f64>| -> (f64, f64, f64) {
+        let d = [b.x - shift.x, b.y - shift.y, b.z - shift.z];
+        for (a, s) in s.iter_mut().enumerate() {
+            s[j] += d[a];
+        }
+        let pairs = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+        for (p, &(a, k)) in products.iter_mut().zip(&pairs) {
+            p[j] += d[a] * d[k];
+        }
+        let r = [b.x - o[0], b.y - o[1], b.z - o[2]];
+        let v = m.map(|row| row[0] * r[0] + row[1] * r[1] + row[2] * r[2]);
+        let h2 = v[0] * v[0] + v[1] * v[1];
+        let h = h2.sqrt();
+        h_sum[j] += h;
+        h_lo[j] = if h < h_lo[j] { h } else { h_lo[j] };
+        h_hi[j] = if h > h_hi[j] { h } else { h_hi[j] };
+        total_sum[j] += (h2 + v[2] * v[2]).sqrt();
+        z_lo[j] = if v[2] < z_lo[j] { v[2] } else { z_lo[j] };
+        z_hi[j] = if v[2] > z_hi[j] { v[2] } else { z_hi[j] };
+        // (a sample on the vertical has no azimuth: it adds nothing to the trig sums)
+        let inv_h = if h > 0.0 { 1.0 / h } else { 0.0 };
+        let (cos, sin) = (v[0] * inv_h, v[1] * inv_h);
+        for (t, value) in trig
+            .iter_mut()
+            .zip([cos, sin, cos * cos, cos * sin, sin * sin])
+        {
+            t[j] += value;
+        }
+        (v[0], v[1], AzimuthBins::diamond(v[0], v[1]))
+    };
+    let mut at = [(0.0, 0.0, 0.0); L];
+    for (k, group) in samples.chunks(L).enumerate() {
+        let whole = group.len() == L
+            && left_out.is_none_or(|o| o[k * L..k * L + L].iter().all(|&out| !out));
+        if whole {
+            for (j, b) in group.iter().enumerate() {
+                at[j] = add(j, b);
+            }
+            count += L;
+            for &(x, y, d) in &at {
+                bins.add_at(d, x, y);
+            }
+        } else {
+            for (j, b) in group.iter().enumerate() {
+                if crate::robust::is_kept(left_out, k * L + j) {
+                    let (x, y, d) = add(j, b);
+                    count += 1;
+                    bins.add_at(d, x, y);
+                }
+            }
+        }
+    }
+    let sum = |v: [f64; L]| v.iter().sum::<f64>();
+    let low = |v: [f64; L]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    let high = |v: [f64; L]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let [sx, sy, sz] = s.map(sum);
+    TurnSums {
+        moments: MomentSums::from_sums(count, shift, Vector3::new(sx, sy, sz), products.map(sum))
+            .finish(),
+        bins,
+        h_sum: sum(h_sum),
+        h_lo: low(h_lo),
+        h_hi: high(h_hi),
+        z_lo: low(z_lo),
+        z_hi: high(z_hi),
+        total_sum: sum(total_sum),
+        trig: trig.map(sum),
     }
 }
 

@@ -79,6 +79,28 @@ impl MomentSums {
         self.zz += d.z * d.z;
     }
 
+    /// The sums of `n` samples about `shift` made elsewhere (a pass in lanes): `s` = Σ d and
+    /// `products` = Σ dx², dx·dy, dx·dz, dy², dy·dz, dz², where d = sample − shift.
+    pub(crate) fn from_sums(
+        n: usize,
+        shift: Vector3<f64>,
+        s: Vector3<f64>,
+        products: [f64; 6],
+    ) -> Self {
+        let [xx, xy, xz, yy, yz, zz] = products;
+        Self {
+            n,
+            shift,
+            s,
+            xx,
+            xy,
+            xz,
+            yy,
+            yz,
+            zz,
+        }
+    }
+
     /// The mean and scatter of the samples added.
     pub(crate) fn finish(&self) -> TurnMoments {
         if self.n == 0 {
