@@ -972,6 +972,7 @@ fn fit_all(
         warnings.extend(full_model_comparison(
             samples,
             left_out,
+            series,
             after.std_nt,
             options,
         ));
@@ -1290,6 +1291,7 @@ fn fit_warnings(
 fn full_model_comparison(
     samples: &[Vector3<f64>],
     left_out: Option<&[bool]>,
+    series: Option<&LevelSeries>,
     angles_std_nt: f64,
     options: &OrthogonalityOptions,
 ) -> Option<String> {
@@ -1300,9 +1302,10 @@ fn full_model_comparison(
         ..options.clone()
     };
     // The full model fitted to the same samples as the angles model (the kept ones of a robust
-    // round, through its mask), without rounds of its own: the two fits' after spreads are then
-    // of the same samples, on every path.
-    let full = fit_all(samples, left_out, None, None, None, &full_options).ok()?;
+    // round, through its mask), about the same level (a reference series' or a drift's), without
+    // rounds of its own: the two fits' after spreads are then alike on every path. (No
+    // temperature terms: the angles model has none.)
+    let full = fit_all(samples, left_out, None, series, None, &full_options).ok()?;
     (full.report.after.std_nt < options.full_model_better_ratio * angles_std_nt).then(|| {
         format!(
             "the full model (gains and offsets) brings |B| std to {:.1} nT against {:.1} nT here: the angles model is absorbing offsets or gains it does not model",

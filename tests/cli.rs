@@ -420,3 +420,73 @@ fn robust_off_fits_every_sample_in_fit_tilt_and_in_both_steps_of_calibrate() {
         assert_eq!(outliers(&doc, "tilt"), want, "--robust {robust}");
     }
 }
+
+/// A file of 4 MiB or more is read in two halves on two threads: the same fit and the same
+/// skipped lines, numbered in the file, as when the same bytes come through a pipe (read in
+/// order), with a line that is not a number in the first half and a time that goes back and a
+/// line that is no row in the second (whose reasons name their lines).
+#[test]
+fn a_large_file_read_in_two_halves_gives_what_reading_it_in_order_gives() {
+    use std::io::Write;
+    let dir = TempDir::new("halves");
+    let sim = dir.path("sim.csv");
+    let o = fluxcal(&[
+        "simulate",
+        "--run",
+        "attitudes",
+        "--samples",
+        "160000",
+        "--alpha-deg",
+        "0.6",
+        "--gains",
+        "1.003,0.996,1",
+        "--offsets-nt",
+        "-330,-270,200",
+        "-o",
+        &sim,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&sim).unwrap();
+    let mut lines = text.lines();
+    let mut out = format!("{}\nt,bx,by,bz\n", lines.next().unwrap());
+    assert_eq!(lines.next(), Some("bx,by,bz"));
+    for (j, row) in lines.enumerate() {
+        // sample j is on line j + 3
+        let t = j as f64 * 0.01;
+        let line = match j {
+            30_000 => format!("{t},abc,1,2"),
+            120_000 => format!("{},{row}", t - 5.0),
+            130_000 => "not a row".to_string(),
+            _ => format!("{t},{row}"),
+        };
+        out.push_str(&line);
+        out.push('\n');
+    }
+    assert!(out.len() >= 4 << 20, "{} bytes", out.len());
+    let file = dir.file("timed.csv", &out);
+    let in_halves = fluxcal(&["fit-ortho", &file, "--model", "full"]);
+    assert!(in_halves.status.success(), "{}", stderr(&in_halves));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fluxcal"))
+        .args(["fit-ortho", "/dev/stdin", "--model", "full"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut pipe = child.stdin.take().unwrap();
+    let bytes = out.clone().into_bytes();
+    let writer = std::thread::spawn(move || pipe.write_all(&bytes));
+    let in_order = child.wait_with_output().unwrap();
+    writer.join().unwrap().unwrap();
+    assert!(in_order.status.success(), "{}", stderr(&in_order));
+    assert_eq!(stdout(&in_halves), stdout(&in_order));
+    let skipped = stderr(&in_halves).replace(&file, "FILE");
+    assert_eq!(skipped, stderr(&in_order).replace("/dev/stdin", "FILE"));
+    for want in [
+        "FILE line 30003: skipped: column 2",
+        "FILE line 120003: skipped: time 1195.0 s is not after the previous sample's (1199.99 s, line 120002)",
+        "FILE line 130003: skipped:",
+    ] {
+        assert!(skipped.contains(want), "{want}\n{skipped}");
+    }
+}

@@ -742,11 +742,39 @@ fn read_reference(path: Option<&Path>) -> Result<Option<ReferenceSeries>, Failur
     Ok(Some(series))
 }
 
+/// Whether this system reads a file at an offset without moving a shared position.
+const POSITIONAL_READS: bool = cfg!(any(unix, windows));
+
+/// Read up to `buf.len()` bytes of `file` from `offset` (fewer only at its end), without the
+/// file position that another thread may be using.
+fn read_at(file: &std::fs::File, buf: &mut [u8], offset: u64) -> std::io::Result<usize> {
+    let mut done = 0;
+    while done < buf.len() {
+        #[cfg(unix)]
+        let got = std::os::unix::fs::FileExt::read_at(file, &mut buf[done..], offset + done as u64);
+        #[cfg(windows)]
+        let got =
+            std::os::windows::fs::FileExt::seek_read(file, &mut buf[done..], offset + done as u64);
+        #[cfg(not(any(unix, windows)))]
+        let got: std::io::Result<usize> = {
+            let _ = (file, offset);
+            Err(std::io::ErrorKind::Unsupported.into())
+        };
+        match got {
+            Ok(0) => break,
+            Ok(n) => done += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(done)
+}
+
 /// Read a table file through the core's streaming reader, in slices: its two halves on two
-/// threads (`fluxcal::table::read_in_halves`), each from its own handle on the file.
+/// threads (`fluxcal::table::read_in_halves`), each at its own offset of one handle.
 /// The table and its samples (nT) as vectors (the table's three columns are left empty).
 fn read_table(path: &Path, input: &InputArgs) -> Result<(Table, Vec<Vector3<f64>>), Failure> {
-    use std::io::{Read, Seek, SeekFrom};
+    use std::io::Read;
     /// Bytes read at a time.
     const SLICE_BYTES: usize = 1 << 20;
     let columns = match &input.columns {
@@ -768,49 +796,52 @@ fn read_table(path: &Path, input: &InputArgs) -> Result<(Table, Vec<Vector3<f64>
         ..TableOptions::default()
     };
     let cannot = |e: std::io::Error| in_file(path, format!("cannot read the file: {e}"));
-    let open_at = |at: u64| -> Result<std::fs::File, Failure> {
-        let mut file = std::fs::File::open(path).map_err(cannot)?;
-        if at > 0 {
-            file.seek(SeekFrom::Start(at)).map_err(cannot)?;
-        }
-        Ok(file)
-    };
-    // A file's bytes, pushed slice by slice to its end.
-    let push_all = |reader: &mut TableReader, mut file: Box<dyn Read>| -> Result<(), Failure> {
+    // One handle, so that one file is read even if the path is replaced meanwhile; the two
+    // threads read it at their own offsets.
+    let file = std::fs::File::open(path).map_err(cannot)?;
+    let meta = file.metadata().map_err(cannot)?;
+    if !meta.is_file() || meta.len() == 0 || !POSITIONAL_READS {
+        // a pipe or a device (`/dev/stdin`), or a file that reports no size (procfs): in order
+        // to its end
+        let mut reader = TableReader::new(options);
         let mut buf = vec![0u8; SLICE_BYTES];
+        let mut file = &file;
         loop {
-            let n = file.read(&mut buf).map_err(cannot)?;
-            if n == 0 {
-                return Ok(());
-            }
+            let n = match file.read(&mut buf) {
+                Ok(0) => break,
+                Ok(n) => n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(cannot(e)),
+            };
             reader.push(&buf[..n]);
         }
-    };
-    let meta = std::fs::metadata(path).map_err(cannot)?;
-    if !meta.is_file() {
-        // a pipe or a device (`/dev/stdin`): read in order to its end
-        let mut reader = TableReader::new(options);
-        push_all(&mut reader, Box::new(open_at(0)?))?;
         return reader.finish_vectors().map_err(|e| in_file(path, e));
     }
-    let size = meta.len();
-    // Bytes `from..to` (a file cut shorter meanwhile ends the part).
+    // Bytes `from..to` pushed slice by slice (a file cut shorter meanwhile ends the part).
     let read = |reader: &mut TableReader, from: u64, to: u64| -> Result<(), Failure> {
-        push_all(reader, Box::new(open_at(from)?.take(to - from)))
+        let mut buf = vec![0u8; SLICE_BYTES];
+        let mut at = from;
+        while at < to {
+            let want = usize::try_from(to - at).map_or(SLICE_BYTES, |w| w.min(SLICE_BYTES));
+            let n = read_at(&file, &mut buf[..want], at).map_err(cannot)?;
+            if n == 0 {
+                break;
+            }
+            reader.push(&buf[..n]);
+            at += n as u64;
+        }
+        Ok(())
     };
     let line_start_from = |at: u64| -> Result<Option<u64>, Failure> {
-        let mut window = Vec::new();
-        open_at(at)?
-            .take(1 << 16)
-            .read_to_end(&mut window)
-            .map_err(cannot)?;
-        Ok(window
+        let mut window = vec![0u8; 1 << 16];
+        let n = read_at(&file, &mut window, at).map_err(cannot)?;
+        Ok(window[..n]
             .iter()
             .position(|&b| b == b'\n')
             .map(|i| at + i as u64 + 1))
     };
     // A file that grows while it is read (a logger still writing) is read to its size now.
-    let reader = fluxcal::table::read_in_halves(options, size, read, line_start_from)?;
+    let reader = fluxcal::table::read_in_halves(options, meta.len(), read, line_start_from)?;
     reader.finish_vectors().map_err(|e| in_file(path, e))
 }
 

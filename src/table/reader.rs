@@ -95,9 +95,30 @@ struct Columns {
     /// The last sample's time and line, which the next sample's time must be after.
     last_time: Option<(Time, usize)>,
     rejected: Vec<RejectedLine>,
-    /// Lines rejected because their time was not after the previous sample's (their reasons
-    /// name that sample's line).
-    time_order_rejections: usize,
+    /// Lines rejected because their time was not after the previous sample's: their reasons
+    /// name that sample's line, which a join renumbers.
+    time_order: Vec<TimeOrder>,
+}
+
+/// A line rejected because its time was not after the previous sample's.
+#[derive(Debug, Clone, Copy)]
+struct TimeOrder {
+    /// Its place in the rejected lines.
+    index: usize,
+    time: Time,
+    previous: Time,
+    previous_line: usize,
+}
+
+impl TimeOrder {
+    fn reason(&self) -> String {
+        format!(
+            "time {} is not after the previous sample's ({}, line {}); the clock went back or a line is out of order",
+            self.time.describe(),
+            self.previous.describe(),
+            self.previous_line
+        )
+    }
 }
 
 /// The records' parser: `csv_core` for quoted fields (a quoted field may span lines), a plain
@@ -136,8 +157,15 @@ impl Records {
     fn new(delimiter: Delimiter) -> Self {
         let mut b = csv_core::ReaderBuilder::new();
         b.delimiter(delimiter_byte(delimiter).unwrap_or(b','));
+        let mut csv = b.build();
+        // csv_core strips a UTF-8 byte-order mark from the start of the first input it reads;
+        // the file's own is stripped from line 1 (`end_line`), and one inside the file is kept
+        // (as in a line without quotes, it is a character of its first field). A record read
+        // and dropped here makes every quoted record alike, in one reader and in a fork.
+        let (mut out, mut ends) = ([0u8; 4], [0usize; 2]);
+        let _ = csv.read_record(b"x\n", &mut out, &mut ends);
         Records {
-            csv: b.build(),
+            csv,
             delimiter,
             output: vec![0; 256],
             ends: vec![0; 16],
@@ -472,8 +500,8 @@ impl TableReader {
     /// reader had read those bytes itself. Refused (`later` is given back, and its bytes must
     /// be pushed to this reader instead) when that cannot be told for sure from the two
     /// parts: this reader did not stop at a line end outside a quoted record; `later` met an
-    /// error, a quoted record it did not close, or a time out of order (whose reason names
-    /// another line); or its first time is not after this reader's last one.
+    /// error or a quoted record it did not close; or its first time is not after this reader's
+    /// last one (one reader would have refused it and judged the next times by ours).
     ///
     /// # Errors
     /// `later` itself, when refused.
@@ -490,7 +518,6 @@ impl TableReader {
             && later.continuation
             && later.fatal.is_none()
             && later.records.open_since.is_none()
-            && later.out.time_order_rejections == 0
             && first_time_after;
         if !seamless {
             return Err(Box::new(later));
@@ -505,8 +532,19 @@ impl TableReader {
         if let Some((t, line)) = theirs.last_time {
             out.last_time = Some((t, line + base));
         }
+        let mut rejected = theirs.rejected;
+        for order in theirs.time_order {
+            // (the previous sample is the later part's own: its first time is after ours)
+            let order = TimeOrder {
+                index: order.index + out.rejected.len(),
+                previous_line: order.previous_line + base,
+                ..order
+            };
+            rejected[order.index - out.rejected.len()].reason = order.reason();
+            out.time_order.push(order);
+        }
         out.rejected
-            .extend(theirs.rejected.into_iter().map(|r| RejectedLine {
+            .extend(rejected.into_iter().map(|r| RejectedLine {
                 line: r.line + base,
                 ..r
             }));
@@ -813,12 +851,14 @@ impl Columns {
             if let Some((prev, prev_line)) = self.last_time {
                 // Equal times are refused too (times are finite here).
                 if t.seconds <= prev.seconds {
-                    let reason = format!(
-                        "time {} is not after the previous sample's ({}, line {prev_line}); the clock went back or a line is out of order",
-                        t.describe(),
-                        prev.describe()
-                    );
-                    self.time_order_rejections += 1;
+                    let order = TimeOrder {
+                        index: self.rejected.len(),
+                        time: t,
+                        previous: prev,
+                        previous_line: prev_line,
+                    };
+                    self.time_order.push(order);
+                    let reason = order.reason();
                     return self.rejected.push(RejectedLine { line, reason });
                 }
             }

@@ -1328,8 +1328,22 @@ fn a_file_read_in_two_halves_on_two_threads_gives_the_table_one_reader_gives() {
         rows(20, 30, false)
     );
     let back_at_seam = format!("t,bx,by,bz\n{}{}", rows(0, 20, true), rows(15, 30, true));
-    let mut joins = [0usize; 4];
-    for (case, text) in [&timed, &quoted, &nul, &back_at_seam].iter().enumerate() {
+    // A quoted line inside the file that starts with a byte-order mark (files put one after
+    // another): rejected, as its mark is a character of its first field, on either side of a
+    // seam (csv_core strips one from the first input a reader of its own reads).
+    let bom_inside = format!(
+        "bx,by,bz\n\"1\",2,3\n{}\u{feff}\"4\",5,6\n{}",
+        rows(0, 30, false),
+        rows(40, 45, false)
+    );
+    let t = parse_table(&bom_inside, &TableOptions::default()).unwrap();
+    assert_eq!(t.rejected_lines.len(), 1, "{:?}", t.rejected_lines);
+    assert_eq!(t.rejected_lines[0].line, 33);
+    let mut joins = [0usize; 5];
+    for (case, text) in [&timed, &quoted, &nul, &back_at_seam, &bom_inside]
+        .iter()
+        .enumerate()
+    {
         let bytes = text.as_bytes();
         let whole = parse_table_bytes(bytes, &TableOptions::default()).map_err(|e| e.to_string());
         let starts = (1..bytes.len()).filter(|&i| bytes[i - 1] == b'\n');
@@ -1358,10 +1372,11 @@ fn a_file_read_in_two_halves_on_two_threads_gives_the_table_one_reader_gives() {
     }
     let timed = parse_table(&timed, &TableOptions::default()).unwrap();
     assert_eq!(timed.rejected_lines.len(), 3);
-    // The timed file is joined at the seams after its head and its time going back; the
-    // quoted record and the time going back refuse the seams before them (and at them); a
-    // file with an error is never joined.
+    // The timed file is joined at every seam after its head (a time that goes back inside a
+    // part has its reason renumbered); the quoted record refuses the seams before it and in
+    // it, a time that goes back right at the seam refuses that seam; a file with an error is
+    // never joined.
     assert!(joins[0] > 100, "{joins:?}");
-    assert!(joins[1] > 0 && joins[3] > 0, "{joins:?}");
+    assert!(joins[1] > 0 && joins[3] > 0 && joins[4] > 0, "{joins:?}");
     assert_eq!(joins[2], 0);
 }
