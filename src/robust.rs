@@ -258,8 +258,7 @@ pub(crate) fn median_of(values: &[f64]) -> f64 {
 }
 
 /// The median and the robust spread (1.4826 × MAD, the σ of Gaussian data) of the finite
-/// `values`, except those `left_out` marks; no copy of the values is made on long runs, where
-/// one pass finds both ([`median_and_mad_sampled`]).
+/// `values`, except those `left_out` marks; no copy of the values is made on long runs.
 fn median_and_spread_where(
     values: &[f64],
     left_out: Option<&[bool]>,
@@ -267,103 +266,19 @@ fn median_and_spread_where(
 ) -> (f64, f64) {
     /// The MAD of Gaussian data times this is its σ.
     const MAD_TO_SIGMA: f64 = 1.482_602_218_505_602;
-    let one_pass = if values.len() >= SAMPLED_SELECTION_MIN {
-        median_and_mad_sampled(values, left_out)
-    } else {
-        None
-    };
-    let (med, mad) = one_pass.unwrap_or_else(|| {
-        let med = Values {
-            values,
-            left_out,
-            map: |x: f64| x,
-        }
-        .median();
-        let mad = Values {
-            values,
-            left_out,
-            map: move |x: f64| (x - med).abs(),
-        }
-        .median();
-        (med, mad)
-    });
+    let med = Values {
+        values,
+        left_out,
+        map: |x: f64| x,
+    }
+    .median();
+    let mad = Values {
+        values,
+        left_out,
+        map: move |x: f64| (x - med).abs(),
+    }
+    .median();
     (med, (MAD_TO_SIGMA * mad).max(min_spread))
-}
-
-/// The median and the MAD (the median of |x − median|) of the finite values `left_out` does
-/// not mark, exactly as two selections give them, from one pass instead of two. The sample of
-/// [`Values::select_sampled`] bounds the median, [m_lo, m_hi], and the MAD, [d_lo, d_hi]
-/// (about the sample's median, widened by m_hi − m_lo, so that they bound the MAD about any
-/// median in [m_lo, m_hi]). The pass counts the values and keeps those in [m_lo, m_hi] (the
-/// median is selected among them); it counts the values closer than d_lo to every median in
-/// [m_lo, m_hi], passes over those further than d_hi from all of them, and keeps the rest,
-/// whose distances to the exact median then give the MAD. `None` when a bound misses (the
-/// caller makes the two selections).
-fn median_and_mad_sampled(values: &[f64], left_out: Option<&[bool]>) -> Option<(f64, f64)> {
-    let counted = |i: usize| {
-        let x = values[i];
-        (x.is_finite() && !left_out.is_some_and(|o| o[i])).then_some(x)
-    };
-    let mut sample: Vec<f64> = sample_indices(values.len()).filter_map(counted).collect();
-    if sample.is_empty() {
-        return None;
-    }
-    sample.sort_unstable_by(f64::total_cmp);
-    let (m_lo, m_hi) = rank_bounds(&sample);
-    let centre = median(&mut sample.clone());
-    let mut deviations: Vec<f64> = sample.iter().map(|x| (x - centre).abs()).collect();
-    deviations.sort_unstable_by(f64::total_cmp);
-    let (d_lo, d_hi) = rank_bounds(&deviations);
-    let (d_lo, d_hi) = ((d_lo - (m_hi - m_lo)).max(0.0), d_hi + (m_hi - m_lo));
-    // Closer than d_lo to every median in [m_lo, m_hi]: strictly inside (m_hi − d_lo, m_lo + d_lo);
-    // further than d_hi from all of them: outside [m_lo − d_hi, m_hi + d_hi].
-    let (near_lo, near_hi) = (m_lo - d_hi, m_hi + d_hi);
-    let (inner_lo, inner_hi) = (m_hi - d_lo, m_lo + d_lo);
-    let share = (2 * SELECTION_MARGIN) as f64 / sample.len() as f64;
-    // (values counted, below m_lo, closer than d_lo, in [m_lo, m_hi], near the MAD's bounds)
-    let pass = |half: &[f64], offset: usize| {
-        let (mut count, mut below, mut inner) = (0usize, 0usize, 0usize);
-        let room = ((2.0 * share * half.len() as f64) as usize + 16).min(half.len());
-        let (mut middle, mut near) = (Vec::with_capacity(room), Vec::with_capacity(2 * room));
-        let left_out = left_out.map(|o| &o[offset..offset + half.len()]);
-        for (i, &x) in half.iter().enumerate() {
-            if !x.is_finite() || left_out.is_some_and(|o| o[i]) {
-                continue;
-            }
-            count += 1;
-            below += usize::from(x < m_lo);
-            if (m_lo..=m_hi).contains(&x) {
-                middle.push(x);
-            }
-            if x > inner_lo && x < inner_hi {
-                inner += 1;
-            } else if (near_lo..=near_hi).contains(&x) {
-                near.push(x);
-            }
-        }
-        (count, below, inner, middle, near)
-    };
-    let (count, below, inner, mut middle, near) = match crate::parallel::in_halves(values, pass) {
-        Some(((c1, b1, i1, mut m1, mut n1), (c2, b2, i2, m2, n2))) => {
-            m1.extend(m2);
-            n1.extend(n2);
-            (c1 + c2, b1 + b2, i1 + i2, m1, n1)
-        }
-        None => pass(values, 0),
-    };
-    let med = middle_of(count, below, &mut middle)?;
-    let mut closer = inner;
-    let mut between = Vec::with_capacity(near.len());
-    for x in near {
-        let d = (x - med).abs();
-        if d < d_lo {
-            closer += 1;
-        } else if d <= d_hi {
-            between.push(d);
-        }
-    }
-    let mad = middle_of(count, closer, &mut between)?;
-    Some((med, mad))
 }
 
 /// The median and the robust spread (1.4826 × MAD, the σ of Gaussian data) of the finite
@@ -577,11 +492,6 @@ mod tests {
                     })
                     .collect();
                 let (m, s) = median_and_spread(&v, 0.0);
-                if n >= SAMPLED_SELECTION_MIN {
-                    // found in one pass, not by the two selections' fallback
-                    let one = median_and_mad_sampled(&v, None);
-                    assert!(one.is_some(), "one pass, n {n}, shape {shape}");
-                }
                 assert_eq!(m, sorted_median(&v), "median, n {n}, shape {shape}");
                 let dev: Vec<f64> = v.iter().map(|x| (x - m).abs()).collect();
                 let mad = sorted_median(&dev) * 1.482_602_218_505_602;
@@ -613,7 +523,6 @@ mod tests {
                         values.select_sampled().is_some(),
                         "the sampled path should find it"
                     );
-                    assert!(median_and_mad_sampled(&v, mask).is_some());
                     let got = median_and_spread_where(&v, mask, 0.0);
                     assert_eq!(
                         got,
@@ -642,7 +551,6 @@ mod tests {
             None,
             "the sample should miss the median"
         );
-        assert_eq!(median_and_mad_sampled(&v, None), None);
         assert_eq!(
             median_and_spread(&v, 0.0),
             sorted_median_and_spread(&v, None)
