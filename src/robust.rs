@@ -156,25 +156,27 @@ impl<M: Fn(f64) -> f64 + Sync> Values<'_, M> {
             // Room for twice the expected share (more is made as needed), never more than the
             // half's values (a sample of few finite values would ask for far more).
             let expected = half.len() as f64 * (2 * SELECTION_MARGIN) as f64 / m as f64;
-            let mut inside = vec![0.0; ((2.0 * expected) as usize + 16).min(half.len() + 1)];
-            let mut kept = 0;
+            let mut inside = Vec::with_capacity(((2.0 * expected) as usize + 16).min(half.len()));
             let left_out = self.left_out.map(|o| &o[offset..offset + half.len()]);
-            for (i, &x) in half.iter().enumerate() {
-                if !x.is_finite() || left_out.is_some_and(|o| o[i]) {
-                    continue;
+            // Blocks of BLOCK values without a branch per value (a CPU cannot predict the
+            // comparisons of values about the median): each value is written to the block's
+            // buffer and kept by counting, and the kept ones are appended at once (no check of
+            // the room per value).
+            const BLOCK: usize = 64;
+            let mut buffer = [0.0; BLOCK];
+            for (b, values) in half.chunks(BLOCK).enumerate() {
+                let out = left_out.map(|o| &o[b * BLOCK..b * BLOCK + values.len()]);
+                let mut kept = 0;
+                for (j, &x) in values.iter().enumerate() {
+                    let counted = x.is_finite() & !out.is_some_and(|o| o[j]);
+                    let y = map(x);
+                    count += usize::from(counted);
+                    below += usize::from(counted & (y < lo));
+                    buffer[kept % BLOCK] = y;
+                    kept += usize::from(counted & (y >= lo) & (y <= hi));
                 }
-                let y = map(x);
-                count += 1;
-                below += usize::from(y < lo);
-                if kept == inside.len() {
-                    inside.resize(2 * kept, 0.0);
-                }
-                // Written at every value and kept by counting (no branch on the comparison,
-                // which a CPU cannot predict for values about the median).
-                inside[kept] = y;
-                kept += usize::from((y >= lo) & (y <= hi));
+                inside.extend_from_slice(&buffer[..kept]);
             }
-            inside.truncate(kept);
             (below, count, inside)
         };
         let (below, count, mut inside) = match crate::parallel::in_halves(self.values, pass) {
