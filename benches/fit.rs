@@ -24,7 +24,9 @@
 //! - `ortho_moments`: what the full model's start costs, and what a live refit costs without the
 //!   samples: `QuadraticMoments::of` (one pass) and `algebraic_fit` (the ellipsoid, factored);
 //! - `tilt`: the tilt fit of the level turn with the full orthogonality applied, by its default
-//!   method (the closed form: one pass of moments, one pass for the Bz peak to peak);
+//!   method (the closed form: one pass of moments, one pass for the Bz peak to peak) with the
+//!   default robust fitting;
+//! - `tilt_plain`: the same without robust fitting (least squares alone, as `ortho_full_plain`);
 //! - `tilt_lm`: the same fit by Levenberg–Marquardt (one pass per iteration), the closed form's check;
 //! - `apply`: `CalibrationDocument::apply` (full orthogonality and tilt) to the attitudes samples;
 //! - `cg_angles`, `cg_tilt`: the paper's conjugate gradient on the angles and tilt fits;
@@ -309,7 +311,6 @@ fn main() {
                 black_box(fit_tilt(black_box(&d.turn), opts).ok());
             });
         }
-        let Some(tilt_fit) = tilt_fit else { continue };
         // least squares alone (robust fitting off), as the full model's ortho_full_plain
         let tilt_plain = TiltOptions {
             robust: fluxcal::RobustOptions {
@@ -318,13 +319,17 @@ fn main() {
             },
             ..tilt.clone()
         };
-        if let Ok(fit) = fit_tilt(&d.turn, &tilt_plain) {
-            report_tilt("tilt_plain", nt, &fit);
-            bench("tilt_plain", nt, &mut || {
-                black_box(fit_tilt(black_box(&d.turn), &tilt_plain).ok());
-            });
+        match fit_tilt(&d.turn, &tilt_plain) {
+            Ok(fit) => {
+                report_tilt("tilt_plain", nt, &fit);
+                bench("tilt_plain", nt, &mut || {
+                    black_box(fit_tilt(black_box(&d.turn), &tilt_plain).ok());
+                });
+            }
+            Err(e) => eprintln!("fluxcal-bench: tilt_plain {}: {e}; not timed", d.label),
         }
 
+        let Some(tilt_fit) = tilt_fit else { continue };
         let doc = CalibrationDocument::new(
             Some(OrthogonalitySection::from_fit(&full_fit, None, Vec::new())),
             Some(TiltSection::from_fit(&tilt_fit, Vec::new())),

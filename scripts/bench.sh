@@ -118,14 +118,23 @@ whole_ortho_plain=$(wall_ms "$bin" fit-ortho "$data/attitudes-$largest.csv" --mo
   || { echo "bench.sh: fit-ortho --robust off failed" >&2; exit 1; }
 whole_tilt_plain=$(wall_ms "$bin" fit-tilt "$data/level-turn-$largest.csv" --calibration "$out/raw/ortho-doc.json" --set robust.enabled=false) \
   || { echo "bench.sh: fit-tilt --set robust.enabled=false failed" >&2; exit 1; }
-# On one core (taskset -c 0; the second half's thread then shares it): what wasm, which has one
-# thread in a page, could reach at best.
-one_ortho=null; one_tilt=null
+# The defaults (robust) on one core (taskset to the first CPU this process may use; the second
+# half's thread then shares it): what wasm, which has one thread in a page, could reach at best.
+one_ortho=null; one_tilt=null; one_cpu=null
 if command -v taskset >/dev/null; then
-  one_ortho=$(wall_ms taskset -c 0 "$bin" fit-ortho "$data/attitudes-$largest.csv" --model full --json) || one_ortho=null
-  one_tilt=$(wall_ms taskset -c 0 "$bin" fit-tilt "$data/level-turn-$largest.csv" --calibration "$out/raw/ortho-doc.json") || one_tilt=null
+  one_cpu=$(taskset -pc $$ 2>/dev/null | sed 's/.*: //; s/[,-].*//') || one_cpu=""
+  if [ -n "$one_cpu" ]; then
+    one_ortho=$(wall_ms taskset -c "$one_cpu" "$bin" fit-ortho "$data/attitudes-$largest.csv" --model full --json) || one_ortho=null
+    one_tilt=$(wall_ms taskset -c "$one_cpu" "$bin" fit-tilt "$data/level-turn-$largest.csv" --calibration "$out/raw/ortho-doc.json") || one_tilt=null
+  fi
+  [ -n "$one_cpu" ] || one_cpu=null
+  if [ "$one_ortho" = null ] || [ "$one_tilt" = null ]; then
+    echo "bench.sh: the one-core timings could not be made (taskset -c ${one_cpu}); the report leaves them out" >&2
+  fi
+else
+  echo "bench.sh: no taskset; the one-core timings are left out" >&2
 fi
-echo "{\"n\": $largest, \"ortho_full_ms\": $whole_ortho, \"tilt_ms\": $whole_tilt, \"ortho_full_plain_ms\": $whole_ortho_plain, \"tilt_plain_ms\": $whole_tilt_plain, \"ortho_full_one_core_ms\": $one_ortho, \"tilt_one_core_ms\": $one_tilt}" >"$out/raw/whole.json"
+echo "{\"n\": $largest, \"ortho_full_ms\": $whole_ortho, \"tilt_ms\": $whole_tilt, \"ortho_full_plain_ms\": $whole_ortho_plain, \"tilt_plain_ms\": $whole_tilt_plain, \"ortho_full_one_core_ms\": $one_ortho, \"tilt_one_core_ms\": $one_tilt, \"one_cpu\": $one_cpu}" >"$out/raw/whole.json"
 
 {
   echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
@@ -281,7 +290,7 @@ for case, title, key, want in (("ortho_full", "full model", "ortho_full_ms", 50)
     p_ms = whole.get(key.replace("_ms", "_plain_ms"))
     plain = "" if r is None or p_ms is None else f"; without robust fitting, least squares alone as scipy: CLI {p_ms} ms, {ratio(s_ms, p_ms):.1f}×"
     one = whole.get(key.replace("_ms", "_one_core_ms"))
-    plain += "" if one is None else f"; on one core (taskset -c 0): CLI {one} ms"
+    plain += "" if one is None else f"; the default (robust) on one core (taskset -c {whole.get('one_cpu')}): CLI {one} ms"
     goal(f"whole process ≥ {want}× faster than scipy's fit alone, {title} (CLI reading the CSV and fitting, N = {sizes_n[nl]})",
          None if r is None else r >= want,
          "–" if r is None else f"{r:.1f}× (CLI {w_ms} ms, robust fitting on, the default, best of 3 wall times; scipy {s_ms:.0f} ms{plain})")
@@ -293,7 +302,7 @@ for g, title, want in (("ortho_full_plain", "full model, least squares alone", 4
                        ("tilt", "tilt, robust (the default)", 10)):
     v = native.get((g, "1000000"))
     goal(f"10⁶-sample fit alone ≤ {want} ms native, {title}", None if v is None else v <= want,
-         "not measured (--quick: N ≤ 10⁵)" if v is None else f"{v:.1f} ms")
+         f"{v:.1f} ms" if v is not None else "not measured (--quick: N ≤ 10⁵)" if quick else "not measured (the case failed: see native.log)")
 big = [r for r in ratios_wasm if r[1] == top]
 goal(f"wasm within 1.3× of native (every case, N = {sizes_n[top]})", None if not big else all(r[2] <= 1.3 for r in big),
      "–" if not big else "; ".join(f"{g} {r:.2f}×" for g, _, r in big))
