@@ -922,9 +922,9 @@ pub const PARALLEL_MIN_BYTES: u64 = 4 << 20;
 pub const HEAD_BYTES: u64 = 64 << 10;
 
 /// Read an input of `total` bytes (a file's) in two halves on two threads, with the same
-/// result as one reader given every byte in order: the layout is decided from the first
-/// [`HEAD_BYTES`]; the rest is cut at the line start `line_start_from(total / 2)` gives; a
-/// [`fork`](TableReader::fork) reads the second part while this thread reads the first, and
+/// result as one reader given every byte in order: the head decides the layout ([`HEAD_BYTES`] at
+/// a time until it does); the rest is cut at the line start `line_start_from(total / 2)` gives;
+/// a [`fork`](TableReader::fork) reads the second part while this thread reads the first, and
 /// [`join`](TableReader::join) puts them together. Where the join is refused, the second part
 /// is read again after the first (as one reader would). `read(reader, from, to)` pushes bytes
 /// `from..to` of the input to `reader`; `line_start_from(at)` is the offset just after the
