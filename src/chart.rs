@@ -393,10 +393,7 @@ pub fn tilt_chart(
             lo = lo.min(residual);
             hi = hi.max(residual);
         }
-        if az >= 0.0 {
-            // (a degree of a non-negative azimuth, clamped to 359)
-            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-            let d = (az.floor() as usize).min(359);
+        if let Some(d) = crate::geometry::azimuth_degree(az) {
             degrees[d] = true;
         }
         (az, [before, after])

@@ -87,19 +87,26 @@ pub(crate) fn largest_gap_of(b: &[Vector3<f64>]) -> (f64, f64, f64) {
 /// in 0..360, elevation `asin(z/|B|)` in −90..90 (0 for a zero vector). For coverage views.
 #[must_use]
 pub fn directions_deg(b: &[Vector3<f64>]) -> (Vec<f64>, Vec<f64>) {
-    let azimuth = azimuths_deg(b);
-    let elevation = b
-        .iter()
-        .map(|v| {
-            let n = v.norm();
-            if n > 0.0 {
-                (v.z / n).clamp(-1.0, 1.0).asin().to_degrees()
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    (azimuth, elevation)
+    (azimuths_deg(b), b.iter().map(elevation_deg).collect())
+}
+
+/// The elevation of one sample above the XY plane, `asin(Bz / |B|)` in degrees; 0 for a zero
+/// vector.
+#[must_use]
+pub fn elevation_deg(v: &Vector3<f64>) -> f64 {
+    let n = v.norm();
+    if n > 0.0 {
+        (v.z / n).clamp(-1.0, 1.0).asin().to_degrees()
+    } else {
+        0.0
+    }
+}
+
+/// The whole degree (0–359) an azimuth in degrees lies in; `None` for a negative or NaN one.
+pub(crate) fn azimuth_degree(az: f64) -> Option<usize> {
+    // (a degree of a non-negative azimuth, clamped to 359)
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    (az >= 0.0).then(|| (az.floor() as usize).min(359))
 }
 
 /// Azimuth bins of the coverage grid: 2° each.
@@ -125,26 +132,19 @@ pub fn coverage_bins(b: &[Vector3<f64>]) -> CoverageBins {
     let mut counts = vec![0u32; COVERAGE_AZIMUTH_BINS * COVERAGE_Z_BINS];
     let mut azimuth_degrees = vec![false; 360];
     for v in b {
-        let az = azimuth_deg(v);
-        let n = v.norm();
-        let el = if n > 0.0 {
-            (v.z / n).clamp(-1.0, 1.0).asin().to_degrees()
-        } else {
-            0.0
-        };
-        if !(az >= 0.0 && el >= -90.0) {
+        let (az, el) = (azimuth_deg(v), elevation_deg(v));
+        let Some(d) = azimuth_degree(az).filter(|_| el >= -90.0) else {
             continue;
-        }
+        };
         // (bin numbers of finite, non-negative values, clamped to the grid; the sine as JS
         // takes it, el · π / 180)
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let (a, e, d) = (
+        let (a, e) = (
             ((az / 2.0).floor() as usize).min(COVERAGE_AZIMUTH_BINS - 1),
             (((1.0 - (el * std::f64::consts::PI / 180.0).sin()) * 60.0)
                 .floor()
                 .max(0.0) as usize)
                 .min(COVERAGE_Z_BINS - 1),
-            (az.floor() as usize).min(359),
         );
         counts[e * COVERAGE_AZIMUTH_BINS + a] += 1;
         azimuth_degrees[d] = true;

@@ -972,6 +972,7 @@ fn fit_all(
         warnings.extend(full_model_comparison(
             samples,
             left_out,
+            checked,
             series,
             after.std_nt,
             options,
@@ -1291,6 +1292,7 @@ fn fit_warnings(
 fn full_model_comparison(
     samples: &[Vector3<f64>],
     left_out: Option<&[bool]>,
+    checked: Option<CheckedValues>,
     series: Option<&LevelSeries>,
     angles_std_nt: f64,
     options: &OrthogonalityOptions,
@@ -1305,7 +1307,7 @@ fn full_model_comparison(
     // round, through its mask), about the same level (a reference series' or a drift's), without
     // rounds of its own: the two fits' after spreads are then alike on every path. (No
     // temperature terms: the angles model has none.)
-    let full = fit_all(samples, left_out, None, series, None, &full_options).ok()?;
+    let full = fit_all(samples, left_out, checked, series, None, &full_options).ok()?;
     (full.report.after.std_nt < options.full_model_better_ratio * angles_std_nt).then(|| {
         format!(
             "the full model (gains and offsets) brings |B| std to {:.1} nT against {:.1} nT here: the angles model is absorbing offsets or gains it does not model",

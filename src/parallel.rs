@@ -15,26 +15,9 @@ pub(crate) fn in_halves<S: Sync, T: Send>(
     items: &[S],
     f: impl Fn(&[S], usize) -> T + Sync,
 ) -> Option<(T, T)> {
-    #[cfg(not(target_arch = "wasm32"))]
-    if items.len() >= min_items() {
-        let mid = items.len() / 16 * 8;
-        let (first, second) = items.split_at(mid);
-        return std::thread::scope(|scope| {
-            // A system that refuses a thread gets the two halves one after the other.
-            let other = std::thread::Builder::new()
-                .name("fluxcal-half".into())
-                .spawn_scoped(scope, || f(second, mid));
-            let a = f(first, 0);
-            let b = match other {
-                // a panic in the other half is a bug: it goes on as one
-                Ok(h) => h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)),
-                Err(_) => f(second, mid),
-            };
-            Some((a, b))
-        });
-    }
-    let _ = (items, &f);
-    None
+    let mid = split_point(items.len())?;
+    let (first, second) = items.split_at(mid);
+    Some(on_two_threads(|| f(first, 0), || f(second, mid)))
 }
 
 /// `f` of each item into its place in a new vector, the two halves on two threads as in
@@ -44,42 +27,71 @@ pub(crate) fn map_in_halves<S: Sync, T: Send + Copy + Default>(
     f: impl Fn(&S) -> T + Sync,
 ) -> Vec<T> {
     let mut out = vec![T::default(); items.len()];
+    let fill = |from: &[S], to: &mut [T]| {
+        for (o, x) in to.iter_mut().zip(from) {
+            *o = f(x);
+        }
+    };
+    match split_point(items.len()) {
+        Some(mid) => {
+            let (first, second) = items.split_at(mid);
+            let (out_first, out_second) = out.split_at_mut(mid);
+            on_two_threads(|| fill(first, out_first), || fill(second, out_second));
+        }
+        None => fill(items, &mut out),
+    }
+    out
+}
+
+/// Where [`in_halves`] splits `len` items: at a multiple of 8 near the middle, when there are at
+/// least [`PARALLEL_MIN_SAMPLES`] of them in a native build; `None` otherwise.
+fn split_point(len: usize) -> Option<usize> {
     #[cfg(not(target_arch = "wasm32"))]
-    if items.len() >= min_items() {
-        let mid = items.len() / 16 * 8;
-        let (first, second) = items.split_at(mid);
-        let (out_first, out_second) = out.split_at_mut(mid);
-        let fill = |from: &[S], to: &mut [T]| {
-            for (o, x) in to.iter_mut().zip(from) {
-                *o = f(x);
-            }
-        };
-        // The second half's job, taken by the other thread, or by this one when the system
-        // refuses a thread (the halves are then filled one after the other).
-        let job = std::sync::Mutex::new(Some((second, out_second)));
+    if len >= min_items() {
+        return Some(len / 16 * 8);
+    }
+    let _ = len;
+    None
+}
+
+/// `first()` on this thread and `second()` on another, both results; on a system that refuses
+/// a thread (and in wasm, which has one), `second()` after `first()` on this one. A panic in
+/// the other thread is a bug: it goes on as one here.
+pub(crate) fn on_two_threads<A, B: Send>(
+    first: impl FnOnce() -> A,
+    second: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        // The second job, taken by the other thread, or by this one when there is none.
+        let job = std::sync::Mutex::new(Some(second));
         let run = || {
-            let taken = job.lock().map(|mut j| j.take()).unwrap_or(None);
-            if let Some((from, to)) = taken {
-                fill(from, to);
-            }
+            job.lock()
+                .ok()
+                .and_then(|mut j| j.take())
+                .map(|second| second())
         };
         std::thread::scope(|scope| {
             let other = std::thread::Builder::new()
                 .name("fluxcal-half".into())
                 .spawn_scoped(scope, run);
-            fill(first, out_first);
-            if let Ok(h) = other {
-                // a panic in the other half is a bug: it goes on as one
-                h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
-            }
-        });
-        run();
-        return out;
+            let a = first();
+            let b = match other {
+                Ok(h) => h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)),
+                Err(_) => None,
+            };
+            // (the job is still there when the thread was refused)
+            let b = b
+                .or_else(run)
+                .expect("the second job runs once, on one of the threads");
+            (a, b)
+        })
     }
-    for (o, x) in out.iter_mut().zip(items) {
-        *o = f(x);
+    #[cfg(target_arch = "wasm32")]
+    {
+        let a = first();
+        (a, second())
     }
-    out
 }
 
 #[cfg(not(target_arch = "wasm32"))]

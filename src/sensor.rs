@@ -148,6 +148,20 @@ impl OrthogonalityModel {
             })
     }
 
+    /// The correction as an affine map `B = C·(B1 − o)` of a model when there is one: `(C, o)`;
+    /// the identity and no offsets without one.
+    ///
+    /// # Errors
+    /// As [`OrthogonalityModel::correction_matrix`].
+    pub(crate) fn affine_of(
+        model: Option<&OrthogonalityModel>,
+    ) -> Result<(Matrix3<f64>, Vector3<f64>), FitError> {
+        match model {
+            Some(m) => Ok((m.correction_matrix()?, Vector3::from(m.offsets_nt))),
+            None => Ok((Matrix3::identity(), Vector3::zeros())),
+        }
+    }
+
     /// Correct raw readings (nT): `B = (K·A)⁻¹·(B1 − o)`.
     ///
     /// # Errors

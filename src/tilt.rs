@@ -42,6 +42,13 @@ impl TiltAngles {
         self.sensor_matrix().transpose()
     }
 
+    /// Cᵀw, where w is the correction's third row (eq. 3's unit vector): Bz after both
+    /// corrections of a raw reading b is (Cᵀw)·(b − o), for the orthogonality correction
+    /// `C·(b − o)`.
+    pub(crate) fn bz_row(&self, c: &Matrix3<f64>) -> Vector3<f64> {
+        c.transpose() * self.correction_matrix().row(2).transpose()
+    }
+
     /// Level readings that have been through the orthogonality correction.
     #[must_use]
     pub fn correct(&self, b1: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
@@ -925,8 +932,7 @@ fn solve_closed_form(
         ));
     }
     // Bz after both corrections is w·C·(b − o) = (Cᵀw)·b − (Cᵀw)·o.
-    let w = angles.correction_matrix().row(2).transpose();
-    let wc = c.transpose() * w;
+    let wc = angles.bz_row(c);
     let (lo, hi) = crate::stats::range_where(samples, left_out, |b| wc.dot(b));
     Ok(Solution {
         angles,
@@ -1023,12 +1029,9 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
         // the samples read through the mask: no copy of them
         |left_out| fit_tilt_all(samples, left_out, Some(checked), options),
         |fit| {
-            let (c, o) = match &options.orthogonality {
-                Some(m) => (m.correction_matrix()?, Vector3::from(m.offsets_nt)),
-                None => (Matrix3::identity(), Vector3::zeros()),
-            };
+            let (c, o) = OrthogonalityModel::affine_of(options.orthogonality.as_ref())?;
             // Bz after both corrections minus the level: (Cᵀw)·b − ((Cᵀw)·o + level)
-            let wc = c.transpose() * fit.angles.correction_matrix().row(2).transpose();
+            let wc = fit.angles.bz_row(&c);
             let level = wc.dot(&o) + fit.vertical_nt;
             Ok(crate::parallel::map_in_halves(samples, |s| {
                 wc.dot(s) - level
@@ -1064,10 +1067,7 @@ fn fit_tilt_all(
         3,
         options.max_component_nt,
     )?;
-    let (c, offset) = match &options.orthogonality {
-        Some(m) => (m.correction_matrix()?, Vector3::from(m.offsets_nt)),
-        None => (Matrix3::identity(), Vector3::zeros()),
-    };
+    let (c, offset) = OrthogonalityModel::affine_of(options.orthogonality.as_ref())?;
     let survey = TurnSurvey::of(samples, left_out, &c, &offset);
     let mut warnings = check_turn(&survey, options)?;
     let fit = match options.method {
@@ -1191,10 +1191,7 @@ impl TiltAngles {
         raw: &'a [Vector3<f64>],
         vertical_nt: f64,
     ) -> Result<impl Fn(usize) -> [f64; 7] + 'a, FitError> {
-        let (c, o) = match orthogonality {
-            Some(m) => (m.correction_matrix()?, Vector3::from(m.offsets_nt)),
-            None => (Matrix3::identity(), Vector3::zeros()),
-        };
+        let (c, o) = OrthogonalityModel::affine_of(orthogonality)?;
         let tilt = self.correction_matrix();
         Ok(move |i: usize| {
             let b = c * (raw[i] - o);

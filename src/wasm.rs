@@ -344,15 +344,21 @@ fn set_charts(
         let js = decimated_js(&chart.samples, TiltChart::SAMPLE_SERIES)?;
         let azimuth = decimated_js(&chart.azimuth, TiltChart::AZIMUTH_SERIES)?;
         set(&js, "azimuth", &azimuth.into())?;
-        let degrees: Vec<u8> = chart.azimuth_degrees.iter().map(|&d| u8::from(d)).collect();
         set(
             &js,
             "azimuthDegrees",
-            &js_sys::Uint8Array::from(&degrees[..]).into(),
+            &azimuth_degrees_js(&chart.azimuth_degrees).into(),
         )?;
         put(obj, js, chart.x_is_time, counts)?;
     }
     Ok(())
+}
+
+/// Which degrees of azimuth hold a sample (360 flags), as the page reads them: a `Uint8Array`
+/// of 0 and 1.
+fn azimuth_degrees_js(degrees: &[bool]) -> js_sys::Uint8Array {
+    let flags: Vec<u8> = degrees.iter().map(|&d| u8::from(d)).collect();
+    js_sys::Uint8Array::from(&flags[..])
 }
 
 /// Values of each chart series copied out to JS at a time by [`set_series`].

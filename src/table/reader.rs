@@ -536,12 +536,14 @@ impl TableReader {
         for order in theirs.time_order {
             // (the previous sample is the later part's own: its first time is after ours)
             let order = TimeOrder {
-                index: order.index + out.rejected.len(),
                 previous_line: order.previous_line + base,
                 ..order
             };
-            rejected[order.index - out.rejected.len()].reason = order.reason();
-            out.time_order.push(order);
+            rejected[order.index].reason = order.reason();
+            out.time_order.push(TimeOrder {
+                index: order.index + out.rejected.len(),
+                ..order
+            });
         }
         out.rejected
             .extend(rejected.into_iter().map(|r| RejectedLine {
@@ -980,24 +982,12 @@ pub(super) fn read_in_halves_cut<E: Send>(
         return Ok((first, false));
     };
     second.expect_bytes(total - split);
-    let (mine, theirs) = std::thread::scope(|scope| {
-        let other = std::thread::Builder::new()
-            .name("fluxcal-read".into())
-            .spawn_scoped(scope, || read(&mut second, split, total).map(|()| second));
-        let mine = read(&mut first, head_end, split);
-        let theirs = match other {
-            Ok(h) => Some(h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))),
-            // a system that refuses a thread: the second part is read after the first
-            Err(_) => None,
-        };
-        (mine, theirs)
-    });
+    let (mine, theirs) = crate::parallel::on_two_threads(
+        || read(&mut first, head_end, split),
+        || read(&mut second, split, total).map(|()| second),
+    );
     mine?;
-    let joined = match theirs {
-        Some(Ok(second)) => first.join(second).is_ok(),
-        Some(Err(e)) => return Err(e),
-        None => false,
-    };
+    let joined = first.join(theirs?).is_ok();
     if !joined {
         read(&mut first, split, total)?;
     }

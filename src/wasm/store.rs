@@ -16,8 +16,8 @@ use js_sys::{Object, Reflect};
 use wasm_bindgen::prelude::*;
 
 use super::{
-    apply_to, directions_object, f64_array, js_error, option_error, set, step_from_columns,
-    table_error, table_meta, to_js, StepData,
+    apply_to, azimuth_degrees_js, directions_object, f64_array, js_error, option_error, set,
+    step_from_columns, table_error, table_meta, to_js, StepData,
 };
 use crate::table::Table;
 use crate::Vector3;
@@ -253,11 +253,10 @@ impl SampleStoreJs {
             "grid",
             &js_sys::Uint32Array::from(&c.counts[..]).into(),
         )?;
-        let degrees: Vec<u8> = c.azimuth_degrees.iter().map(|&d| u8::from(d)).collect();
         set(
             &obj,
             "azimuthDegrees",
-            &js_sys::Uint8Array::from(&degrees[..]).into(),
+            &azimuth_degrees_js(&c.azimuth_degrees).into(),
         )?;
         Ok(obj)
     }
