@@ -364,6 +364,17 @@ impl Layout {
     /// `read_row` would; `None` sends the line to `read_row` (which also words the refusal).
     #[inline]
     pub(super) fn read_plain_row(&self, line: &[u8]) -> Option<[f64; 3]> {
+        match self.read_plain_prefix(line) {
+            Some((v, used)) if used == line.len() => Some(v),
+            _ => None,
+        }
+    }
+
+    /// [`read_plain_row`](Self::read_plain_row) of the line at the start of `bytes`, which go
+    /// on past it: the row and the line's length. What follows the last field is left to the
+    /// caller, which checks that it is a line end (the row is the line's only then).
+    #[inline]
+    pub(super) fn read_plain_prefix(&self, bytes: &[u8]) -> Option<([f64; 3], usize)> {
         if self.time.is_some() || self.temperature.is_some() || self.heading.is_some() {
             return None;
         }
@@ -373,12 +384,12 @@ impl Layout {
         for field in 0..self.fields_per_row {
             if field > 0 {
                 // the separator before this field
-                if line.get(pos) != Some(&d) {
+                if bytes.get(pos) != Some(&d) {
                     return None;
                 }
                 pos += 1;
             }
-            let rest = &line[pos..];
+            let rest = &bytes[pos..];
             match self.cols.iter().position(|&c| c == field) {
                 Some(slot) => {
                     let (v, used) = parse_plain_decimal_prefix(rest, self.decimal_comma)?;
@@ -390,7 +401,11 @@ impl Layout {
                     pos += used;
                 }
                 None => {
-                    let used = rest.iter().position(|&b| b == d).unwrap_or(rest.len());
+                    // (a field ends at the separator or the line's end)
+                    let used = rest
+                        .iter()
+                        .position(|&b| b == d || b == b'\n' || b == b'\r')
+                        .unwrap_or(rest.len());
                     if rest[..used].contains(&b'"') {
                         return None;
                     }
@@ -398,8 +413,7 @@ impl Layout {
                 }
             }
         }
-        // exactly the file's field count: no more separators, nothing after the last field
-        (pos == line.len()).then_some(out)
+        Some((out, pos))
     }
 
     /// A field that must be a finite number: the one rule (and message) of every column.

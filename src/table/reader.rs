@@ -406,18 +406,35 @@ impl TableReader {
                 pos = 1;
             }
         }
-        // The chunk's text up to its last line end is checked for UTF-8 and NUL bytes at once
-        // (line by line, the checks are mostly call overhead); a line inside it needs neither.
+        // Plain rows are read straight from the bytes ([`Self::plain_line`]). At the first
+        // other line, the chunk's text from there to its last line end is checked for UTF-8
+        // and NUL bytes at once (line by line, the checks are mostly call overhead); a line
+        // inside it needs neither.
         let text_end = memchr::memrchr2(b'\n', b'\r', chunk)
             .map_or(0, |i| i + 1)
             .max(pos);
-        let text = match std::str::from_utf8(&chunk[pos..text_end]) {
-            Ok(t) => t,
-            Err(e) => std::str::from_utf8(&chunk[pos..pos + e.valid_up_to()]).unwrap_or_default(),
-        };
-        let text_base = pos;
-        let nul_free = memchr::memchr(0, &chunk[pos..text_end]).is_none();
-        while let Some(k) = memchr::memchr2(b'\n', b'\r', &chunk[pos..]) {
+        let mut checked: Option<(usize, &str, bool)> = None;
+        loop {
+            if let Some(next) = self.plain_line(chunk, pos) {
+                pos = next;
+                continue;
+            }
+            let Some(k) = memchr::memchr2(b'\n', b'\r', &chunk[pos..]) else {
+                break;
+            };
+            let (text_base, text, nul_free) = *checked.get_or_insert_with(|| {
+                let text = match std::str::from_utf8(&chunk[pos..text_end]) {
+                    Ok(t) => t,
+                    Err(e) => {
+                        std::str::from_utf8(&chunk[pos..pos + e.valid_up_to()]).unwrap_or_default()
+                    }
+                };
+                (
+                    pos,
+                    text,
+                    memchr::memchr(0, &chunk[pos..text_end]).is_none(),
+                )
+            });
             let i = pos + k;
             let term = if chunk[i] == b'\r' {
                 match chunk.get(i + 1) {
@@ -451,6 +468,62 @@ impl TableReader {
             }
         }
         self.partial.extend_from_slice(&chunk[pos..]);
+    }
+
+    /// The fast path of [`push`](Self::push) for the line starting at `chunk[pos]`: once the
+    /// layout is decided and no line or quoted record is in progress, a plain row
+    /// ([`Layout::read_plain_prefix`]) ended in this chunk is read straight from its bytes, with
+    /// no search for the line's end first. What [`end_line`](Self::end_line) and
+    /// [`handle`](Self::handle) would do with it is done here: such a line is ASCII digits,
+    /// signs, points and separators, so it needs no check for UTF-8, NUL bytes or a byte-order
+    /// mark, and it is not blank, a comment, a header or a `sep=` line (those lie in the lines
+    /// the layout was decided on). Where the next line starts, or `None` to read the line the
+    /// general way.
+    #[inline]
+    fn plain_line(&mut self, chunk: &[u8], pos: usize) -> Option<usize> {
+        if !self.plain_rows
+            || !self.partial.is_empty()
+            || self.records.open_since.is_some()
+            || self.fatal.is_some()
+        {
+            return None;
+        }
+        let layout = self.layout.as_ref()?;
+        let rest = &chunk[pos..];
+        // (a first field the fits do not read could start a comment)
+        if !rest
+            .first()
+            .is_some_and(|&b| b.is_ascii_graphic() && b != b'#')
+        {
+            return None;
+        }
+        let (row, len) = layout.read_plain_prefix(rest)?;
+        let term = match (rest.get(len), rest.get(len + 1)) {
+            (Some(b'\n'), _) | (Some(b'\r'), Some(_)) => {
+                1 + usize::from(rest[len] == b'\r' && rest[len + 1] == b'\n')
+            }
+            (Some(b'\r'), None) => {
+                self.cr_pending = true;
+                1
+            }
+            _ => return None,
+        };
+        let line = self.line_no + 1;
+        if layout.skip_lines.iter().any(|&n| n >= line) {
+            return None;
+        }
+        self.line_no = line;
+        self.data_lines += 1;
+        self.out.push_sample(row, line);
+        #[cfg(test)]
+        {
+            self.plain_hits += 1;
+        }
+        self.offset += len + term;
+        if self.out.samples.len() >= self.reserve_check_at && self.expected_bytes.is_some() {
+            self.reserve_for_expected();
+        }
+        Some(pos + len + term)
     }
 
     /// Samples read so far.

@@ -1108,41 +1108,60 @@ fn the_plain_row_fast_path_equals_the_general_path() {
                     }
                     _ => {}
                 }
+                // a row made a comment (its first field, which layout 1 does not read, starts
+                // with '#'), a blank line, a line of blanks; two short lines that, read as one,
+                // would make a row of layout 1
+                match line % 29 {
+                    4 => text.push_str(&format!("ok{d}1{d}\n{d}5{d}6\n", d = delimiter)),
+                    5 => text.push('#'),
+                    6 => text.push('\n'),
+                    7 => text.push_str("  \t\n"),
+                    _ => {}
+                }
                 text += &fields.join(delimiter);
-                text += if line % 11 == 0 { "\r\n" } else { "\n" };
+                text += match line % 11 {
+                    0 => "\r\n",
+                    4 => "\r",
+                    _ => "\n",
+                };
             }
-            let read = |mut r: TableReader| {
-                for chunk in text.as_bytes().chunks(997) {
-                    r.push(chunk);
+            for chunk_bytes in [997, 7, 1] {
+                let read = |mut r: TableReader| {
+                    for chunk in text.as_bytes().chunks(chunk_bytes) {
+                        r.push(chunk);
+                    }
+                    (r.plain_hits, r.finish())
+                };
+                let (hits, fast) = read(TableReader::new(TableOptions::default()));
+                let (no_hits, general) =
+                    read(TableReader::without_plain_rows(TableOptions::default()));
+                let what = format!(
+                    "delimiter {delimiter:?}, layout {layout}, chunks of {chunk_bytes} bytes"
+                );
+                // the fast path did read many rows (else this test would compare the general path
+                // with itself), and the other reader none
+                assert!(
+                    hits > 50 && no_hits == 0,
+                    "{what}: {hits} rows by the fast path"
+                );
+                match (fast, general) {
+                    (Ok(f), Ok(g)) => {
+                        let want = match delimiter {
+                            "," => Delimiter::Comma,
+                            ";" => Delimiter::Semicolon,
+                            _ => Delimiter::Tab,
+                        };
+                        assert_eq!(f.delimiter, want, "{what}");
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&f.x_nt), bits(&g.x_nt), "{what}");
+                        assert_eq!(bits(&f.y_nt), bits(&g.y_nt), "{what}");
+                        assert_eq!(bits(&f.z_nt), bits(&g.z_nt), "{what}");
+                        assert_eq!(f.lines, g.lines, "{what}");
+                        assert_eq!(f.rejected_lines, g.rejected_lines, "{what}");
+                        assert!(f.len() > 100, "{what}: only {} samples", f.len());
+                    }
+                    (f, g) => panic!("{what}: {:?} against {:?}", f.err(), g.err()),
                 }
-                (r.plain_hits, r.finish())
-            };
-            let (hits, fast) = read(TableReader::new(TableOptions::default()));
-            let (no_hits, general) = read(TableReader::without_plain_rows(TableOptions::default()));
-            let what = format!("delimiter {delimiter:?}, layout {layout}");
-            // the fast path did read many rows (else this test would compare the general path
-            // with itself), and the other reader none
-            assert!(
-                hits > 50 && no_hits == 0,
-                "{what}: {hits} rows by the fast path"
-            );
-            match (fast, general) {
-                (Ok(f), Ok(g)) => {
-                    let want = match delimiter {
-                        "," => Delimiter::Comma,
-                        ";" => Delimiter::Semicolon,
-                        _ => Delimiter::Tab,
-                    };
-                    assert_eq!(f.delimiter, want, "{what}");
-                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(bits(&f.x_nt), bits(&g.x_nt), "{what}");
-                    assert_eq!(bits(&f.y_nt), bits(&g.y_nt), "{what}");
-                    assert_eq!(bits(&f.z_nt), bits(&g.z_nt), "{what}");
-                    assert_eq!(f.lines, g.lines, "{what}");
-                    assert_eq!(f.rejected_lines, g.rejected_lines, "{what}");
-                    assert!(f.len() > 100, "{what}: only {} samples", f.len());
-                }
-                (f, g) => panic!("{what}: {:?} against {:?}", f.err(), g.err()),
             }
         }
     }
