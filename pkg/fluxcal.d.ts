@@ -104,6 +104,29 @@ export interface SerialChunk extends Components {
     nextLineNumber: number;
 }
 
+/** What `SerialCapture.push` and `endOfStream` read. */
+export interface SerialPushed {
+    /** Samples kept from these bytes (none while paused). */
+    added: number;
+    /** Samples their lines held (also while paused). */
+    read: number;
+    rejectedLines: RejectedLine[];
+    /** The format in use ("auto" while no line has been recognised): keep it for `restart`. */
+    detected: LineFormat;
+    /** The number the next line gets: keep it for `restart`. */
+    nextLineNumber: number;
+}
+
+/** A serial capture's columns, one value per sample (NaN where a sample has none). */
+export interface CaptureColumns extends Components {
+    /** The time the sensor sent, as sent. */
+    t?: Float64Array;
+    /** When the sample's chunk arrived, Unix seconds on this computer's clock. */
+    arrivalS?: Float64Array;
+    /** The sensor's temperature key, °C. */
+    temperatureC?: Float64Array;
+}
+
 /** "closed-form" solves the tilt fit only (its default). */
 export type Method = "lm" | "paper-cg" | "closed-form";
 export type OrthogonalityModelKind = "angles" | "full" | "auto";
@@ -588,6 +611,11 @@ export class LiveFit {
      */
     constructor();
     /**
+     * Add a serial capture's samples from sample `from` (0-based) on, where they are kept
+     * (no copy to JS and back).
+     */
+    pushCapture(capture: SerialCapture, from: number): void;
+    /**
      * Add samples (nT); non-finite ones are counted as rejected.
      *
      * # Errors
@@ -621,6 +649,11 @@ export class LiveTilt {
      * An empty accumulator.
      */
     constructor();
+    /**
+     * Add a serial capture's samples from sample `from` (0-based) on, where they are kept
+     * (no copy to JS and back).
+     */
+    pushCapture(capture: SerialCapture, from: number): void;
     /**
      * Add samples (nT); non-finite ones are counted as rejected.
      *
@@ -710,6 +743,90 @@ export class SampleStore {
      * The number that names this store's samples in the module (what `calibrate` reads).
      */
     readonly storeId: number;
+}
+
+/**
+ * A serial capture's samples (nT), with each sample's time as sent, arrival time (Unix
+ * seconds on this computer's clock) and temperature key (°C; NaN where none).
+ */
+export class SerialCapture {
+    free(): void;
+    [Symbol.dispose](): void;
+    /**
+     * Append a stored batch (a capture read back from the browser's storage): `{ x, y, z, t?,
+     * arrivalS?, temperatureC? }` of equal lengths; a missing column is NaN.
+     *
+     * # Errors
+     * Columns of different lengths, or not arrays of numbers.
+     */
+    appendStored(batch: CaptureColumns): void;
+    /**
+     * Copies of the samples `from..to` (clamped to those kept; default all): `{ x, y, z, t,
+     * arrivalS, temperatureC }`, Float64Arrays.
+     *
+     * # Errors
+     * None in practice.
+     */
+    columns(from?: number | null, to?: number | null): CaptureColumns;
+    /**
+     * Copies of the field components of the samples `from..to` (clamped to those kept):
+     * `{ x, y, z }`, nT (what a chart of the last samples needs).
+     *
+     * # Errors
+     * None in practice.
+     */
+    components(from: number, to: number): Components;
+    /**
+     * `{ azimuthDeg, elevationDeg }` (as `directions`) of the samples `from..to`.
+     *
+     * # Errors
+     * None in practice.
+     */
+    directions(from: number, to: number): { azimuthDeg: Float64Array; elevationDeg: Float64Array };
+    /**
+     * The connection ended: a last line ended by a lone `\r` is read (as arrived with the
+     * last chunk); an unfinished line is dropped and given back as `unfinished: { line, text
+     * }` (else null), with what `push` returns.
+     *
+     * # Errors
+     * None in practice.
+     */
+    endOfStream(keep: boolean): SerialPushed & { unfinished: { line: number; text: string } | null };
+    /**
+     * An empty capture reading a stream with the options of `parseSerial`, its lines
+     * numbered from `firstLineNumber` (default 1).
+     *
+     * # Errors
+     * Bad options.
+     */
+    constructor(options_js: SerialOptions | undefined, first_line_number?: number | null);
+    /**
+     * The port's next bytes (a chunk may end inside a line or a character), which arrived at
+     * `arrivalMs` (Unix ms: `performance.timeOrigin + performance.now()`); with `keep` false
+     * (paused) the lines are read and their samples dropped. Returns `{ added, read,
+     * rejectedLines, detected, nextLineNumber }`.
+     *
+     * # Errors
+     * None in practice (the result is plain values).
+     */
+    push(bytes: Uint8Array | number[], arrival_ms: number, keep: boolean): SerialPushed;
+    /**
+     * A new connection: its stream's lines numbered from `firstLineNumber`, read with these
+     * options (pass the format detected before). The samples are kept; an unfinished line of
+     * the last connection is not joined to new data.
+     *
+     * # Errors
+     * Bad options.
+     */
+    restart(options_js: SerialOptions | undefined, first_line_number: number): void;
+    /**
+     * Samples kept.
+     */
+    readonly count: number;
+    /**
+     * The unfinished last line's text so far.
+     */
+    readonly unfinished: string;
 }
 
 /**
@@ -928,6 +1045,7 @@ export interface InitOutput {
     readonly __wbg_livefit_free: (a: number, b: number) => void;
     readonly __wbg_livetilt_free: (a: number, b: number) => void;
     readonly __wbg_samplestore_free: (a: number, b: number) => void;
+    readonly __wbg_serialcapture_free: (a: number, b: number) => void;
     readonly __wbg_tablereader_free: (a: number, b: number) => void;
     readonly applyCalibration: (a: any, b: number, c: number, d: number, e: number, f: number, g: number, h: number, i: number) => [number, number, number];
     readonly calibrate: (a: any, b: any) => [number, number, number];
@@ -941,10 +1059,12 @@ export interface InitOutput {
     readonly livefit_estimate: (a: number, b: number) => [number, number, number];
     readonly livefit_new: () => number;
     readonly livefit_push: (a: number, b: number, c: number, d: number, e: number, f: number, g: number) => [number, number];
+    readonly livefit_pushCapture: (a: number, b: number, c: number) => void;
     readonly livefit_samples: (a: number) => number;
     readonly livetilt_estimate: (a: number, b: any) => [number, number, number];
     readonly livetilt_new: () => number;
     readonly livetilt_push: (a: number, b: number, c: number, d: number, e: number, f: number, g: number) => [number, number];
+    readonly livetilt_pushCapture: (a: number, b: number, c: number) => void;
     readonly livetilt_samples: (a: number) => number;
     readonly paperTables: () => [number, number, number];
     readonly parseCalibration: (a: number, b: number) => [number, number, number];
@@ -960,6 +1080,16 @@ export interface InitOutput {
     readonly samplestore_new: (a: any, b: any, c: any, d: any) => [number, number, number];
     readonly samplestore_rejectedLines: (a: number) => [number, number, number];
     readonly samplestore_storeId: (a: number) => number;
+    readonly serialcapture_appendStored: (a: number, b: any) => [number, number];
+    readonly serialcapture_columns: (a: number, b: number, c: number) => [number, number, number];
+    readonly serialcapture_components: (a: number, b: number, c: number) => [number, number, number];
+    readonly serialcapture_count: (a: number) => number;
+    readonly serialcapture_directions: (a: number, b: number, c: number) => [number, number, number];
+    readonly serialcapture_endOfStream: (a: number, b: number) => [number, number, number];
+    readonly serialcapture_new: (a: any, b: number) => [number, number, number];
+    readonly serialcapture_push: (a: number, b: number, c: number, d: number, e: number) => [number, number, number];
+    readonly serialcapture_restart: (a: number, b: any, c: number) => [number, number];
+    readonly serialcapture_unfinished: (a: number) => [number, number];
     readonly serializeCalibration: (a: any) => [number, number, number, number];
     readonly simulate: (a: any) => [number, number, number];
     readonly start: () => void;

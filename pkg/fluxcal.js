@@ -43,6 +43,16 @@ export class LiveFit {
         return this;
     }
     /**
+     * Add a serial capture's samples from sample `from` (0-based) on, where they are kept
+     * (no copy to JS and back).
+     * @param {SerialCapture} capture
+     * @param {number} from
+     */
+    pushCapture(capture, from) {
+        _assertClass(capture, SerialCapture);
+        wasm.livefit_pushCapture(this.__wbg_ptr, capture.__wbg_ptr, from);
+    }
+    /**
      * Add samples (nT); non-finite ones are counted as rejected.
      *
      * # Errors
@@ -123,6 +133,16 @@ export class LiveTilt {
         this.__wbg_ptr = ret;
         LiveTiltFinalization.register(this, this.__wbg_ptr, this);
         return this;
+    }
+    /**
+     * Add a serial capture's samples from sample `from` (0-based) on, where they are kept
+     * (no copy to JS and back).
+     * @param {SerialCapture} capture
+     * @param {number} from
+     */
+    pushCapture(capture, from) {
+        _assertClass(capture, SerialCapture);
+        wasm.livetilt_pushCapture(this.__wbg_ptr, capture.__wbg_ptr, from);
     }
     /**
      * Add samples (nT); non-finite ones are counted as rejected.
@@ -331,6 +351,187 @@ export class SampleStore {
     }
 }
 if (Symbol.dispose) SampleStore.prototype[Symbol.dispose] = SampleStore.prototype.free;
+
+/**
+ * A serial capture's samples (nT), with each sample's time as sent, arrival time (Unix
+ * seconds on this computer's clock) and temperature key (°C; NaN where none).
+ */
+export class SerialCapture {
+    __destroy_into_raw() {
+        const ptr = this.__wbg_ptr;
+        this.__wbg_ptr = 0;
+        SerialCaptureFinalization.unregister(this);
+        return ptr;
+    }
+    free() {
+        const ptr = this.__destroy_into_raw();
+        wasm.__wbg_serialcapture_free(ptr, 0);
+    }
+    /**
+     * Append a stored batch (a capture read back from the browser's storage): `{ x, y, z, t?,
+     * arrivalS?, temperatureC? }` of equal lengths; a missing column is NaN.
+     *
+     * # Errors
+     * Columns of different lengths, or not arrays of numbers.
+     * @param {CaptureColumns} batch
+     */
+    appendStored(batch) {
+        const ret = wasm.serialcapture_appendStored(this.__wbg_ptr, batch);
+        if (ret[1]) {
+            throw takeFromExternrefTable0(ret[0]);
+        }
+    }
+    /**
+     * Copies of the samples `from..to` (clamped to those kept; default all): `{ x, y, z, t,
+     * arrivalS, temperatureC }`, Float64Arrays.
+     *
+     * # Errors
+     * None in practice.
+     * @param {number | null} [from]
+     * @param {number | null} [to]
+     * @returns {CaptureColumns}
+     */
+    columns(from, to) {
+        const ret = wasm.serialcapture_columns(this.__wbg_ptr, isLikeNone(from) ? Number.MAX_SAFE_INTEGER : (from) >>> 0, isLikeNone(to) ? Number.MAX_SAFE_INTEGER : (to) >>> 0);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * Copies of the field components of the samples `from..to` (clamped to those kept):
+     * `{ x, y, z }`, nT (what a chart of the last samples needs).
+     *
+     * # Errors
+     * None in practice.
+     * @param {number} from
+     * @param {number} to
+     * @returns {Components}
+     */
+    components(from, to) {
+        const ret = wasm.serialcapture_components(this.__wbg_ptr, from, to);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * Samples kept.
+     * @returns {number}
+     */
+    get count() {
+        const ret = wasm.serialcapture_count(this.__wbg_ptr);
+        return ret >>> 0;
+    }
+    /**
+     * `{ azimuthDeg, elevationDeg }` (as `directions`) of the samples `from..to`.
+     *
+     * # Errors
+     * None in practice.
+     * @param {number} from
+     * @param {number} to
+     * @returns {{ azimuthDeg: Float64Array; elevationDeg: Float64Array }}
+     */
+    directions(from, to) {
+        const ret = wasm.serialcapture_directions(this.__wbg_ptr, from, to);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * The connection ended: a last line ended by a lone `\r` is read (as arrived with the
+     * last chunk); an unfinished line is dropped and given back as `unfinished: { line, text
+     * }` (else null), with what `push` returns.
+     *
+     * # Errors
+     * None in practice.
+     * @param {boolean} keep
+     * @returns {SerialPushed & { unfinished: { line: number; text: string } | null }}
+     */
+    endOfStream(keep) {
+        const ret = wasm.serialcapture_endOfStream(this.__wbg_ptr, keep);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * An empty capture reading a stream with the options of `parseSerial`, its lines
+     * numbered from `firstLineNumber` (default 1).
+     *
+     * # Errors
+     * Bad options.
+     * @param {SerialOptions | undefined} options_js
+     * @param {number | null} [first_line_number]
+     */
+    constructor(options_js, first_line_number) {
+        const ret = wasm.serialcapture_new(options_js, isLikeNone(first_line_number) ? Number.MAX_SAFE_INTEGER : (first_line_number) >>> 0);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        this.__wbg_ptr = ret[0];
+        SerialCaptureFinalization.register(this, this.__wbg_ptr, this);
+        return this;
+    }
+    /**
+     * The port's next bytes (a chunk may end inside a line or a character), which arrived at
+     * `arrivalMs` (Unix ms: `performance.timeOrigin + performance.now()`); with `keep` false
+     * (paused) the lines are read and their samples dropped. Returns `{ added, read,
+     * rejectedLines, detected, nextLineNumber }`.
+     *
+     * # Errors
+     * None in practice (the result is plain values).
+     * @param {Uint8Array | number[]} bytes
+     * @param {number} arrival_ms
+     * @param {boolean} keep
+     * @returns {SerialPushed}
+     */
+    push(bytes, arrival_ms, keep) {
+        const val2 = +arrival_ms;
+        const val3 = +keep;
+        const ptr0 = passArray8ToWasm0(bytes, wasm.__wbindgen_malloc);
+        const len0 = WASM_VECTOR_LEN;
+        const ret = wasm.serialcapture_push(this.__wbg_ptr, ptr0, len0, val2, val3);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
+     * A new connection: its stream's lines numbered from `firstLineNumber`, read with these
+     * options (pass the format detected before). The samples are kept; an unfinished line of
+     * the last connection is not joined to new data.
+     *
+     * # Errors
+     * Bad options.
+     * @param {SerialOptions | undefined} options_js
+     * @param {number} first_line_number
+     */
+    restart(options_js, first_line_number) {
+        const ret = wasm.serialcapture_restart(this.__wbg_ptr, options_js, first_line_number);
+        if (ret[1]) {
+            throw takeFromExternrefTable0(ret[0]);
+        }
+    }
+    /**
+     * The unfinished last line's text so far.
+     * @returns {string}
+     */
+    get unfinished() {
+        let deferred1_0;
+        let deferred1_1;
+        try {
+            const ret = wasm.serialcapture_unfinished(this.__wbg_ptr);
+            deferred1_0 = ret[0];
+            deferred1_1 = ret[1];
+            return getStringFromWasm0(ret[0], ret[1]);
+        } finally {
+            wasm.__wbindgen_free(deferred1_0, deferred1_1, 1);
+        }
+    }
+}
+if (Symbol.dispose) SerialCapture.prototype[Symbol.dispose] = SerialCapture.prototype.free;
 
 /**
  * The core's streaming table reader: `push` a file's bytes in slices of any size (a slice
@@ -1232,6 +1433,9 @@ const LiveTiltFinalization = (typeof FinalizationRegistry === 'undefined')
 const SampleStoreFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_samplestore_free(ptr, 1));
+const SerialCaptureFinalization = (typeof FinalizationRegistry === 'undefined')
+    ? { register: () => {}, unregister: () => {} }
+    : new FinalizationRegistry(ptr => wasm.__wbg_serialcapture_free(ptr, 1));
 const TableReaderFinalization = (typeof FinalizationRegistry === 'undefined')
     ? { register: () => {}, unregister: () => {} }
     : new FinalizationRegistry(ptr => wasm.__wbg_tablereader_free(ptr, 1));
@@ -1240,6 +1444,12 @@ function addToExternrefTable0(obj) {
     const idx = wasm.__externref_table_alloc();
     wasm.__wbindgen_externrefs.set(idx, obj);
     return idx;
+}
+
+function _assertClass(instance, klass) {
+    if (!(instance instanceof klass)) {
+        throw new Error(`expected instance of ${klass.name}`);
+    }
 }
 
 const CLOSURE_DTORS = (typeof FinalizationRegistry === 'undefined')

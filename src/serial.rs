@@ -162,6 +162,301 @@ impl SerialLineParser {
     }
 }
 
+/// The samples of a serial capture, kept where they are parsed: the stream's bytes go in as
+/// they arrive ([`push_bytes`](Self::push_bytes)), are decoded and read line by line, and the
+/// samples are appended to the capture's columns. The page keeps its one copy of a capture's
+/// samples here (in wasm memory), the live estimates and the coverage read them in place, and
+/// JS asks for copies of a range only (a batch to store, the chart's last samples).
+#[derive(Clone, Debug)]
+pub struct SerialCapture {
+    parser: SerialLineParser,
+    /// The first bytes of a character that the end of the last chunk cut.
+    cut_character: Vec<u8>,
+    /// No text of this connection's stream decoded yet (a byte-order mark starting it is
+    /// dropped, as the browser's `TextDecoder` drops it).
+    at_stream_start: bool,
+    /// When the last chunk arrived, Unix ms: the arrival of a line read at the stream's end.
+    last_arrival_ms: f64,
+    /// Field x component of each sample, nT.
+    pub x_nt: Vec<f64>,
+    /// Field y component of each sample, nT.
+    pub y_nt: Vec<f64>,
+    /// Field z component of each sample, nT.
+    pub z_nt: Vec<f64>,
+    /// The time the sensor sent with each sample (as sent), NaN where it sent none.
+    pub t: Vec<f64>,
+    /// When each sample's chunk arrived, Unix seconds on this computer's clock
+    /// ([`arrival_times`]): the samples' times for the fits.
+    pub arrival_s: Vec<f64>,
+    /// The sensor's temperature key of each sample, °C, NaN where it sent none.
+    pub temperature_c: Vec<f64>,
+}
+
+/// What one chunk of bytes gave a [`SerialCapture`] (camelCase keys: the JS API's result).
+#[derive(Clone, Debug, Default, serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct SerialPushed {
+    /// Samples the chunk added (none while paused).
+    pub added: usize,
+    /// Samples its lines held (also while paused).
+    pub read: usize,
+    /// Lines that are not samples.
+    pub rejected_lines: Vec<RejectedLine>,
+    /// The format in use (`Auto` while no line has been recognised).
+    pub detected: LineFormat,
+    /// The number the next line will get.
+    pub next_line_number: usize,
+}
+
+/// The samples of one chunk are taken to have arrived within this long before it, ms.
+pub const ARRIVAL_SPREAD_MS: f64 = 250.0;
+
+/// The arrival times of the `k` samples of a chunk that arrived at `now_ms` (Unix ms), Unix
+/// seconds: spread evenly over the time since the previous sample's (`last_s`; they were sent
+/// in that interval), at most the last [`ARRIVAL_SPREAD_MS`] (as after a pause or a
+/// reconnection), so that they increase strictly, as a time column must (a sample at least
+/// 1 µs after the one before).
+#[must_use]
+pub fn arrival_times(last_s: Option<f64>, now_ms: f64, k: usize) -> Vec<f64> {
+    let k_f = k as f64;
+    let prev_ms = match last_s.filter(|v| v.is_finite()) {
+        Some(last) => (last * 1000.0).max(now_ms - ARRIVAL_SPREAD_MS),
+        None => now_ms - ARRIVAL_SPREAD_MS.min(k_f * 1e-3),
+    };
+    let end_ms = now_ms.max(prev_ms + k_f * 1e-3);
+    (1..=k)
+        .map(|j| (prev_ms + j as f64 * (end_ms - prev_ms) / k_f) / 1000.0)
+        .collect()
+}
+
+impl SerialCapture {
+    /// An empty capture whose stream starts at line `first_line_number`.
+    #[must_use]
+    pub fn new(options: SerialOptions, first_line_number: usize) -> Self {
+        let mut capture = SerialCapture {
+            parser: SerialLineParser::new(SerialOptions::default()),
+            cut_character: Vec::new(),
+            at_stream_start: true,
+            last_arrival_ms: f64::NAN,
+            x_nt: Vec::new(),
+            y_nt: Vec::new(),
+            z_nt: Vec::new(),
+            t: Vec::new(),
+            arrival_s: Vec::new(),
+            temperature_c: Vec::new(),
+        };
+        capture.restart(options, first_line_number);
+        capture
+    }
+
+    /// A new connection continues the capture: its stream starts at line `first_line_number`
+    /// with these options (as `format`, the one detected before, so that it sticks). The
+    /// samples are kept; an unfinished line of the last connection is not joined to new data
+    /// (take it first with [`take_unfinished`](Self::take_unfinished)).
+    pub fn restart(&mut self, options: SerialOptions, first_line_number: usize) {
+        let format = options.format;
+        self.parser = SerialLineParser::new(options);
+        self.parser.state = State {
+            detected: format,
+            next_line: first_line_number.max(1),
+        };
+        self.cut_character.clear();
+        self.at_stream_start = true;
+    }
+
+    /// Samples kept.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.x_nt.len()
+    }
+
+    /// No samples kept.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.x_nt.is_empty()
+    }
+
+    /// The unfinished last line (its text so far).
+    #[must_use]
+    pub fn unfinished(&self) -> &str {
+        &self.parser.remainder
+    }
+
+    /// Read the next bytes of the stream, which arrived at `arrival_ms` (Unix ms): its lines
+    /// are read and, unless `keep` is false (a paused capture drops what comes), their
+    /// samples appended. A chunk may end inside a line or a character. Bytes that are not
+    /// UTF-8 become U+FFFD (as the browser's `TextDecoder` makes them; a line with one is
+    /// rejected where the character is in a field that is read), and a byte-order mark
+    /// starting the stream is dropped.
+    pub fn push_bytes(&mut self, bytes: &[u8], arrival_ms: f64, keep: bool) -> SerialPushed {
+        self.last_arrival_ms = arrival_ms;
+        let mut text = self.decode(bytes);
+        if self.at_stream_start && !text.is_empty() {
+            self.at_stream_start = false;
+            if text.starts_with('\u{feff}') {
+                text.drain(..'\u{feff}'.len_utf8());
+            }
+        }
+        let chunk = self.parser.push(&text);
+        let read = chunk.x_nt.len();
+        let added = if keep {
+            self.append_chunk(&chunk, arrival_ms)
+        } else {
+            0
+        };
+        SerialPushed {
+            added,
+            read,
+            rejected_lines: chunk.rejected_lines,
+            detected: chunk.detected,
+            next_line_number: chunk.next_line_number,
+        }
+    }
+
+    /// `bytes` after the cut character of the last chunk, as text; the first bytes of a
+    /// character cut by its end are kept for the next.
+    fn decode(&mut self, bytes: &[u8]) -> String {
+        let joined;
+        let mut rest: &[u8] = if self.cut_character.is_empty() {
+            bytes
+        } else {
+            let mut b = std::mem::take(&mut self.cut_character);
+            b.extend_from_slice(bytes);
+            joined = b;
+            &joined
+        };
+        let mut text = String::with_capacity(rest.len());
+        loop {
+            match std::str::from_utf8(rest) {
+                Ok(t) => {
+                    text.push_str(t);
+                    return text;
+                }
+                Err(e) => {
+                    let (valid, after) = rest.split_at(e.valid_up_to());
+                    text.push_str(std::str::from_utf8(valid).unwrap_or_default());
+                    match e.error_len() {
+                        Some(bad) => {
+                            text.push('\u{fffd}');
+                            rest = &after[bad..];
+                        }
+                        None => {
+                            // a character the chunk's end cut: its first bytes wait
+                            self.cut_character = after.to_vec();
+                            return text;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn append_chunk(&mut self, chunk: &SerialChunk, arrival_ms: f64) -> usize {
+        let k = chunk.x_nt.len();
+        if k == 0 {
+            return 0;
+        }
+        let now_ms = if arrival_ms.is_finite() {
+            arrival_ms
+        } else {
+            // (no chunk came in this capture: a line read at the end, which is never)
+            self.arrival_s.last().map_or(0.0, |s| s * 1000.0)
+        };
+        let arrivals = arrival_times(self.arrival_s.last().copied(), now_ms, k);
+        let or_nan = |v: &Option<f64>| v.unwrap_or(f64::NAN);
+        self.x_nt.extend_from_slice(&chunk.x_nt);
+        self.y_nt.extend_from_slice(&chunk.y_nt);
+        self.z_nt.extend_from_slice(&chunk.z_nt);
+        self.t.extend(chunk.t.iter().map(or_nan));
+        self.arrival_s.extend(arrivals);
+        self.temperature_c
+            .extend(chunk.temperature_c.iter().map(or_nan));
+        k
+    }
+
+    /// The connection ended. A last line ended by `\r` alone is read (its end was held back
+    /// to see whether a `\n` followed), as arrived with the last chunk. An unfinished line, if
+    /// it has any text, is dropped (never half read as a sample) and given back with its line
+    /// number (the first bytes of a character the end cut, alone, are dropped silently). New
+    /// data starts a new line.
+    pub fn end_of_stream(&mut self, keep: bool) -> (SerialPushed, Option<(usize, String)>) {
+        let cut = !self.cut_character.is_empty();
+        self.cut_character.clear();
+        let mut pushed = SerialPushed::default();
+        if self.parser.remainder.ends_with('\r') {
+            let chunk = self.parser.finish();
+            pushed.read = chunk.x_nt.len();
+            if keep {
+                pushed.added = self.append_chunk(&chunk, self.last_arrival_ms);
+            }
+            pushed.rejected_lines = chunk.rejected_lines;
+        }
+        let mut text = std::mem::take(&mut self.parser.remainder);
+        let unfinished = if text.is_empty() {
+            None
+        } else {
+            if cut {
+                text.push('\u{fffd}');
+            }
+            let line = self.parser.state.next_line;
+            self.parser.state.next_line += 1;
+            Some((line, text))
+        };
+        pushed.detected = self.parser.state.detected;
+        pushed.next_line_number = self.parser.state.next_line;
+        (pushed, unfinished)
+    }
+
+    /// Append stored samples (a capture read back from the browser's storage): columns of
+    /// equal length. A stored column of times, arrival times or temperatures may be missing
+    /// (a capture stored before they were kept): NaN then.
+    ///
+    /// # Errors
+    /// Columns of different lengths.
+    pub fn append_stored(
+        &mut self,
+        [x, y, z]: [&[f64]; 3],
+        [t, arrival_s, temperature_c]: [Option<&[f64]>; 3],
+    ) -> Result<(), String> {
+        let n = x.len();
+        let lengths = [Some(y), Some(z), t, arrival_s, temperature_c];
+        if let Some(bad) = lengths.iter().flatten().find(|c| c.len() != n) {
+            return Err(format!(
+                "a stored batch has columns of {} and {} values",
+                n,
+                bad.len()
+            ));
+        }
+        let nan = |c: Option<&[f64]>, into: &mut Vec<f64>| match c {
+            Some(c) => into.extend_from_slice(c),
+            None => into.extend(std::iter::repeat_n(f64::NAN, n)),
+        };
+        self.x_nt.extend_from_slice(x);
+        self.y_nt.extend_from_slice(y);
+        self.z_nt.extend_from_slice(z);
+        nan(t, &mut self.t);
+        nan(arrival_s, &mut self.arrival_s);
+        nan(temperature_c, &mut self.temperature_c);
+        Ok(())
+    }
+
+    /// The samples `from..to` (clamped to those kept), nT.
+    #[must_use]
+    pub fn samples_nt(&self, from: usize, to: usize) -> Vec<nalgebra::Vector3<f64>> {
+        let (from, to) = self.range(from, to);
+        (from..to)
+            .map(|i| nalgebra::Vector3::new(self.x_nt[i], self.y_nt[i], self.z_nt[i]))
+            .collect()
+    }
+
+    /// `from..to` clamped to the samples kept.
+    #[must_use]
+    pub fn range(&self, from: usize, to: usize) -> (usize, usize) {
+        let to = to.min(self.len());
+        (from.min(to), to)
+    }
+}
+
 /// Stateless variant of [`SerialLineParser::push`] for JS: reads
 /// `previous_remainder + chunk`, numbering lines from `first_line_number`.
 ///
@@ -909,6 +1204,168 @@ mod tests {
         assert_eq!(c.remainder, "abcdé");
         let c = p.finish();
         assert_eq!(c.rejected_lines.len(), 1);
+    }
+
+    /// A capture's stream with every kind of line: delimited and key-value samples, CRLF,
+    /// lone CR and LF ends, a blank line, a character of two and of four bytes, bytes that are
+    /// not UTF-8, an overlong line.
+    fn capture_stream() -> Vec<u8> {
+        let mut b = Vec::new();
+        for i in 0..40 {
+            match i % 8 {
+                0 => b.extend_from_slice(format!("{i}.5,-2{i},3\r\n").as_bytes()),
+                1 => b.extend_from_slice("x=1 y=2 z=3 temp=21.5 \u{b0}C\n".as_bytes()),
+                2 => b.extend_from_slice(b"4,5,6\r"),
+                3 => b.extend_from_slice("bad \u{1f9ed} line\n".as_bytes()),
+                4 => b.extend_from_slice(b"7,8,\xff\xfe9\n"),
+                5 => b.extend_from_slice(b"\n"),
+                6 if i == 6 => b.extend_from_slice(format!("{}\n", "9".repeat(5000)).as_bytes()),
+                _ => b.extend_from_slice(b"10,11,12\n"),
+            }
+        }
+        b.extend_from_slice(b"13,14,15");
+        b
+    }
+
+    #[test]
+    fn a_capture_cut_into_chunks_anywhere_reads_as_the_whole_stream() {
+        let bytes = capture_stream();
+        let options = SerialOptions::default();
+        // what the page's decoder and parseSerial made of the whole stream
+        let whole = parse_serial_text("", &String::from_utf8_lossy(&bytes), &options, 1);
+        assert!(
+            whole.x_nt.len() >= 15 && whole.rejected_lines.len() >= 15,
+            "{} {}",
+            whole.x_nt.len(),
+            whole.rejected_lines.len()
+        );
+        for size in [1, 2, 3, 7, 64, bytes.len()] {
+            let mut c = SerialCapture::new(options.clone(), 1);
+            let mut rejected = Vec::new();
+            for (k, chunk) in bytes.chunks(size).enumerate() {
+                let got = c.push_bytes(chunk, 1.0e12 + k as f64, true);
+                rejected.extend(got.rejected_lines);
+            }
+            assert_eq!(c.x_nt, whole.x_nt, "chunks of {size}");
+            assert_eq!(c.y_nt, whole.y_nt, "chunks of {size}");
+            assert_eq!(c.z_nt, whole.z_nt, "chunks of {size}");
+            let nan = |v: &[Option<f64>]| {
+                v.iter()
+                    .map(|t| t.unwrap_or(f64::NAN).to_bits())
+                    .collect::<Vec<_>>()
+            };
+            let bits = |v: &[f64]| v.iter().map(|t| t.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(&c.temperature_c),
+                nan(&whole.temperature_c),
+                "chunks of {size}"
+            );
+            assert_eq!(bits(&c.t), nan(&whole.t), "chunks of {size}");
+            assert_eq!(rejected, whole.rejected_lines, "chunks of {size}");
+            assert_eq!(c.unfinished(), "13,14,15");
+            // the arrival times increase strictly
+            assert_eq!(c.arrival_s.len(), c.len());
+            assert!(
+                c.arrival_s.windows(2).all(|w| w[1] > w[0]),
+                "chunks of {size}"
+            );
+            // the last line has no end: dropped when the stream ends, with its number
+            let (pushed, unfinished) = c.end_of_stream(true);
+            assert_eq!(pushed.added, 0);
+            assert_eq!(
+                unfinished,
+                Some((whole.next_line_number, "13,14,15".to_string()))
+            );
+            assert_eq!(c.end_of_stream(true).1, None);
+        }
+    }
+
+    #[test]
+    fn a_capture_ends_its_stream_as_a_user_expects() {
+        let mut c = SerialCapture::new(SerialOptions::default(), 1);
+        // a last line ended by a lone CR is a line: read when the stream ends
+        let got = c.push_bytes(b"1,2,3\r4,5,6\r", 1.0e12, true);
+        assert_eq!((got.added, c.unfinished()), (1, "4,5,6\r"));
+        let (pushed, unfinished) = c.end_of_stream(true);
+        assert_eq!((pushed.added, unfinished, c.len()), (1, None, 2));
+        assert_eq!(pushed.next_line_number, 3);
+        // (as arrived with the last chunk, after the sample before)
+        assert!(c.arrival_s[1] > c.arrival_s[0] && c.arrival_s[1] <= 1.0e9 + 1e-6);
+        // a character cut by the end: the line is dropped, its bytes shown as U+FFFD
+        let cut = "7,8,9 \u{b0}".as_bytes().split_last().unwrap().1;
+        c.push_bytes(cut, 1.0e12 + 20.0, true);
+        let (_, unfinished) = c.end_of_stream(true);
+        assert_eq!(unfinished, Some((3, "7,8,9 \u{fffd}".to_string())));
+        // a line ended by CR, then a character cut by the end: the line is read, the cut
+        // character alone is dropped
+        c.push_bytes(b"1,1,1\r\xc2", 1.0e12 + 25.0, true);
+        let (pushed, unfinished) = c.end_of_stream(true);
+        assert_eq!(
+            (pushed.added, unfinished, pushed.next_line_number),
+            (1, None, 5)
+        );
+        // a new connection goes on at the next line, the samples kept, with its own units; a
+        // byte-order mark starting its stream (cut by the chunks) is dropped
+        let micro = SerialOptions {
+            units: Units::MicroTesla,
+            ..SerialOptions::default()
+        };
+        c.restart(micro, 6);
+        assert_eq!(c.push_bytes(b"\xef\xbb", 1.0e12 + 30.0, true).read, 0);
+        let got = c.push_bytes(b"\xbf1,2,3\nbad\n", 1.0e12 + 40.0, true);
+        assert_eq!((got.added, got.next_line_number), (1, 8));
+        assert_eq!(got.rejected_lines[0].line, 7);
+        assert_eq!((c.len(), c.x_nt[3]), (4, 1000.0));
+        // paused: the lines are read and counted, their samples dropped
+        let got = c.push_bytes(b"1,2,3\n", 1.0e12 + 50.0, false);
+        let counts = (got.added, got.read, got.next_line_number, c.len());
+        assert_eq!(counts, (0, 1, 9, 4));
+        // a mark inside the stream is a character of its line
+        let marked = c.push_bytes("\u{feff}1,2,3\n".as_bytes(), 1.0e12 + 60.0, true);
+        assert_eq!((marked.added, marked.rejected_lines.len()), (0, 1));
+    }
+
+    #[test]
+    fn arrival_times_spread_a_chunk_over_the_time_since_the_last_sample() {
+        let now = 1.7e12;
+        // the first chunk: within the last 250 ms (here 3 µs: 1 µs a sample)
+        let a = arrival_times(None, now, 3);
+        assert_eq!(a.len(), 3);
+        assert!((a[2] - now / 1000.0).abs() < 1e-9 && a[0] < a[1] && a[1] < a[2]);
+        // 100 ms after the last sample: spread over those 100 ms
+        let b = arrival_times(Some(now / 1000.0), now + 100.0, 4);
+        assert!((b[0] - (now + 25.0) / 1000.0).abs() < 1e-9, "{b:?}");
+        assert!((b[3] - (now + 100.0) / 1000.0).abs() < 1e-9);
+        // after a pause: the last 250 ms only
+        let c = arrival_times(Some(now / 1000.0), now + 60_000.0, 5);
+        assert!(
+            (c[0] - (now + 60_000.0 - 200.0) / 1000.0).abs() < 1e-9,
+            "{c:?}"
+        );
+        // a clock that went back: still after the last sample, 1 µs apart
+        let d = arrival_times(Some(now / 1000.0), now - 5_000.0, 2);
+        assert!(d[0] > now / 1000.0 && d[1] > d[0]);
+    }
+
+    #[test]
+    fn a_stored_capture_is_appended_with_its_missing_columns_as_nan() {
+        let mut c = SerialCapture::new(SerialOptions::default(), 1);
+        c.append_stored(
+            [&[1.0, 2.0], &[3.0, 4.0], &[5.0, 6.0]],
+            [None, Some(&[7.0, 8.0]), None],
+        )
+        .unwrap();
+        assert_eq!((c.len(), c.arrival_s.clone()), (2, vec![7.0, 8.0]));
+        assert!(c.t.iter().chain(&c.temperature_c).all(|v| v.is_nan()));
+        let e = c
+            .append_stored([&[1.0, 2.0], &[3.0], &[5.0, 6.0]], [None, None, None])
+            .unwrap_err();
+        assert_eq!(e, "a stored batch has columns of 2 and 1 values");
+        assert_eq!(c.len(), 2);
+        assert_eq!(
+            c.samples_nt(1, 99),
+            vec![nalgebra::Vector3::new(2.0, 4.0, 6.0)]
+        );
     }
 
     #[test]

@@ -26,6 +26,7 @@ use crate::{
     TiltOptions, Vector3,
 };
 
+mod capture;
 mod store;
 pub use store::SampleStoreJs;
 
@@ -1012,6 +1013,13 @@ impl LiveFitJs {
         push_columns(x, y, z, |x, y, z| self.inner.push(x, y, z))
     }
 
+    /// Add a serial capture's samples from sample `from` (0-based) on, where they are kept
+    /// (no copy to JS and back).
+    #[wasm_bindgen(js_name = pushCapture)]
+    pub fn push_capture(&mut self, capture: &capture::SerialCaptureJs, from: usize) {
+        capture.each_from(from, |x, y, z| self.inner.push(x, y, z));
+    }
+
     /// Samples pushed and accepted.
     #[wasm_bindgen(getter)]
     #[must_use]
@@ -1100,6 +1108,13 @@ impl LiveTiltJs {
     /// Columns of different lengths.
     pub fn push(&mut self, x: &[f64], y: &[f64], z: &[f64]) -> Result<(), JsValue> {
         push_columns(x, y, z, |x, y, z| self.inner.push(x, y, z))
+    }
+
+    /// Add a serial capture's samples from sample `from` (0-based) on, where they are kept
+    /// (no copy to JS and back).
+    #[wasm_bindgen(js_name = pushCapture)]
+    pub fn push_capture(&mut self, capture: &capture::SerialCaptureJs, from: usize) {
+        capture.each_from(from, |x, y, z| self.inner.push(x, y, z));
     }
 
     /// Samples pushed and accepted.

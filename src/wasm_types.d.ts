@@ -102,6 +102,29 @@ export interface SerialChunk extends Components {
   nextLineNumber: number;
 }
 
+/** What `SerialCapture.push` and `endOfStream` read. */
+export interface SerialPushed {
+  /** Samples kept from these bytes (none while paused). */
+  added: number;
+  /** Samples their lines held (also while paused). */
+  read: number;
+  rejectedLines: RejectedLine[];
+  /** The format in use ("auto" while no line has been recognised): keep it for `restart`. */
+  detected: LineFormat;
+  /** The number the next line gets: keep it for `restart`. */
+  nextLineNumber: number;
+}
+
+/** A serial capture's columns, one value per sample (NaN where a sample has none). */
+export interface CaptureColumns extends Components {
+  /** The time the sensor sent, as sent. */
+  t?: Float64Array;
+  /** When the sample's chunk arrived, Unix seconds on this computer's clock. */
+  arrivalS?: Float64Array;
+  /** The sensor's temperature key, °C. */
+  temperatureC?: Float64Array;
+}
+
 /** "closed-form" solves the tilt fit only (its default). */
 export type Method = "lm" | "paper-cg" | "closed-form";
 export type OrthogonalityModelKind = "angles" | "full" | "auto";

@@ -110,6 +110,38 @@ try {
     check('a bad chartColumns is refused in words', e.message === 'calibrate options: chartColumns must be a whole number of pixel columns from 1 to 16384, not 2.5', e.message);
   }
 }
+// The serial capture in wasm memory: the port's bytes cut inside a line and a character, a
+// paused chunk, the live estimate fed where the samples are, copies of a range, the end.
+{
+  const { SerialCapture, LiveFit, simulate } = await import('../pkg/fluxcal.js');
+  const cap = new SerialCapture({ units: 'uT' });
+  const bytes = new TextEncoder().encode('20,26,35\r\n21,26,36 °\nbad line\n22,27,3');
+  let rejected = 0;
+  for (const [a, b] of [[0, 3], [3, 21], [21, 22], [22, bytes.length]]) rejected += cap.push(bytes.subarray(a, b), 1.7e12 + a, true).rejectedLines.length;
+  const c = cap.columns();
+  check('SerialCapture: the samples of bytes cut anywhere, nT, strictly later arrivals', cap.count === 1 && c.x[0] === 20000 && c.arrivalS.length === 1 && rejected === 2 && cap.unfinished === '22,27,3', `${cap.count} ${rejected} ${JSON.stringify(cap.unfinished)}`);
+  const paused = cap.push(new TextEncoder().encode('7\n'), 1.7e12 + 99, false);
+  check('SerialCapture: paused, a line is read and dropped', paused.added === 0 && paused.read === 1 && cap.count === 1 && paused.nextLineNumber === 5);
+  const end = cap.endOfStream(true);
+  check('SerialCapture: the end of the stream has no unfinished line left', end.unfinished === null && end.added === 0);
+  const sim = simulate({ samples: 600, seed: 5 });
+  const big = new SerialCapture();
+  big.appendStored({ x: sim.x, y: sim.y, z: sim.z });
+  const live = new LiveFit();
+  live.pushCapture(big, 0);
+  const ref = new LiveFit();
+  ref.push(sim.x, sim.y, sim.z);
+  check('SerialCapture: LiveFit.pushCapture reads the samples where they are', live.samples === 600 && JSON.stringify(live.estimate(true)) === JSON.stringify(ref.estimate(true)));
+  const part = big.columns(590, 9999);
+  check('SerialCapture: columns(from, to) copies the range, clamped', part.x.length === 10 && part.x[0] === sim.x[590] && Number.isNaN(part.arrivalS[0]));
+  try {
+    big.appendStored({ x: [1, 2], y: [1], z: [1, 2] });
+    check('SerialCapture: a bad stored batch is refused', false);
+  } catch (e) {
+    check('SerialCapture: a bad stored batch is refused in words', e.message === 'a stored batch has columns of 2 and 1 values' && big.count === 600, e.message);
+  }
+  cap.free(); big.free(); live.free(); ref.free();
+}
 check('version', typeof version() === 'string');
 console.log(`node smoke (pkg ${version()}): ${passed} passed, ${failed} failed`);
 process.exit(failed ? 1 : 0);

@@ -5,7 +5,7 @@
 
 use std::collections::BTreeSet;
 
-use fluxcal::serial::SerialOptions;
+use fluxcal::serial::{SerialOptions, SerialPushed};
 use fluxcal::table::TableOptions;
 use fluxcal::{
     CalibrateOptions, LmSettings, OrthogonalityOptions, PaperCgOptions, SimulationOptions,
@@ -78,6 +78,8 @@ fn typescript_option_interfaces_match_the_core_structs() {
     same("TiltOptions", &TiltOptions::default());
     same("CalibrateOptions", &CalibrateOptions::default());
     same("LmSettings", &LmSettings::default());
+    // (a result, not options: the keys of what SerialCapture.push returns)
+    same("SerialPushed", &SerialPushed::default());
     same("PaperCgOptions", &PaperCgOptions::default());
     same("TableOptions", &TableOptions::default());
     same("SerialOptions", &SerialOptions::default());

@@ -726,7 +726,7 @@ function advanceGrid() {
   if (n < gridCount) { liveGrid = new charts.DirectionGrid(); gridCount = 0; liveSectors = new Uint32Array(guided.TURN_SECTORS); }
   const to = Math.min(n, gridCount + 50000);
   if (to > gridCount) {
-    const d = wasm.directions(capture.x.subarray(gridCount, to), capture.y.subarray(gridCount, to), capture.z.subarray(gridCount, to));
+    const d = capture.directions(gridCount, to);
     liveGrid.add(d);
     for (const az of d.azimuthDeg) liveSectors[Math.min(guided.TURN_SECTORS - 1, Math.floor(az / (360 / guided.TURN_SECTORS)))]++;
     gridCount = to;
@@ -735,7 +735,7 @@ function advanceGrid() {
 }
 
 // The live estimate: every new sample is pushed once into the wasm LiveFit (its moments, O(1)
-// per sample, no copy kept); the algebraic estimate and its σ (from the same moments) are
+// per sample, no copy kept), read where the capture keeps it in wasm memory; the algebraic estimate and its σ (from the same moments) are
 // refreshed at most every LIVE_REFRESH_MS, and kept for the convergence charts (at most
 // LIVE_HISTORY_MAX rows: beyond that every other row is dropped).
 const LIVE_REFRESH_MS = 500;
@@ -778,9 +778,8 @@ function updateLiveFit() {
   const n = capture.count;
   if (!liveFit || n < livePushed) resetLive();
   if (n > livePushed) {
-    const [x, y, z] = [capture.x.subarray(livePushed, n), capture.y.subarray(livePushed, n), capture.z.subarray(livePushed, n)];
-    liveFit.push(x, y, z);
-    liveTilt.push(x, y, z);
+    liveFit.pushCapture(capture.samples, livePushed);
+    liveTilt.pushCapture(capture.samples, livePushed);
     livePushed = n;
   }
   const now = performance.now();
@@ -849,7 +848,10 @@ function renderSerialUi() {
   $('chart-live-empty').hidden = capture.count > 0;
   $('serial-coverage-box').hidden = capture.count === 0;
   if (capture.count) {
-    liveChart.update(capture.x, capture.y, capture.z);
+    // (copies of the last samples the chart shows)
+    const from = Math.max(0, capture.count - liveChart.keep);
+    const w = capture.samples.components(from, capture.count);
+    liveChart.update(w.x, w.y, w.z, from);
     if (advanceGrid()) queueSerialUi();
     const c = charts.sphereCoverage($('serial-coverage'), liveGrid);
     showCoverage('serial', c);
@@ -957,7 +959,7 @@ async function setupSerial() {
   let store = null;
   try { store = await CaptureStore.open(); } catch { store = null; }
   capture = new SerialCapture({
-    parseSerial: wasm.parseSerial,
+    Samples: wasm.SerialCapture,
     store,
     onUpdate: queueSerialUi,
     onStatus: (state, text) => { $('serial-status').textContent = text; $('serial-status').dataset.state = state; renderSerialUi(); },

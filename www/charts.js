@@ -96,21 +96,23 @@ export class LiveChart {
   constructor(el, keep = 5000) {
     this.el = el; this.keep = keep; this.u = null;
   }
-  update(x, y, z) {
-    const n = x.length;
-    const from = Math.max(0, n - this.keep);
-    const data = decimate([x.subarray ? x.subarray(from) : x.slice(from), y.subarray ? y.subarray(from) : y.slice(from), z.subarray ? z.subarray(from) : z.slice(from)], columnsOf(this.el), from + 1);
+  /** Show the capture's samples x, y, z from its sample `first` (0-based) on: its last ones. */
+  update(x, y, z, first = 0) {
+    const from = Math.max(0, x.length - this.keep);
+    const shown = x.length - from;
+    const cut = (a) => (from ? a.subarray(from) : a);
+    const data = decimate([cut(x), cut(y), cut(z)], columnsOf(this.el), first + from + 1);
     if (!this.u || !this.el.isConnected || charts.get(this.el) !== this.u) {
       this.u = render(this.el, {
         height: 210,
         scales: sampleScale,
         axes: [countAxis('sample'), axis('nT', { size: 64 })],
         series: [{ label: 'sample' }, line('Bx', C.x, { points: { show: false } }), line('By', C.y, { points: { show: false } }), line('Bz', C.z, { points: { show: false } })],
-      }, data, n - from);
+      }, data, shown);
     } else {
       this.u.setData(data);
       this.el.dataset.points = String(data[0].length);
-      this.el.dataset.samples = String(n - from);
+      this.el.dataset.samples = String(shown);
     }
   }
 }

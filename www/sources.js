@@ -1,7 +1,7 @@
 // Where samples come from: files (picker, drag-and-drop, paste), Web Serial, and the
 // IndexedDB stores: the serial capture (kept through a reload, a crash or an unplugged cable) and
 // the history of calibrations.
-// No parsing here: text goes to the wasm API (parseTable / parseSerial) unchanged.
+// No parsing here: text and bytes go to the wasm API (parseTable, SerialCapture) unchanged.
 
 /** Read a File as text, reporting progress (0..1) for big files. */
 export function readFileText(file, onProgress = () => {}) {
@@ -176,70 +176,36 @@ export class CaptureStore {
 export const serialSupported = () => typeof navigator !== 'undefined' && 'serial' in navigator && !!navigator.serial;
 
 
-/** A growable Float64Array column: append() chunks, view() the samples so far (no copy). */
-export class Column {
-  constructor() { this.a = new Float64Array(4096); this.n = 0; }
-  get length() { return this.n; }
-  append(src) {
-    const k = src.length;
-    if (this.n + k > this.a.length) {
-      const b = new Float64Array(Math.max(this.n + k, this.a.length * 2));
-      b.set(this.a.subarray(0, this.n));
-      this.a = b;
-    }
-    if (ArrayBuffer.isView(src)) this.a.set(src, this.n);
-    else for (let i = 0; i < k; i++) this.a[this.n + i] = src[i];
-    this.n += k;
-  }
-  view() { return this.a.subarray(0, this.n); }
-  copy() { return this.a.slice(0, this.n); }
-  clear() { this.a = new Float64Array(4096); this.n = 0; }
-}
-
 // eslint-disable-next-line no-control-regex
 const printable = (t) => t.replace(/[\u0000-\u001f\u007f]/g, '\ufffd');
 const short = (t, n = 60) => printable(t.length > n ? `${t.slice(0, n)}…` : t);
-const concat = (parts, k) => {
-  let n = 0;
-  for (const p of parts) n += p[k].length;
-  const out = new Float64Array(n);
-  let o = 0;
-  for (const p of parts) { out.set(p[k], o); o += p[k].length; }
-  return out;
-};
-
 /**
- * The columns a serial capture keeps per sample (Float64Arrays, NaN where a line had none):
- * x, y, z in nT; t, the time the sensor sent (as sent); arrivalS, when the sample's chunk arrived,
- * Unix seconds on this computer's clock (the samples' times for the fits); temperatureC, the
- * sensor's temperature key (°C).
- */
-const CAPTURE_COLUMNS = ['x', 'y', 'z', 't', 'arrivalS', 'temperatureC'];
-/** The samples of one chunk are taken to have arrived within this long before it, ms. */
-const ARRIVAL_SPREAD_MS = 250;
-
-/**
- * A serial capture: reads the port, hands text to parseSerial, keeps the samples and stores
- * them in IndexedDB in batches (one write at a time: every 250 ms, or sooner once 2000 samples
- * wait). Reconnecting continues the same capture. Watches the line: no valid line yet (a wrong
- * baud rate), no data for a while, a connection lost in the middle of a line.
+ * A serial capture: reads the port and hands its bytes, as they come, to the wasm
+ * SerialCapture, which reads the lines and keeps the samples in wasm memory (the page's one copy
+ * of them: x, y, z in nT; t, the time the sensor sent; arrivalS, when the sample's chunk arrived,
+ * Unix seconds on this computer's clock, the samples' times for the fits; temperatureC, the
+ * sensor's temperature key, °C). Stores them in IndexedDB in batches (one write at a time: every
+ * 250 ms, or sooner once 2000 samples wait). Reconnecting continues the same capture. Watches the
+ * line: no valid line yet (a wrong baud rate), no data for a while, a connection lost in the
+ * middle of a line.
  */
 export class SerialCapture {
   /**
    * @param {object} o
-   * @param {Function} o.parseSerial  the wasm API's parseSerial
+   * @param {Function} o.Samples      the wasm API's SerialCapture class
    * @param {CaptureStore|null} o.store
    * @param {Function} o.onUpdate     called (throttled by the caller) after new samples
    * @param {Function} o.onStatus     called with (state, text)
    * @param {Function} [o.onNotice]   called with (kind, text) to warn, (kind, null) to clear
    */
-  constructor({ parseSerial, store, onUpdate, onStatus, onNotice = () => {} }) {
-    Object.assign(this, { parseSerial, store, onUpdate, onStatus, onNotice });
+  constructor({ Samples, store, onUpdate, onStatus, onNotice = () => {} }) {
+    Object.assign(this, { Samples, store, onUpdate, onStatus, onNotice });
     this.meta = null;
-    this.cols = Object.fromEntries(CAPTURE_COLUMNS.map((k) => [k, new Column()]));
+    /** The samples, in wasm memory. */
+    this.samples = new Samples(undefined, 1);
+    /** How many of them are in IndexedDB (or being written). */
+    this.stored = 0;
     this.rejected = [];
-    this.pending = [];
-    this.pendingCount = 0;
     this.flushTimer = null;
     this.flushing = null;
     this.again = false;
@@ -252,31 +218,8 @@ export class SerialCapture {
     this.notices = new Set();
   }
 
-  get count() { return this.cols.x.length; }
+  get count() { return this.samples.count; }
   get connected() { return !!this.port; }
-  get x() { return this.cols.x.view(); }
-  get y() { return this.cols.y.view(); }
-  get z() { return this.cols.z.view(); }
-  get t() { return this.cols.t.view(); }
-  get arrivalS() { return this.cols.arrivalS.view(); }
-  get temperatureC() { return this.cols.temperatureC.view(); }
-
-  /**
-   * The arrival times of the k samples of a chunk that arrived now, Unix seconds: spread evenly
-   * over the time since the previous chunk (they were sent in that interval; at most the last
-   * ARRIVAL_SPREAD_MS, as after a pause or a reconnection), so that they increase strictly, as a
-   * time column must (µs resolution; a sample at least 1 µs after the one before).
-   */
-  #arrivalTimes(k) {
-    const nowMs = performance.timeOrigin + performance.now();
-    const n = this.cols.arrivalS.length;
-    const last = n ? this.cols.arrivalS.view()[n - 1] * 1000 : NaN;
-    const prevMs = Number.isFinite(last) ? Math.max(last, nowMs - ARRIVAL_SPREAD_MS) : nowMs - Math.min(ARRIVAL_SPREAD_MS, k * 1e-3);
-    const endMs = Math.max(nowMs, prevMs + k * 1e-3);
-    const out = new Float64Array(k);
-    for (let j = 0; j < k; j++) out[j] = (prevMs + ((j + 1) * (endMs - prevMs)) / k) / 1000;
-    return out;
-  }
 
   #notice(kind, text) {
     if (text) this.notices.add(kind); else if (!this.notices.delete(kind)) return;
@@ -288,12 +231,20 @@ export class SerialCapture {
     if (!this.store) return false;
     const got = await this.store.latest();
     if (!got) return false;
-    this.meta = got.meta;
-    for (const b of got.batches) {
-      // a capture stored before arrival times or temperatures were kept has none (NaN): it is
-      // fitted without them
-      for (const k of CAPTURE_COLUMNS) this.cols[k].append(b[k] || new Float64Array(b.x.length).fill(NaN));
+    // a capture stored before arrival times or temperatures were kept has none (NaN): it is
+    // fitted without them. Read whole or not at all (a capture half read back and continued
+    // would store its first samples again).
+    const samples = new this.Samples(undefined, 1);
+    try {
+      for (const b of got.batches) samples.appendStored(b);
+    } catch (e) {
+      samples.free();
+      throw e;
     }
+    this.samples.free();
+    this.samples = samples;
+    this.meta = got.meta;
+    this.stored = this.count;
     this.rejected = got.meta.rejected || [];
     return true;
   }
@@ -301,15 +252,16 @@ export class SerialCapture {
   async #ensureCapture(settings) {
     if (this.meta) {
       this.meta.settings = settings;
-      this.meta.remainder = ''; // a line cut by the disconnect is not joined to new data
-      return;
+    } else {
+      this.meta = {
+        id: `capture-${Date.now()}-${Math.floor(Math.random() * 1e6)}`,
+        startedAt: Date.now(), updatedAt: Date.now(),
+        count: 0, format: settings.format, remainder: '', nextLine: 1, settings, rejected: [],
+      };
+      if (this.store) await this.store.create(this.meta);
     }
-    this.meta = {
-      id: `capture-${Date.now()}-${Math.floor(Math.random() * 1e6)}`,
-      startedAt: Date.now(), updatedAt: Date.now(),
-      count: 0, format: settings.format, remainder: '', nextLine: 1, settings, rejected: [],
-    };
-    if (this.store) await this.store.create(this.meta);
+    // (a line cut by the disconnect is not joined to new data; the format detected sticks)
+    this.samples.restart({ format: this.meta.format, units: settings.units }, this.meta.nextLine);
   }
 
   /** Ask for a port, open it and start reading. */
@@ -342,7 +294,6 @@ export class SerialCapture {
   }
 
   async #readLoop(port) {
-    const decoder = new TextDecoder();
     let reason = 'the port closed';
     while (port.readable && !this.stopping) {
       const readable = port.readable;
@@ -353,7 +304,7 @@ export class SerialCapture {
         for (;;) {
           const { value, done: isDone } = await reader.read();
           if (isDone) { ended = true; break; }
-          if (value && value.length) this.#handleText(decoder.decode(value, { stream: true }), value.length);
+          if (value && value.length) this.#handleBytes(value);
         }
       } catch (e) {
         const name = e && e.name && e.name !== 'Error' ? `${e.name}: ` : '';
@@ -370,14 +321,15 @@ export class SerialCapture {
     clearInterval(this.watch);
     this.watch = null;
     this.#notice('silence', null);
-    // an unfinished line is never half-read as a sample: it is reported and dropped
+    // a last line ended by a lone CR is read; an unfinished line is never half-read as a
+    // sample: it is reported and dropped (new data starts a new line)
     let cut = '';
-    const rest = this.meta && this.meta.remainder ? this.meta.remainder.replace(/\r$/, '') : '';
+    const end = this.samples.endOfStream(!this.paused);
+    this.#took(end);
+    const rest = end.unfinished;
     if (rest) {
-      this.rejected.push({ line: this.meta.nextLine, reason: `cut off when the ${this.stopping ? 'capture stopped' : 'connection was lost'}, not used: "${short(rest)}"` });
-      cut = `; the unfinished line ${this.meta.nextLine} ("${short(rest, 30)}") was dropped`;
-      this.meta.remainder = '';
-      this.meta.nextLine += 1; // new data starts a new line
+      this.rejected.push({ line: rest.line, reason: `cut off when the ${this.stopping ? 'capture stopped' : 'connection was lost'}, not used: "${short(rest.text)}"` });
+      cut = `; the unfinished line ${rest.line} ("${short(rest.text, 30)}") was dropped`;
     }
     await this.flush();
     try { await port.close(); } catch { /* already closed or lost */ }
@@ -390,34 +342,36 @@ export class SerialCapture {
     this.onUpdate();
   }
 
-  #handleText(text, bytes) {
+  #handleBytes(bytes) {
     const m = this.meta;
     this.lastDataAt = performance.now();
     this.#notice('silence', null);
-    const out = this.parseSerial(m.remainder, text, { format: m.format, units: m.settings.units }, m.nextLine);
+    const out = this.samples.push(bytes, performance.timeOrigin + performance.now(), !this.paused);
+    this.session.bytes += bytes.length;
+    this.#took(out);
+    const s = this.session;
+    if (s.samples === 0 && (s.rejected >= 3 || s.bytes >= 2048)) {
+      this.#notice('no-valid', `no valid line has arrived yet (${s.rejected} lines rejected, ${s.bytes} bytes received). Text like this usually means the wrong baud rate: check that the sensor sends at ${m.settings.baudRate} baud, and the data bits, parity and stop bits.`);
+    } else if (s.samples > 0) this.#notice('no-valid', null);
+    this.onUpdate();
+  }
+
+  /** What the wasm capture read from a chunk or the stream's end: counted, and stored soon. */
+  #took(out) {
+    const m = this.meta;
     m.nextLine = out.nextLineNumber;
-    m.remainder = out.remainder;
     if (m.format === 'auto' && out.detected && out.detected !== 'auto') m.format = out.detected;
     const s = this.session;
-    s.bytes += bytes;
     s.rejected += out.rejectedLines.length;
-    s.samples += out.x.length;
+    s.samples += out.read;
     if (out.rejectedLines.length) {
       for (const r of out.rejectedLines) this.rejected.push(r);
       if (this.rejected.length > 200) this.rejected.splice(0, this.rejected.length - 200);
     }
-    if (s.samples === 0 && (s.rejected >= 3 || s.bytes >= 2048)) {
-      this.#notice('no-valid', `no valid line has arrived yet (${s.rejected} lines rejected, ${s.bytes} bytes received). Text like this usually means the wrong baud rate: check that the sensor sends at ${m.settings.baudRate} baud, and the data bits, parity and stop bits.`);
-    } else if (s.samples > 0) this.#notice('no-valid', null);
-    if (this.paused || out.x.length === 0) { this.onUpdate(); return; }
-    const chunk = { x: out.x, y: out.y, z: out.z, t: out.t, arrivalS: this.#arrivalTimes(out.x.length), temperatureC: out.temperatureC };
-    for (const k of CAPTURE_COLUMNS) this.cols[k].append(chunk[k]);
-    this.pending.push(chunk);
-    this.pendingCount += out.x.length;
-    this.arrivals.push([performance.now(), out.x.length]);
-    if (this.pendingCount >= 2000) this.flush();
+    if (out.added === 0) return;
+    this.arrivals.push([performance.now(), out.added]);
+    if (this.count - this.stored >= 2000) this.flush();
     else if (!this.flushTimer) this.flushTimer = setTimeout(() => this.flush(), 250);
-    this.onUpdate();
   }
 
   /** Write the samples not yet stored (one write at a time; a call during a write waits for the next). */
@@ -433,14 +387,13 @@ export class SerialCapture {
 
   async #write() {
     if (!this.meta) return;
-    const parts = this.pending;
-    this.pending = [];
-    this.pendingCount = 0;
-    this.meta.count = this.count;
+    const [from, to] = [this.stored, this.count];
+    this.stored = to;
+    this.meta.count = to;
     this.meta.updatedAt = Date.now();
     this.meta.rejected = this.rejected.slice(-200);
     if (!this.store) return;
-    const batch = parts.length ? Object.fromEntries(CAPTURE_COLUMNS.map((k) => [k, concat(parts, k)])) : null;
+    const batch = to > from ? this.samples.columns(from, to) : null;
     try {
       await this.store.append(this.meta, batch);
     } catch (e) {
@@ -473,14 +426,15 @@ export class SerialCapture {
     await this.stop();
     if (this.meta && this.store) await this.store.remove(this.meta.id);
     this.meta = null;
-    for (const c of Object.values(this.cols)) c.clear();
+    this.samples.free();
+    this.samples = new this.Samples(undefined, 1);
+    this.stored = 0;
     this.rejected = [];
-    this.pending = [];
-    this.pendingCount = 0;
   }
 
-  /** Copies of the samples so far. */
-  columns() {
-    return Object.fromEntries(CAPTURE_COLUMNS.map((k) => [k, this.cols[k].copy()]));
-  }
+  /** Copies of the samples `from..to` (default all): { x, y, z, t, arrivalS, temperatureC }. */
+  columns(from = 0, to = this.count) { return this.samples.columns(from, to); }
+
+  /** { azimuthDeg, elevationDeg } of the samples `from..to`, read where they are kept. */
+  directions(from, to) { return this.samples.directions(from, to); }
 }
