@@ -14,6 +14,8 @@
 //!
 //! Cases (criterion group / size label):
 //! - `parse`: `table::parse_table` on the attitudes file's text;
+//! - `parse_store`: the page's route for a file: a `TableReader` told the size, the bytes pushed
+//!   in 4 MiB chunks, `finish_vectors` (the samples kept as vectors, no columns made);
 //! - `ortho_angles`: the angles model alone (`compare_with_full: false`);
 //! - `ortho_angles_cmp`: the default options (the angles fit, then the full fit it is compared with);
 //! - `ortho_full`: the full model (angles, gains kx ky, offsets; kz = 1) with the default robust
@@ -33,12 +35,15 @@
 //!   `cg_angles_cmp` with the comparison with the full model (what the JS API always does).
 
 use std::hint::black_box;
+
+/// The chunk the page's worker pushes a file's bytes in (`parse_store`).
+const STORE_CHUNK_BYTES: usize = 4 << 20;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput};
 use fluxcal::orthogonality::{fit_orthogonality_in_session, Session};
-use fluxcal::table::{parse_table, TableOptions};
+use fluxcal::table::{parse_table, TableOptions, TableReader};
 use fluxcal::{
     fit_orthogonality, fit_tilt, vectors_from_columns, CalibrationDocument, Method,
     OrthogonalityFit, OrthogonalityModelKind, OrthogonalityOptions, OrthogonalitySection,
@@ -201,6 +206,15 @@ fn main() {
 
         bench("parse", n, &mut || {
             black_box(parse_table(black_box(&d.attitudes_text), &table).ok());
+        });
+        bench("parse_store", n, &mut || {
+            let bytes = black_box(d.attitudes_text.as_bytes());
+            let mut r = TableReader::new(table.clone());
+            r.expect_bytes(bytes.len() as u64);
+            for chunk in bytes.chunks(STORE_CHUNK_BYTES) {
+                r.push(chunk);
+            }
+            black_box(r.finish_vectors().ok());
         });
 
         let mut full_fit = None;

@@ -219,6 +219,7 @@ def maxdiff(a, b, sl):
 # rows: (title, native group, wasm case, scipy case, paper-cg native group, paper-cg wasm case)
 rows = [
     ("parse (CSV text → samples)", "parse", "parse", "parse", None, None),
+    ("parse, the page's route (bytes in 4 MiB chunks into a store)", "parse_store", "parse_store", None, None, None),
     ("orthogonality, angles alone", "ortho_angles", None, "ortho_angles", "cg_angles", None),
     ("orthogonality, angles + full comparison (default; the JS API)", "ortho_angles_cmp", "ortho_angles_cmp", None, "cg_angles_cmp", "cg_angles_cmp"),
     ("orthogonality, full model (least squares, as scipy)", "ortho_full_plain", None, "ortho_full", None, None),

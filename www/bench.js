@@ -60,6 +60,21 @@ async function size({ label, fa, ft, runs }) {
   const a = p.result;
   const n = a.x.length;
   row('parse', n, p);
+  // the page's route for a file: its bytes in 4 MiB chunks into a TableReader told the size, the
+  // samples kept in wasm memory (finishStore), warm (the memory bench times a fresh page)
+  const bytes = new TextEncoder().encode(ta);
+  const ps = time(() => {
+    const r = new TableReader();
+    r.expectBytes(bytes.length);
+    for (let i = 0; i < bytes.length; i += SLICE_BYTES) r.push(bytes.subarray(i, Math.min(bytes.length, i + SLICE_BYTES)));
+    const s = r.finishStore();
+    r.free();
+    const count = s.count;
+    s.store.free();
+    return count;
+  }, runs);
+  if (ps.result !== n) throw new Error(`parse_store read ${ps.result} samples, parseTable ${n}`);
+  row('parse_store', n, ps);
   const turn = parseTable(tt);
   const nt = turn.x.length;
 
