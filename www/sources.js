@@ -397,6 +397,8 @@ export class SerialCapture {
     try {
       await this.store.append(this.meta, batch);
     } catch (e) {
+      // (an IndexedDB transaction stores all or nothing: the next write tries these again)
+      this.stored = Math.min(this.stored, from);
       this.onStatus('store-error', `could not store samples in this browser: ${e && e.message}`);
     }
   }

@@ -372,7 +372,8 @@ impl Layout {
 
     /// [`read_plain_row`](Self::read_plain_row) of the line at the start of `bytes`, which go
     /// on past it: the row and the line's length. What follows the last field is left to the
-    /// caller, which checks that it is a line end (the row is the line's only then).
+    /// caller, which checks that it is a line end (the row is the line's only then). Such a
+    /// line is ASCII without NUL bytes, so it needs no check for either.
     #[inline]
     pub(super) fn read_plain_prefix(&self, bytes: &[u8]) -> Option<([f64; 3], usize)> {
         if self.time.is_some() || self.temperature.is_some() || self.heading.is_some() {
@@ -401,13 +402,18 @@ impl Layout {
                     pos += used;
                 }
                 None => {
-                    // (a field ends at the separator or the line's end)
-                    let used = rest
-                        .iter()
-                        .position(|&b| b == d || b == b'\n' || b == b'\r')
-                        .unwrap_or(rest.len());
-                    if rest[..used].contains(&b'"') {
-                        return None;
+                    // A field ends at the separator or the line's end. Only printable ASCII
+                    // and blanks are stepped over: a quote, a NUL byte or a byte of a
+                    // character beyond ASCII (perhaps not UTF-8) is the general path's.
+                    let mut used = 0;
+                    for &b in rest {
+                        if b == d || b == b'\n' || b == b'\r' {
+                            break;
+                        }
+                        if b == b'"' || b == 0 || !b.is_ascii() {
+                            return None;
+                        }
+                        used += 1;
                     }
                     pos += used;
                 }

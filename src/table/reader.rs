@@ -55,9 +55,11 @@ pub struct TableReader {
     /// Plain rows go through [`Layout::read_plain_row`] first (off only in the test that
     /// checks it against the general path).
     plain_rows: bool,
-    /// Rows the fast path read (for that test).
+    /// Rows the fast path read (for that test): through `handle`, and straight from a chunk.
     #[cfg(test)]
     pub(super) plain_hits: usize,
+    #[cfg(test)]
+    pub(super) plain_line_hits: usize,
     /// A reader of a later part of the input ([`TableReader::fork`]): its first line is not
     /// the file's, and its line numbers count from the part's start until it is joined.
     continuation: bool,
@@ -335,6 +337,8 @@ impl TableReader {
             plain_rows: true,
             #[cfg(test)]
             plain_hits: 0,
+            #[cfg(test)]
+            plain_line_hits: 0,
             continuation: false,
         }
     }
@@ -474,11 +478,11 @@ impl TableReader {
     /// layout is decided and no line or quoted record is in progress, a plain row
     /// ([`Layout::read_plain_prefix`]) ended in this chunk is read straight from its bytes, with
     /// no search for the line's end first. What [`end_line`](Self::end_line) and
-    /// [`handle`](Self::handle) would do with it is done here: such a line is ASCII digits,
-    /// signs, points and separators, so it needs no check for UTF-8, NUL bytes or a byte-order
-    /// mark, and it is not blank, a comment, a header or a `sep=` line (those lie in the lines
-    /// the layout was decided on). Where the next line starts, or `None` to read the line the
-    /// general way.
+    /// [`handle`](Self::handle) would do with it is done here: such a line is printable ASCII
+    /// and blanks, so it needs no check for UTF-8, NUL bytes or a byte-order mark, and it is not
+    /// blank, a comment, a header or a `sep=` line (those lie in the lines the layout was
+    /// decided on). Where the next line starts, or `None` (nothing changed) to read the line
+    /// the general way.
     #[inline]
     fn plain_line(&mut self, chunk: &[u8], pos: usize) -> Option<usize> {
         if !self.plain_rows
@@ -498,31 +502,32 @@ impl TableReader {
             return None;
         }
         let (row, len) = layout.read_plain_prefix(rest)?;
-        let term = match (rest.get(len), rest.get(len + 1)) {
-            (Some(b'\n'), _) | (Some(b'\r'), Some(_)) => {
-                1 + usize::from(rest[len] == b'\r' && rest[len + 1] == b'\n')
-            }
-            (Some(b'\r'), None) => {
-                self.cr_pending = true;
-                1
-            }
-            _ => return None,
-        };
         let line = self.line_no + 1;
         if layout.skip_lines.iter().any(|&n| n >= line) {
             return None;
         }
+        // the line's end; a CR ending the chunk may be the first half of a CRLF
+        let (term, cr_pending) = match (rest.get(len), rest.get(len + 1)) {
+            (Some(b'\n'), _) => (1, false),
+            (Some(b'\r'), Some(b'\n')) => (2, false),
+            (Some(b'\r'), Some(_)) => (1, false),
+            (Some(b'\r'), None) => (1, true),
+            _ => return None,
+        };
+        self.cr_pending = cr_pending;
         self.line_no = line;
         self.data_lines += 1;
         self.out.push_sample(row, line);
         #[cfg(test)]
         {
-            self.plain_hits += 1;
+            self.plain_line_hits += 1;
         }
-        self.offset += len + term;
+        // (as the general path: the room is looked at before the line's end is counted)
+        self.offset += len;
         if self.out.samples.len() >= self.reserve_check_at && self.expected_bytes.is_some() {
             self.reserve_for_expected();
         }
+        self.offset += term;
         Some(pos + len + term)
     }
 

@@ -1130,11 +1130,20 @@ fn the_plain_row_fast_path_equals_the_general_path() {
                     for chunk in text.as_bytes().chunks(chunk_bytes) {
                         r.push(chunk);
                     }
-                    (r.plain_hits, r.finish())
+                    (
+                        r.plain_hits + r.plain_line_hits,
+                        r.plain_line_hits,
+                        r.finish(),
+                    )
                 };
-                let (hits, fast) = read(TableReader::new(TableOptions::default()));
-                let (no_hits, general) =
+                let (hits, line_hits, fast) = read(TableReader::new(TableOptions::default()));
+                let (no_hits, _, general) =
                     read(TableReader::without_plain_rows(TableOptions::default()));
+                // rows read straight from the chunks where the chunks hold whole lines
+                assert!(
+                    chunk_bytes < 100 || line_hits > 50,
+                    "{delimiter:?} {layout} {chunk_bytes}: {line_hits} rows straight from the chunks"
+                );
                 let what = format!(
                     "delimiter {delimiter:?}, layout {layout}, chunks of {chunk_bytes} bytes"
                 );
@@ -1162,6 +1171,44 @@ fn the_plain_row_fast_path_equals_the_general_path() {
                     }
                     (f, g) => panic!("{what}: {:?} against {:?}", f.err(), g.err()),
                 }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_column_the_fits_do_not_read_is_checked_as_the_general_path_checks_it() {
+    // After the lines the layout is decided on, a row whose unread column is not UTF-8 (Latin-1
+    // "Köln") or holds a NUL byte: the same rejection, or the same refusal of the file, with
+    // plain rows read straight from the chunk as without them, whole and in 1-byte chunks.
+    let mut head = b"status,bx,by,bz\n".to_vec();
+    for i in 0..12 {
+        head.extend_from_slice(format!("ok,{i},2,3\n").as_bytes());
+    }
+    for (bad, what) in [
+        (&b"K\xf6ln,1,2,3\nok,4,5,6\n"[..], "Latin-1"),
+        (b"ok\x00,1,2,3\nok,4,5,6\n", "NUL"),
+        (b"ok,4,5,6\n\xff,1,2,3\r\n", "0xFF after a plain row"),
+        (b"ok \xc3\xa9t\xc3\xa9,1,2,3\n", "UTF-8 beyond ASCII"),
+    ] {
+        let mut bytes = head.clone();
+        bytes.extend_from_slice(bad);
+        for chunk_bytes in [bytes.len(), 1] {
+            let read = |mut r: TableReader| {
+                for chunk in bytes.chunks(chunk_bytes) {
+                    r.push(chunk);
+                }
+                r.finish()
+                    .map(|t| (t.x_nt, t.lines, t.rejected_lines))
+                    .map_err(|e| e.to_string())
+            };
+            let fast = read(TableReader::new(TableOptions::default()));
+            let general = read(TableReader::without_plain_rows(TableOptions::default()));
+            assert_eq!(fast, general, "{what}, chunks of {chunk_bytes}");
+            match what {
+                "NUL" => assert!(fast.is_err(), "{what}: {fast:?}"),
+                "UTF-8 beyond ASCII" => assert_eq!(fast.unwrap().0.len(), 13),
+                _ => assert_eq!(fast.unwrap().2.len(), 1, "{what}"),
             }
         }
     }
