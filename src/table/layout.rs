@@ -402,9 +402,9 @@ impl Layout {
                     pos += used;
                 }
                 None => {
-                    // A field ends at the separator or the line's end. Only printable ASCII
-                    // and blanks are stepped over: a quote, a NUL byte or a byte of a
-                    // character beyond ASCII (perhaps not UTF-8) is the general path's.
+                    // A field ends at the separator or the line's end. Only ASCII without a
+                    // quote or a NUL byte is stepped over: those, and a byte of a character
+                    // beyond ASCII (perhaps not UTF-8), are the general path's.
                     let mut used = 0;
                     for &b in rest {
                         if b == d || b == b'\n' || b == b'\r' {

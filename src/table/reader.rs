@@ -478,8 +478,8 @@ impl TableReader {
     /// layout is decided and no line or quoted record is in progress, a plain row
     /// ([`Layout::read_plain_prefix`]) ended in this chunk is read straight from its bytes, with
     /// no search for the line's end first. What [`end_line`](Self::end_line) and
-    /// [`handle`](Self::handle) would do with it is done here: such a line is printable ASCII
-    /// and blanks, so it needs no check for UTF-8, NUL bytes or a byte-order mark, and it is not
+    /// [`handle`](Self::handle) would do with it is done here: such a line is ASCII without a
+    /// NUL byte, so it needs no check for UTF-8, NUL bytes or a byte-order mark, and it is not
     /// blank, a comment, a header or a `sep=` line (those lie in the lines the layout was
     /// decided on). Where the next line starts, or `None` (nothing changed) to read the line
     /// the general way.
