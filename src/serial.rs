@@ -252,7 +252,7 @@ impl SerialCapture {
     /// A new connection continues the capture: its stream starts at line `first_line_number`
     /// with these options (as `format`, the one detected before, so that it sticks). The
     /// samples are kept; an unfinished line of the last connection is not joined to new data
-    /// (take it first with [`take_unfinished`](Self::take_unfinished)).
+    /// (end its stream first with [`end_of_stream`](Self::end_of_stream)).
     pub fn restart(&mut self, options: SerialOptions, first_line_number: usize) {
         let format = options.format;
         self.parser = SerialLineParser::new(options);
@@ -298,6 +298,12 @@ impl SerialCapture {
             }
         }
         let chunk = self.parser.push(&text);
+        self.take(chunk, arrival_ms, keep)
+    }
+
+    /// What the parser read: its samples appended unless `keep` is false, and what is said of
+    /// its lines.
+    fn take(&mut self, chunk: SerialChunk, arrival_ms: f64, keep: bool) -> SerialPushed {
         let read = chunk.x_nt.len();
         let added = if keep {
             self.append_chunk(&chunk, arrival_ms)
@@ -359,7 +365,7 @@ impl SerialCapture {
         let now_ms = if arrival_ms.is_finite() {
             arrival_ms
         } else {
-            // (no chunk came in this capture: a line read at the end, which is never)
+            // (a caller's arrival time that is not a number: after the last sample's)
             self.arrival_s.last().map_or(0.0, |s| s * 1000.0)
         };
         let arrivals = arrival_times(self.arrival_s.last().copied(), now_ms, k);
@@ -385,11 +391,7 @@ impl SerialCapture {
         let mut pushed = SerialPushed::default();
         if self.parser.remainder.ends_with('\r') {
             let chunk = self.parser.finish();
-            pushed.read = chunk.x_nt.len();
-            if keep {
-                pushed.added = self.append_chunk(&chunk, self.last_arrival_ms);
-            }
-            pushed.rejected_lines = chunk.rejected_lines;
+            pushed = self.take(chunk, self.last_arrival_ms, keep);
         }
         let mut text = std::mem::take(&mut self.parser.remainder);
         let unfinished = if text.is_empty() {

@@ -256,7 +256,7 @@ export class SerialCapture {
       this.meta = {
         id: `capture-${Date.now()}-${Math.floor(Math.random() * 1e6)}`,
         startedAt: Date.now(), updatedAt: Date.now(),
-        count: 0, format: settings.format, remainder: '', nextLine: 1, settings, rejected: [],
+        count: 0, format: settings.format, nextLine: 1, settings, rejected: [],
       };
       if (this.store) await this.store.create(this.meta);
     }

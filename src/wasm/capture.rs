@@ -131,19 +131,18 @@ impl SerialCaptureJs {
     #[wasm_bindgen(unchecked_return_type = "CaptureColumns")]
     pub fn columns(&self, from: Option<usize>, to: Option<usize>) -> Result<Object, JsValue> {
         let c = &self.inner;
-        let (from, to) = c.range(from.unwrap_or(0), to.unwrap_or(usize::MAX));
-        let obj = Object::new();
-        for (key, v) in [
-            ("x", &c.x_nt),
-            ("y", &c.y_nt),
-            ("z", &c.z_nt),
-            ("t", &c.t),
-            ("arrivalS", &c.arrival_s),
-            ("temperatureC", &c.temperature_c),
-        ] {
-            set(&obj, key, &f64_array(&v[from..to]))?;
-        }
-        Ok(obj)
+        self.copies(
+            from.unwrap_or(0),
+            to.unwrap_or(usize::MAX),
+            &[
+                ("x", &c.x_nt),
+                ("y", &c.y_nt),
+                ("z", &c.z_nt),
+                ("t", &c.t),
+                ("arrivalS", &c.arrival_s),
+                ("temperatureC", &c.temperature_c),
+            ],
+        )
     }
 
     /// Copies of the field components of the samples `from..to` (clamped to those kept):
@@ -154,12 +153,7 @@ impl SerialCaptureJs {
     #[wasm_bindgen(unchecked_return_type = "Components")]
     pub fn components(&self, from: usize, to: usize) -> Result<Object, JsValue> {
         let c = &self.inner;
-        let (from, to) = c.range(from, to);
-        let obj = Object::new();
-        for (key, v) in [("x", &c.x_nt), ("y", &c.y_nt), ("z", &c.z_nt)] {
-            set(&obj, key, &f64_array(&v[from..to]))?;
-        }
-        Ok(obj)
+        self.copies(from, to, &[("x", &c.x_nt), ("y", &c.y_nt), ("z", &c.z_nt)])
     }
 
     /// `{ azimuthDeg, elevationDeg }` (as `directions`) of the samples `from..to`.
@@ -175,6 +169,21 @@ impl SerialCaptureJs {
 }
 
 impl SerialCaptureJs {
+    /// An object of copies of these columns' values `from..to` (clamped to the samples kept).
+    fn copies(
+        &self,
+        from: usize,
+        to: usize,
+        columns: &[(&str, &Vec<f64>)],
+    ) -> Result<Object, JsValue> {
+        let (from, to) = self.inner.range(from, to);
+        let obj = Object::new();
+        for (key, v) in columns {
+            set(&obj, key, &f64_array(&v[from..to]))?;
+        }
+        Ok(obj)
+    }
+
     /// Hand the samples from `from` on to `push` (the live estimates' accumulators).
     pub(crate) fn each_from(&self, from: usize, mut push: impl FnMut(f64, f64, f64)) {
         let c = &self.inner;
