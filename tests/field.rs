@@ -1388,3 +1388,34 @@ fn auto_with_a_reference_field_chooses_the_model_that_fits_the_gains() {
     );
     assert_eq!(choice.chosen, "full", "{choice:?}");
 }
+
+/// The general rule finds what the flat-axis rule names: with that rule off, the level turn's
+/// common scale of kx and ky is a near-null combination of the gains, held at the start; the
+/// fit's ratio ky/kx is the truth's within 0.004 and its |B| spread that of kx fixed as the
+/// gauge within 10 % (the figure). (The exact gauge stays the rule's: the held
+/// direction is the scale only to first order, so the held gains are 1.17 and not 1.)
+#[test]
+fn a_level_turns_common_scale_is_found_as_a_near_null_combination_of_the_gains() {
+    let (truth, raw) = wobbly_level_turn(7);
+    let by_rule = fit_orthogonality(&raw, &full()).unwrap();
+    let general = fit_orthogonality(
+        &raw,
+        &OrthogonalityOptions {
+            min_axis_variation: 0.0,
+            ..full()
+        },
+    )
+    .unwrap();
+    let warnings = general.report.warnings.join(" ");
+    assert!(
+        warnings.contains("the attitudes do not determine one combination of the parameters (k"),
+        "{warnings}"
+    );
+    let ratio = general.model.gains[1] / general.model.gains[0];
+    assert!((ratio - truth.gains[1]).abs() < 0.004, "ky/kx {ratio}");
+    let (a, b) = (by_rule.report.after.std_nt, general.report.after.std_nt);
+    assert!(
+        (a - b).abs() < 0.1 * a,
+        "|B| std {a} nT by the rule, {b} nT held"
+    );
+}

@@ -200,8 +200,10 @@ fn sunsided_hand_held_turn_is_refused_as_a_level_turn() {
 fn sunsided_turn_about_z_does_not_report_gains_it_cannot_determine() {
     // The same HMC5883L turned by hand about Z, pointing up: Z hardly varies, so the common
     // scale of X and Y against Z cannot be told (the old fit said kx = 3.68 ± 0.08; the sphere
-    // gives 1.13): kx is fixed at 1 as that scale. On this hand-held turn the angles then mimic
-    // ky (α moves X's scale by cos α), so ky is fixed too, and both reasons are given.
+    // gives 1.13): kx is fixed at 1 as that scale, and ky is fitted relative to it. The angles
+    // and offsets are barely told apart on this hand-held turn (α, β with ox, oy), but no
+    // combination of the gains is undetermined, so ky stays free with its own standard error
+    // (it was fixed at 1 by a rule on its σ, 0.011, which left 0.753 % of |B|).
     let Some(f) = outside("sunsided-hmc5883l/set2_rotate-ccw-around-z-pointing-up_hmc5883l.csv")
     else {
         return;
@@ -210,7 +212,13 @@ fn sunsided_turn_about_z_does_not_report_gains_it_cannot_determine() {
     let o = &doc["orthogonality"];
     assert_eq!(o["gains"][0], 1.0);
     assert_eq!(o["std_err"]["gains"][0], 0.0);
+    let (ky, ky_u) = (
+        o["gains"][1].as_f64().unwrap(),
+        o["std_err"]["gains"][1].as_f64().unwrap(),
+    );
+    assert!(ky != 1.0 && ky_u > 0.0 && ky_u < 0.05, "ky {ky} ± {ky_u}");
     let warnings = o["warnings"].to_string();
+    assert!(!warnings.contains("the gains ky"), "{warnings}");
     assert!(
         warnings.contains("the attitudes do not determine the common scale of kx and ky: the field's vertical component hardly changed (the sensor's Z varied by only 2.6 % of |B|: a turn about Z)"),
         "{warnings}"

@@ -64,6 +64,9 @@ pub(crate) struct SpreadFit {
     pub inflation: Vec<f64>,
     /// The level's fitted terms (the free level; a series' polynomial coefficients).
     pub level_terms: Vec<f64>,
+    /// `JᵀJ` of `params` at the end with the level profiled out (internal units; see
+    /// `Pass::profiled_information`): the near-null directions are found in it.
+    pub information: nalgebra::DMatrix<f64>,
 }
 
 /// Which optimiser to run, with its settings.
@@ -238,6 +241,7 @@ fn run_lm<M: SpreadModel>(
         trace,
         condition,
         inflation: last.inflation(n),
+        information: last.profiled_information(n),
     })
 }
 
@@ -280,13 +284,18 @@ fn run_paper_cg<M: SpreadModel>(
         trace: cg.trace,
         condition,
         inflation: at_end.inflation(n),
+        information: at_end.profiled_information(n),
         level_terms,
     })
 }
 
 /// A result is returned only if every number in it is finite and every angle lies in
 /// (−90°, 90°), the domain of the paper's models.
-fn check_result(fit: &SpreadFit, method: Method, kinds: &[ParamKind]) -> Result<(), FitError> {
+pub(crate) fn check_result(
+    fit: &SpreadFit,
+    method: Method,
+    kinds: &[ParamKind],
+) -> Result<(), FitError> {
     for (v, kind) in fit.params.iter().zip(kinds) {
         let reported = v * kind.to_reported();
         if !reported.is_finite() || (*kind == ParamKind::Angle && reported.abs() >= 90.0) {

@@ -501,6 +501,27 @@ impl Pass {
         }
     }
 
+    /// `JᵀJ` of the first `n` parameters with the others (the level's terms) profiled out,
+    /// `I₁₁ − I₁₂·I₂₂⁻¹·I₂₁`: what the samples tell of the model's parameters whatever the
+    /// level (a pseudo-inverse where the level's own block is singular).
+    pub(crate) fn profiled_information(&self, n: usize) -> DMatrix<f64> {
+        let full = DMatrix::from_fn(self.p, self.p, |a, b| self.jtj[a][b]);
+        let i11 = full.view((0, 0), (n, n)).into_owned();
+        if self.p == n {
+            return i11;
+        }
+        let m = self.p - n;
+        let i12 = full.view((0, n), (n, m)).into_owned();
+        let i22 = full.view((n, n), (m, m)).into_owned();
+        match i22
+            .clone()
+            .pseudo_inverse(1e-14 * i22.amax().max(f64::MIN_POSITIVE))
+        {
+            Ok(inv) => &i11 - &i12 * inv * i12.transpose(),
+            Err(_) => i11,
+        }
+    }
+
     /// The damped step `δ` solving `(JᵀJ + λ·diag(JᵀJ))·δ = −Jᵀr`, and its predicted
     /// reduction of `Σr²`; `None` when the system is not positive definite.
     fn damped_step(&self, lambda: f64) -> Option<(Vec<f64>, f64, f64)> {

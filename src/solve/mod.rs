@@ -3,7 +3,8 @@
 //!
 //! The model interface and the method names ([`solver`]), the one-pass Levenberg–Marquardt
 //! ([`lm`]), the paper's conjugate gradient as a faithful reference mode ([`paper_cg`]),
-//! running a method with its conditioning, covariance and report ([`fit`]), the trimmed refit
+//! running a method with its conditioning, covariance and report ([`fit`]), the same held off
+//! the combinations the samples do not determine ([`projected`]), the trimmed refit
 //! that leaves glitches out ([`robust`]) and the spread statistics of a residual series
 //! ([`stats`]).
 //!
@@ -13,6 +14,7 @@
 pub mod fit;
 pub mod lm;
 pub mod paper_cg;
+pub mod projected;
 pub mod robust;
 pub mod solver;
 pub mod stats;

@@ -196,14 +196,12 @@ export interface OrthogonalityOptions {
   fullModelBetterRatio?: number;
   /** Components beyond this (nT) are refused; default 1e9. */
   maxComponentNt?: number;
-  /** A gain whose variance the others inflate beyond this factor is undetermined; default 1e4. */
+  /** A combination of the gains whose variance the others inflate beyond this factor is held at its start and the rest fitted; a parameter beyond it is barely determined; default 1e4. */
   maxVarianceInflation?: number;
   /** Fix undetermined gains at 1 and say so (default true), or refuse the fit. */
   fixUndeterminedGains?: boolean;
   /** An axis varying by less than this share of |B| does not determine its gain; default 0.05. */
   minAxisVariation?: number;
-  /** A gain with a standard error above this is not determined; default 0.01. */
-  maxGainStdErr?: number;
   /** A free parameter whose variance the others inflate beyond this refuses the fit (kind "poor-coverage"); default 1e8. */
   maxParameterInflation?: number;
   /** Robust fitting: outliers left out and listed; on by default. */

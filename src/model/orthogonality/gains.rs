@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use super::OrthogonalityOptions;
 use crate::model::sensor::{MagnitudeModel, OrthoParam};
 use crate::solve::fit::SpreadFit;
-use crate::solve::solver::ParamKind;
+use crate::solve::projected::NearNullDirection;
 use crate::solve::stats::{Spread, SpreadSums};
 
 /// The axes (0, 1, 2 = X, Y, Z) whose raw readings vary by less than `min_variation` of the
@@ -145,25 +145,65 @@ pub(super) fn fixed_gains_sentence(why: &str) -> String {
     )
 }
 
-/// Free gains the other parameters mimic: a standard error above `max_gain_std_err`, or a
-/// variance inflated beyond `max_variance_inflation`.
-pub(super) fn inflated_gains(
-    model: &MagnitudeModel,
-    fit: &SpreadFit,
-    options: &OrthogonalityOptions,
-) -> Vec<OrthoParam> {
-    model
+/// A near-null combination is held when the gains carry at least this share of its squared
+/// weights (in the scaled parameters).
+const HELD_GAIN_SHARE: f64 = 0.5;
+
+/// Whether the combination `weights` (of `model.free`, scaled) is carried by the gains.
+pub(super) fn carried_by_gains(model: &MagnitudeModel, weights: &[f64]) -> bool {
+    let gains: f64 = model
         .free
         .iter()
-        .zip(fit.inflation.iter().zip(&fit.std_err))
-        .filter(|(p, (&v, &e))| {
-            p.kind() == ParamKind::Gain
-                && (v.is_nan()
-                    || v > options.max_variance_inflation
-                    || e > options.max_gain_std_err)
+        .zip(weights)
+        .filter(|(p, _)| matches!(p, OrthoParam::Gain(_)))
+        .map(|(_, w)| w * w)
+        .sum();
+    let all: f64 = weights.iter().map(|w| w * w).sum();
+    gains >= HELD_GAIN_SHARE * all && all > 0.0
+}
+
+/// A combination's parameters are named when their weight is at least this share of its
+/// largest (in the scaled parameters).
+const NAMED_WEIGHT: f64 = 0.3;
+
+/// Why the near-null combinations ([`crate::solve::projected`]) are held, naming each one's
+/// main parameters and the directions the attitudes least covered.
+pub(super) fn held_combinations_reason(
+    model: &MagnitudeModel,
+    near_null: &[NearNullDirection],
+    samples: &[Vector3<f64>],
+    left_out: Option<&[bool]>,
+) -> String {
+    let (axis, rms_deg) = match left_out {
+        Some(m) => {
+            crate::model::geometry::weakest_direction(&crate::solve::robust::kept(samples, m))
+        }
+        None => crate::model::geometry::weakest_direction(samples),
+    };
+    let combinations: Vec<String> = near_null
+        .iter()
+        .map(|d| {
+            let names: Vec<&str> = d
+                .main_parameters(NAMED_WEIGHT)
+                .into_iter()
+                .map(|k| model.free[k].name())
+                .collect();
+            match names.as_slice() {
+                [one] => format!("{one} alone"),
+                [rest @ .., last] => format!("{} with {last}", rest.join(", ")),
+                [] => "none".to_string(),
+            }
         })
-        .map(|(p, _)| *p)
-        .collect()
+        .collect();
+    let n = combinations.len();
+    format!(
+        "the attitudes do not determine {} of the parameters ({}): the samples change |B| alike along {}, so {} held at its value for gains of 1 and everything else fitted, with standard errors for what the samples do determine (the directions least covered are near the sensor's {} axis, {rms_deg:.1} deg RMS from the plane across it; turning the sensor through more directions would separate them)",
+        if n == 1 { "one combination".to_string() } else { format!("{n} combinations") },
+        combinations.join("; "),
+        if n == 1 { "it" } else { "each" },
+        if n == 1 { "it is" } else { "they are" },
+        crate::model::geometry::describe_axis(&axis),
+    )
 }
 
 /// The sentence naming the parameters the attitudes barely determine, if any.

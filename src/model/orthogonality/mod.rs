@@ -78,9 +78,13 @@ pub struct OrthogonalityOptions {
     pub full_model_better_ratio: f64,
     /// Components beyond this (nT) are refused as not a plausible field; default 1e9.
     pub max_component_nt: f64,
-    /// A gain whose variance the other parameters inflate beyond this factor (`1/(1 − R²)`)
-    /// is not determined by the attitudes; default 1e4 (a field kept within about 6° of a
-    /// plane; the paper's 20 attitudes give 1400 for kx).
+    /// A combination of the parameters whose scaled information (an eigenvalue of `JᵀJ` scaled
+    /// to a unit diagonal, the level profiled out) is below half the inverse of this (for two
+    /// parameters, an inflation of their variance beyond it) is not
+    /// determined by the attitudes: it is held at its value for gains of 1 and the rest fitted
+    /// (`crate::solve::projected`); a parameter whose variance is inflated beyond it is said
+    /// to be barely determined. Default 1e4 (a field kept within about 6° of a plane; the
+    /// paper's 20 attitudes give 1400 for kx).
     pub max_variance_inflation: f64,
     /// Fix undetermined gains at 1 and say so (true, the default), or refuse the fit (false).
     pub fix_undetermined_gains: bool,
@@ -88,8 +92,6 @@ pub struct OrthogonalityOptions {
     /// does not determine its gain (full model); default 0.05 (the paper's near-level
     /// attitudes vary Z by 9 %; a turn about Z on a bench by 1–3 %).
     pub min_axis_variation: f64,
-    /// A gain with a standard error above this (relative) is not determined; default 0.01.
-    pub max_gain_std_err: f64,
     /// A free parameter whose variance the others inflate beyond this factor after the gains
     /// were fixed refuses the fit ([`FitError::UndeterminedParameters`]); default 1e8 (a turn
     /// about Z with no wobble at all: the angles cannot be told from the offsets; a turn on
@@ -143,7 +145,6 @@ impl Default for OrthogonalityOptions {
             max_variance_inflation: 1e4,
             fix_undetermined_gains: true,
             min_axis_variation: 0.05,
-            max_gain_std_err: 0.01,
             max_parameter_inflation: 1e8,
             robust: RobustOptions::default(),
             temperature: TemperatureMode::Auto,

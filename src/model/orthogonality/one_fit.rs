@@ -4,8 +4,8 @@
 use nalgebra::Vector3;
 
 use super::gains::{
-    barely_determined, common_scale_gauge, fixed_gains_sentence, flat_axes, gains_to_fix,
-    inflated_gains, names_of, undetermined_gains_reason,
+    barely_determined, carried_by_gains, common_scale_gauge, fixed_gains_sentence, flat_axes,
+    gains_to_fix, held_combinations_reason, undetermined_gains_reason,
 };
 use super::start::start_model;
 use super::temperature::{
@@ -21,6 +21,7 @@ use crate::solve::fit::{
     check_fitted, correlation_warnings, reported_trace, run_method, CheckedValues, Correlation,
     FitReport, Problem, Solver, SpreadFit,
 };
+use crate::solve::projected::{near_null_directions, run_held};
 use crate::solve::solver::SpreadModel;
 use crate::solve::solver::{Level, LevelSeries, Method, ParamKind};
 use crate::solve::stats::{Spread, SpreadSums};
@@ -95,18 +96,12 @@ pub(super) fn fit_all(
         cg: &options.paper_cg,
         max_condition: options.max_condition,
     };
-    let run = |model: &MagnitudeModel| -> Result<(SpreadFit, Vec<ParamKind>), FitError> {
-        let start = model.params_of(&start_point);
-        let kinds: Vec<ParamKind> = model.free.iter().map(|p| p.kind()).collect();
-        let problem = Problem {
-            model,
-            samples,
-            left_out,
-            level,
-            start: &start,
-            kinds: &kinds,
-        };
-        Ok((run_method(&solver, &problem)?, kinds))
+    // (the model's start and the kind of each free parameter)
+    let setup = |model: &MagnitudeModel| -> (Vec<f64>, Vec<ParamKind>) {
+        (
+            model.params_of(&start_point),
+            model.free.iter().map(|p| p.kind()).collect(),
+        )
     };
     // Coverage, parameter by parameter: gains the attitudes do not determine are fixed at 1
     // (or the fit refused), never reported with a standard error the data cannot back. An
@@ -125,55 +120,72 @@ pub(super) fn fit_all(
         model = model.without(&to_fix);
         coverage_warning = Some(fixed_gains_sentence(&why));
     }
-    let (mut fit, mut kinds) = run(&model)?;
-    let inflated = inflated_gains(&model, &fit, options);
-    if !inflated.is_empty() {
-        let (axis, rms_deg) = match left_out {
-            Some(m) => {
-                crate::model::geometry::weakest_direction(&crate::solve::robust::kept(samples, m))
-            }
-            None => crate::model::geometry::weakest_direction(samples),
-        };
-        let why = format!(
-            "the attitudes do not determine the gains {}: the other parameters mimic them (standard error above {} or variance inflated more than {}×; the directions least covered are near the sensor's {} axis, {rms_deg:.1} deg RMS from the plane across it)",
-            names_of(&inflated),
-            options.max_gain_std_err,
-            options.max_variance_inflation,
-            crate::model::geometry::describe_axis(&axis),
-        );
-        if !options.fix_undetermined_gains {
-            return Err(FitError::UndeterminedGains { reason: why });
-        }
-        model = model.without(&inflated);
-        (fit, kinds) = run(&model)?;
-        // (after what a flat axis left undetermined, when it did)
-        coverage_warning = Some(match coverage_warning {
-            Some(flat) => format!("{flat}; then {}", fixed_gains_sentence(&why)),
-            None => fixed_gains_sentence(&why),
-        });
-    }
-    let (worst, inflation) = model.free.iter().zip(&fit.inflation).fold(
-        (Vec::new(), 0.0f64),
-        |(mut names, worst), (p, &v)| {
-            if v.is_nan() || v > options.max_parameter_inflation {
-                names.push(p.name());
-            }
-            (
-                names,
-                if v.is_nan() {
-                    f64::INFINITY
-                } else {
-                    worst.max(v)
-                },
-            )
-        },
-    );
+    let (start, mut kinds) = setup(&model);
+    let problem = Problem {
+        model: &model,
+        samples,
+        left_out,
+        level,
+        start: &start,
+        kinds: &kinds,
+    };
+    let mut fit = run_method(&solver, &problem)?;
+    // A parameter no combination of the others leaves room for (a turn with no wobble at
+    // all: the angles cannot be told from the offsets) refuses the fit.
+    let undetermined = |v: f64| v.is_nan() || v > options.max_parameter_inflation;
+    let worst: Vec<&str> = model
+        .free
+        .iter()
+        .zip(&fit.inflation)
+        .filter(|&(_, &v)| undetermined(v))
+        .map(|(p, _)| p.name())
+        .collect();
     if !worst.is_empty() {
         return Err(FitError::UndeterminedParameters {
             names: worst.join(", "),
-            inflation,
+            inflation: fit
+                .inflation
+                .iter()
+                .map(|&v| if v.is_nan() { f64::INFINITY } else { v })
+                .fold(0.0, f64::max),
             limit: options.max_parameter_inflation,
         });
+    }
+    // Then the combinations of the gains the attitudes leave undetermined (their common scale
+    // on a turn about a tilted axis, or a gain the offsets and angles mimic): held at the
+    // values at the nominal gains (1), and everything else fitted (`crate::solve::projected`), so that a
+    // gain the samples do determine stays free. A combination of the angles and offsets (a
+    // tilt of X toward Z acts as an offset of X when Z hardly changes) is not held: the
+    // samples do determine it, with the large standard error reported (held, its parameters'
+    // errors would no longer be honest). Not in the paper's CG, its reference mode.
+    let mut directions = None;
+    if options.method == Method::Lm {
+        // (for two parameters the eigenvalue is 1 − |ρ|, half the inverse of their variance
+        // inflation 1/(1 − ρ²): the same limit as the inflation's)
+        let min_information = 0.5 / options.max_variance_inflation;
+        let found = near_null_directions(&fit.information, min_information, |w| {
+            carried_by_gains(&model, w)
+        });
+        if !found.near_null.is_empty() {
+            let why = held_combinations_reason(&model, &found.near_null, samples, left_out);
+            if !options.fix_undetermined_gains {
+                return Err(FitError::UndeterminedGains { reason: why });
+            }
+            // (held at the nominal gains, 1: the fit without them held wanders along them)
+            let nominal: Vec<f64> = model
+                .free
+                .iter()
+                .zip(&fit.params)
+                .map(|(p, &v)| if p.kind() == ParamKind::Gain { 1.0 } else { v })
+                .collect();
+            let origin = found.held_at(&fit.params, &nominal);
+            fit = run_held(&solver, &problem, &found, &origin)?;
+            coverage_warning = Some(match coverage_warning {
+                Some(flat) => format!("{flat}; then {why}"),
+                None => why,
+            });
+            directions = Some(found);
+        }
     }
     if let Some(barely) = barely_determined(&model, &fit, options) {
         coverage_warning = Some(match coverage_warning {
@@ -193,8 +205,15 @@ pub(super) fn fit_all(
             dt,
             kappa_axes: kappa_axes(&model),
         };
-        let (t_fit, terms) =
-            fit_temperature_terms(&thermal, &fit, samples, left_out, level, &solver)?;
+        let (t_fit, terms) = fit_temperature_terms(
+            &thermal,
+            &fit,
+            samples,
+            left_out,
+            level,
+            &solver,
+            directions.as_ref(),
+        )?;
         fit = t_fit;
         kinds = thermal.kinds();
         names.extend(thermal.thermal_names());

@@ -8,6 +8,7 @@ use crate::error::FitError;
 use crate::model::sensor::{MagnitudeModel, OrthoParam, OrthogonalityModel};
 use crate::model::thermal::{TemperatureTerms, ThermalModel};
 use crate::solve::fit::{run_method, Problem, Solver, SpreadFit};
+use crate::solve::projected::{run_held, Directions};
 use crate::solve::solver::Level;
 use crate::solve::solver::SpreadModel;
 
@@ -37,6 +38,7 @@ pub(super) fn fit_temperature_terms(
     left_out: Option<&[bool]>,
     level: Level<'_>,
     solver: &Solver<'_>,
+    held: Option<&Directions>,
 ) -> Result<(SpreadFit, TemperatureTerms), FitError> {
     let kappa_axes = thermal.kappa_axes;
     let mut start = without.params.clone();
@@ -50,7 +52,11 @@ pub(super) fn fit_temperature_terms(
         start: &start,
         kinds: &kinds,
     };
-    let fit = run_method(solver, &problem)?;
+    // (the combinations the fit without the terms held stay held; the terms are free)
+    let fit = match held {
+        Some(d) => run_held(solver, &problem, &d.with_more_free(3 + kappa_axes), &start)?,
+        None => run_method(solver, &problem)?,
+    };
     let nb = thermal.base.n_params();
     let mut terms = TemperatureTerms::default();
     for j in 0..3 {
