@@ -32,10 +32,15 @@ function run(c, bytes) {
   }
   const t = readTable(bytes);
   const works = `works: ${t.x.length} samples, ${t.rejectedLines.length} rejected`;
-  if (c.command === 'fit-ortho') fitOrthogonality(t.x, t.y, t.z);
-  else if (c.command === 'fit-tilt') fitTilt(t.x, t.y, t.z);
+  let fit;
+  if (c.command === 'fit-ortho') fit = fitOrthogonality(t.x, t.y, t.z);
+  else if (c.command === 'fit-tilt') fit = fitTilt(t.x, t.y, t.z);
   else throw new Error(`unknown command ${c.command}`);
-  return works;
+  // "works: …; warns: TEXT": the fit's warning that holds TEXT (the CLI's summary line)
+  const text = c.expected.split('; warns: ')[1];
+  if (text === undefined) return works;
+  const warned = fit.warnings.find((w) => w.includes(text));
+  return `${works}; warns: ${warned ? text : `(none holds it: ${JSON.stringify(fit.warnings)})`}`;
 }
 
 let passed = 0, failed = 0;

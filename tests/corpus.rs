@@ -136,7 +136,17 @@ fn bad_inputs_give_their_documented_outcome() {
                 lines => format!("not one line of error: {lines:?}"),
             }
         };
-        if code != case.exit || !got.starts_with(&case.expected) {
+        // "works: …; warns: TEXT": the fit works and one of its warnings holds TEXT
+        let (expected, warns) = match case.expected.split_once("; warns: ") {
+            Some((works, text)) => (works, Some(text)),
+            None => (case.expected.as_str(), None),
+        };
+        let warned = warns.is_none_or(|text| {
+            stdout
+                .lines()
+                .any(|l| l.trim_start().starts_with("warning: ") && l.contains(text))
+        });
+        if code != case.exit || !got.starts_with(expected) || !warned {
             failures.push(format!(
                 "{} ({}): exit {code}, {got:?}; expected exit {}, {:?}",
                 case.file, case.command, case.exit, case.expected

@@ -97,6 +97,15 @@ w("iaga_cut_header.min", "\n".join(iaga().split("\n")[:9]) + "\n")
 w("iaga_no_reported.min", iaga(rows=rows, drop="Reported"))
 w("iaga_unknown_code.min", iaga("XYQF", rows=rows))
 
+# Table 1 as a QMC5883L's raw counts (2 G range: 12 000 counts per gauss, 8.333 nT a count),
+# under a bare header: whole numbers whose |B| (about 5 900) is an Earth's field in no unit.
+counts = ["x,y,z"] + [
+    ",".join(str(round(float(v) / (1e5 / 12000))) for v in l.split(",")[1:])
+    for l in T1_LINES[T1_LINES.index("sample,bx,by,bz") + 1:]
+    if l.strip()
+]
+w("counts_without_scale.csv", "\n".join(counts) + "\n")
+
 doc = json.loads(open(os.path.join(HERE, "ortho_angles.json.in")).read())
 w("doc_valid_bom.json", "\ufeff" + json.dumps(doc, indent=2))
 future = dict(doc, format="fluxcal/2")
