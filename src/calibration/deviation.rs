@@ -9,11 +9,22 @@
 //! - *from the parameters' uncertainty*: a synthetic level field `(H cos a, H sin a, V)` at
 //!   each azimuth `a` (H the corrected turn's mean horizontal field, V its mean vertical) is
 //!   put through the sensor as the document describes it (tilt, then orthogonality, eq. 1 and
-//!   `B1 = K·A·B + o`), and corrected back with each parameter moved by ±1σ (the sections'
-//!   `std_err`: α, β, γ, the gains, the offsets, θ, φ), one at a time; the azimuth's change,
-//!   half the difference between +1σ and −1σ, is that parameter's share, and the shares are
-//!   added in quadrature (the parameters taken as independent: the correlations within a
-//!   step are not used).
+//!   `B1 = K·A·B + o`) and corrected back. The azimuth's sensitivity `J` to the 11 parameters
+//!   `p = (α, β, γ, kx, ky, kz, ox, oy, oz, θ, φ)` is taken by central differences (each
+//!   parameter moved by ±1σ, its section's `std_err`), and the variance is `Jᵀ·Σ·J`, `Σ` the
+//!   parameters' covariance: `Σ_ij = ρ_ij·σ_i·σ_j` within each step, `ρ` the section's
+//!   `correlation` (its sub-block of these names: temperature terms and a drift are left out;
+//!   a fixed parameter has no variance; one with a σ the correlation does not name, as in a
+//!   document written before correlations were kept, is taken as uncorrelated).
+//!   Between the steps: the tilt is fitted to the turn through the orthogonality correction,
+//!   so a moved orthogonality parameter moves the tilt fitted through it; each orthogonality
+//!   parameter's step carries that change (the closed-form tilt refitted to a noise-free turn),
+//!   which is the cross-covariance `D·Σ_o` with `D = ∂(θ, φ)/∂p_o`. It is of second order (the
+//!   corrected Z is `(B1z − oz)/kz` whatever the other parameters are, Z being the reference
+//!   axis, so only the tilt itself couples them), and the turn's own noise (the tilt's σ) is
+//!   independent of the attitudes'. A common scale of the three gains (a reference field's
+//!   uncertainty, carried into the gains' σ and correlations) scales the corrected field and
+//!   turns no heading: `J` is orthogonal to it and the full covariance cancels it.
 //! - *from the residuals*: `atan(s / H)`, with `s` the standard deviation of the corrected
 //!   turn's horizontal magnitude about its mean. The residuals are only seen along the field
 //!   (a turn without references gives no heading to compare with); an error of the same size
@@ -31,8 +42,10 @@ pub use crate::calibration::document::{DeviationCard, HeadingError, MeasuredHead
 use crate::calibration::document::{OrthogonalitySection, TiltSection};
 use crate::error::FitError;
 use crate::model::geometry::azimuths_deg;
-use crate::model::orthogonality::OrthogonalityModel;
+use crate::model::sensor::{OrthogonalityModel, OrthogonalityModelKind};
 use crate::model::tilt::TiltAngles;
+use crate::model::tilt_closed_form::{tilt_from_moments, TurnMoments};
+use crate::solve::fit::Correlation;
 
 /// The fewest reference headings a card is fitted to: five coefficients and one degree of
 /// freedom for their standard errors.
@@ -316,6 +329,28 @@ pub fn deviation_card_of_turn(
 /// gains, the offsets (nT), θ, φ (degrees).
 const N_PARAMS: usize = 11;
 
+/// The orthogonality step's parameters of the vector, by their names in
+/// [`OrthogonalitySection::correlation`] (the first 9 of [`params_of`]'s).
+const ORTHO_NAMES: [&str; 9] = [
+    "alpha_deg",
+    "beta_deg",
+    "gamma_deg",
+    "kx",
+    "ky",
+    "kz",
+    "ox_nt",
+    "oy_nt",
+    "oz_nt",
+];
+
+/// The tilt step's parameters, by their names in [`TiltSection::correlation`] (the last 2).
+const TILT_NAMES: [&str; 2] = ["theta_deg", "phi_deg"];
+
+/// Samples of the noise-free level turn the tilt is refitted to when an orthogonality
+/// parameter moves (the turn's image through any affine correction is a plane, so a few evenly
+/// spaced azimuths give its normal exactly).
+const REFIT_TURN_SAMPLES: usize = 12;
+
 fn params_of(o: &OrthogonalityModel, t: &TiltAngles) -> [f64; N_PARAMS] {
     [
         o.alpha_deg,
@@ -332,26 +367,75 @@ fn params_of(o: &OrthogonalityModel, t: &TiltAngles) -> [f64; N_PARAMS] {
     ]
 }
 
-/// The azimuth (degrees) of a raw reading corrected with parameters `p` (as [`params_of`]).
-fn corrected_azimuth(
-    kind: crate::model::orthogonality::OrthogonalityModelKind,
-    p: &[f64; N_PARAMS],
-    raw: &Vector3<f64>,
-) -> Result<f64, FitError> {
-    let o = OrthogonalityModel {
+/// The orthogonality correction of parameters `p` (as [`params_of`]).
+fn orthogonality_of(kind: OrthogonalityModelKind, p: &[f64; N_PARAMS]) -> OrthogonalityModel {
+    OrthogonalityModel {
         kind,
         alpha_deg: p[0],
         beta_deg: p[1],
         gamma_deg: p[2],
         gains: [p[3], p[4], p[5]],
         offsets_nt: [p[6], p[7], p[8]],
-    };
+    }
+}
+
+/// The whole correction `B = C·(B1 − o)` of parameters `p`: `(C, o)`.
+fn correction_of(
+    kind: OrthogonalityModelKind,
+    p: &[f64; N_PARAMS],
+) -> Result<(Matrix3<f64>, Vector3<f64>), FitError> {
+    let o = orthogonality_of(kind, p);
     let t = TiltAngles {
         theta_deg: p[9],
         phi_deg: p[10],
     };
-    let b = t.correction_matrix() * (o.correction_matrix()? * (raw - Vector3::from(o.offsets_nt)));
-    Ok(b.y.atan2(b.x).to_degrees())
+    Ok((
+        t.correction_matrix() * o.correction_matrix()?,
+        Vector3::from(o.offsets_nt),
+    ))
+}
+
+/// The covariance of parameters with 1σ `sigma`, correlated as `correlation` says: a
+/// parameter with no σ (fixed, or not finite) has none; one with a σ that the correlation
+/// does not name (a document written before correlations were kept) is taken as uncorrelated.
+/// Names the correlation has beyond `names` (temperature terms, a drift) are left out: the
+/// sub-block of these parameters is their covariance.
+fn covariance_of<const N: usize>(
+    names: &[&str; N],
+    sigma: &[f64; N],
+    correlation: &Correlation,
+) -> SMatrix<f64, N, N> {
+    let at = names.map(|n| correlation.parameters.iter().position(|p| p == n));
+    let has = |i: usize| sigma[i].is_finite() && sigma[i] > 0.0;
+    let mut cov = SMatrix::<f64, N, N>::zeros();
+    for i in (0..N).filter(|&i| has(i)) {
+        for j in (0..N).filter(|&j| has(j)) {
+            let rho = if i == j {
+                1.0
+            } else {
+                at[i]
+                    .zip(at[j])
+                    .and_then(|(a, b)| correlation.matrix.get(a)?.get(b).copied())
+                    .filter(|r| r.is_finite())
+                    .unwrap_or(0.0)
+            };
+            cov[(i, j)] = rho * sigma[i] * sigma[j];
+        }
+    }
+    cov
+}
+
+/// The tilt (θ, φ, degrees) refitted, by the closed form of eq. (3), to the moments of a raw
+/// turn corrected with orthogonality parameters `p`.
+fn refitted_tilt(
+    kind: OrthogonalityModelKind,
+    p: &[f64; N_PARAMS],
+    raw_turn: &TurnMoments,
+) -> Result<(f64, f64), FitError> {
+    let o = orthogonality_of(kind, p);
+    let m = raw_turn.transformed(&o.correction_matrix()?, &Vector3::from(o.offsets_nt));
+    let t = tilt_from_moments(&m)?;
+    Ok((t.theta_deg(), t.phi_deg()))
 }
 
 /// The heading error of a calibration (see the module's doc): `corrected` is the turn after
@@ -437,7 +521,7 @@ pub(crate) fn heading_error_of_levels(
     let angles = tilt.angles();
     let p0 = params_of(&model, &angles);
     let e = &orthogonality.std_err;
-    let sigma: [f64; N_PARAMS] = [
+    let ortho_sigma = [
         e.alpha_deg,
         e.beta_deg,
         e.gamma_deg,
@@ -447,34 +531,69 @@ pub(crate) fn heading_error_of_levels(
         e.offsets_nt[0],
         e.offsets_nt[1],
         e.offsets_nt[2],
-        tilt.std_err.theta_deg,
-        tilt.std_err.phi_deg,
     ];
+    let tilt_sigma = [tilt.std_err.theta_deg, tilt.std_err.phi_deg];
+    let ortho_cov = covariance_of(&ORTHO_NAMES, &ortho_sigma, &orthogonality.correlation);
+    let tilt_cov = covariance_of(&TILT_NAMES, &tilt_sigma, &tilt.correlation);
     let sensor = model.sensor_matrix()?;
     let offsets = Vector3::from(model.offsets_nt);
     let tilt_sensor = angles.sensor_matrix();
+    let raw_at = |a: f64| {
+        let (s, c) = a.to_radians().sin_cos();
+        sensor * (tilt_sensor * Vector3::new(h * c, h * s, v)) + offsets
+    };
+    // The tilt is fitted to the turn through the orthogonality correction: when an
+    // orthogonality parameter moves, the tilt fitted through it moves too. Each orthogonality
+    // parameter's step carries the tilt's change, refitted to a noise-free turn.
+    let raw_turn = TurnMoments::of(
+        &headings_every(360.0 / REFIT_TURN_SAMPLES as f64)
+            .map(raw_at)
+            .collect::<Vec<_>>(),
+    );
+    let tilt0 = refitted_tilt(model.kind, &p0, &raw_turn)?;
+    let sigma: Vec<f64> = ortho_sigma.iter().chain(&tilt_sigma).copied().collect();
+    // The corrections at p ± σ_k (no step for a parameter without a σ).
+    let mut steps = Vec::new();
+    for k in 0..N_PARAMS {
+        if !(sigma[k].is_finite() && sigma[k] > 0.0) {
+            steps.push(None);
+            continue;
+        }
+        let mut pair = [p0; 2];
+        for (p, sign) in pair.iter_mut().zip([1.0, -1.0]) {
+            p[k] += sign * sigma[k];
+            if k < ORTHO_NAMES.len() {
+                let (theta, phi) = refitted_tilt(model.kind, p, &raw_turn)?;
+                p[9] += theta - tilt0.0;
+                p[10] += phi - tilt0.1;
+            }
+        }
+        steps.push(Some([
+            correction_of(model.kind, &pair[0])?,
+            correction_of(model.kind, &pair[1])?,
+        ]));
+    }
     let mut azimuth_deg = Vec::new();
     let mut sigma_deg = Vec::new();
     for a in headings_every(options.heading_error_step_deg) {
-        let (s, c) = a.to_radians().sin_cos();
-        let raw = sensor * (tilt_sensor * Vector3::new(h * c, h * s, v)) + offsets;
-        let mut var = 0.0;
-        for k in 0..N_PARAMS {
-            if sigma[k] == 0.0 || !sigma[k].is_finite() {
-                continue;
+        let raw = raw_at(a);
+        // ∂azimuth/∂p_k by central difference, degrees per unit of p_k.
+        let mut j = SVector::<f64, N_PARAMS>::zeros();
+        for (k, step) in steps.iter().enumerate() {
+            if let Some([(cp, op), (cm, om)]) = step {
+                let az = |c: &Matrix3<f64>, o: &Vector3<f64>| {
+                    let b = c * (raw - o);
+                    b.y.atan2(b.x).to_degrees()
+                };
+                j[k] = 0.5 * wrap_deg(az(cp, op) - az(cm, om)) / sigma[k];
             }
-            let (mut plus, mut minus) = (p0, p0);
-            plus[k] += sigma[k];
-            minus[k] -= sigma[k];
-            let d = 0.5
-                * wrap_deg(
-                    corrected_azimuth(model.kind, &plus, &raw)?
-                        - corrected_azimuth(model.kind, &minus, &raw)?,
-                );
-            var += d * d;
         }
+        let jo = j.fixed_rows::<9>(0);
+        let jt = j.fixed_rows::<2>(9);
+        let var =
+            (jo.transpose() * ortho_cov * jo)[(0, 0)] + (jt.transpose() * tilt_cov * jt)[(0, 0)];
         azimuth_deg.push(a);
-        sigma_deg.push(var.sqrt());
+        sigma_deg.push(var.max(0.0).sqrt());
     }
     let m = sigma_deg.len().max(1) as f64;
     Ok(HeadingError {
