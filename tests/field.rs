@@ -805,6 +805,19 @@ fn the_site_check_compares_the_measured_field_with_wmm2025() {
         .warnings
         .iter()
         .any(|w| w.starts_with("the reference field is WMM2025's total field at the site")));
+    // The total field is then the model's own: not checked, the inclination still is.
+    let check = referenced.document.site_check.as_ref().unwrap();
+    assert!(!check.f_independent && check.f_difference_nt.is_none());
+    assert!(check.inclination_difference_deg.is_some());
+    assert!(
+        check
+            .notes
+            .iter()
+            .any(|n| n.starts_with("the total field is not checked")),
+        "{:?}",
+        check.notes
+    );
+    assert!(clean.document.site_check.as_ref().unwrap().f_independent);
 }
 
 /// 3 h at 1 sample / 2 s, warming from 5 to 25 °C; offsets 5–12 nT/°C, gains 25–40 ppm/°C.

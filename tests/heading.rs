@@ -178,11 +178,129 @@ fn the_reported_heading_error_matches_the_monte_carlo_spread() {
         eprintln!("| {name} | {reported:.4}° | {truth:.4}° | {ratio:.2} |");
         ratios.push((name, ratio));
     }
-    // The field model's case waits for its uncertainty to enter as one common scale.
-    for (name, ratio) in ratios.into_iter().take(2) {
+    for (name, ratio) in ratios {
         assert!(
             (0.8..=1.25).contains(&ratio),
             "{name}: reported against true heading spread {ratio:.2}"
         );
     }
+}
+
+/// One session's document with a numeric reference field of uncertainty `u_nt`.
+fn referenced(u_nt: Option<f64>) -> CalibrationDocument {
+    let field = [20000.0, 26000.0, 35000.0];
+    let raw = simulate(&SimulationOptions {
+        samples: 60,
+        field_nt: field,
+        orthogonality: sensor(),
+        noise_nt: NOISE_NT,
+        seed: 9,
+        ..SimulationOptions::default()
+    })
+    .unwrap();
+    let turn = simulate(&SimulationOptions {
+        run: RunKind::LevelTurn,
+        samples: TURN_SAMPLES,
+        field_nt: field,
+        orthogonality: sensor(),
+        tilt: tilt(),
+        noise_nt: NOISE_NT,
+        seed: 10,
+    })
+    .unwrap();
+    calibrate(
+        &CalibrationInput {
+            orthogonality: Some(StepInput::new(&raw)),
+            tilt: Some(StepInput::new(&turn)),
+            ..CalibrationInput::default()
+        },
+        &CalibrateOptions {
+            orthogonality: OrthogonalityOptions {
+                model: OrthogonalityModelKind::Full,
+                reference_field_nt: Some(Vector3::from(field).norm()),
+                reference_field_u_nt: u_nt,
+                ..OrthogonalityOptions::default()
+            },
+            ..CalibrateOptions::default()
+        },
+    )
+    .unwrap()
+    .document
+}
+
+#[test]
+fn a_reference_fields_uncertainty_is_one_common_scale_that_turns_no_heading() {
+    let (plain, scaled) = (referenced(None), referenced(Some(25.0)));
+    let (po, so) = (
+        plain.orthogonality.as_ref().unwrap(),
+        scaled.orthogonality.as_ref().unwrap(),
+    );
+    // The same fit: the uncertainty changes only what is said of it.
+    assert_eq!(po.gains, so.gains);
+    assert_eq!(po.offsets_nt, so.offsets_nt);
+    assert_eq!(po.std_err.offsets_nt, so.std_err.offsets_nt);
+    assert_eq!((po.field_u_nt, so.field_u_nt), (None, Some(25.0)));
+    let s = 25.0 / po.field_nt;
+    for i in 0..3 {
+        let want = po.std_err.gains[i].hypot(s * po.gains[i]);
+        assert!((so.std_err.gains[i] / want - 1.0).abs() < 1e-12);
+    }
+    // The correlations stay a correlation matrix, and the gains move together.
+    let c = &so.correlation;
+    let kx = c.parameters.iter().position(|p| p == "kx").unwrap();
+    let ky = c.parameters.iter().position(|p| p == "ky").unwrap();
+    let pc = &po.correlation;
+    assert!(c.matrix[kx][ky] > pc.matrix[kx][ky] && c.matrix[kx][ky] > 0.9);
+    for (a, row) in c.matrix.iter().enumerate() {
+        assert!((row[a] - 1.0).abs() < 1e-12);
+        for (b, r) in row.iter().enumerate() {
+            assert!(r.abs() <= 1.0 + 1e-12 && (r - c.matrix[b][a]).abs() < 1e-12);
+        }
+    }
+    // The heading error does not move.
+    let (ph, sh) = (
+        plain.heading_error.as_ref().unwrap(),
+        scaled.heading_error.as_ref().unwrap(),
+    );
+    eprintln!(
+        "heading σ rms without u {:.5}°, with u = 25 nT {:.5}°; σ(kx) {:.2e} -> {:.2e}",
+        ph.rms_deg, sh.rms_deg, po.std_err.gains[0], so.std_err.gains[0]
+    );
+    assert!((sh.rms_deg / ph.rms_deg - 1.0).abs() < 0.05);
+}
+
+#[test]
+fn a_reference_fields_uncertainty_is_refused_in_plain_words() {
+    let field = [20000.0, 26000.0, 35000.0];
+    let raw = simulate(&SimulationOptions {
+        samples: 60,
+        field_nt: field,
+        seed: 9,
+        ..SimulationOptions::default()
+    })
+    .unwrap();
+    let fit = |reference, u| {
+        fluxcal::fit_orthogonality(
+            &raw,
+            &OrthogonalityOptions {
+                reference_field_nt: reference,
+                reference_field_u_nt: Some(u),
+                ..OrthogonalityOptions::default()
+            },
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    assert_eq!(
+        fit(None, 0.5),
+        "invalid option: a reference field's uncertainty (0.5 nT) needs a numeric reference field (referenceFieldNt) to be the uncertainty of"
+    );
+    assert_eq!(
+        fit(Some(49400.0), -1.0),
+        "invalid option: the reference field's uncertainty (referenceFieldUNt) must be a finite number of nT, at least 0, got -1"
+    );
+    // The JS key's short form is the same option.
+    let o: OrthogonalityOptions =
+        serde_json::from_str(r#"{"referenceFieldNt": 49400, "referenceFieldU": 0.5}"#).unwrap();
+    assert_eq!(o.reference_field_u_nt, Some(0.5));
 }

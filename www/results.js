@@ -223,7 +223,14 @@ function renderSiteCheck(sc) {
     el('td', { text: `${fixed(mv, d)} ± ${fixed(uv, d)} ${unit}` }),
     el('td', { text: meas == null ? '—' : `${fixed(meas, d)} ${unit}` }),
     el('td', { text: diff == null ? '—' : `${signed(diff, d)} ${unit}` }));
-  table.append(row('total field F', m.fNt, u.fNt, 'nT', 0, sc.measuredFNt, sc.fDifferenceNt));
+  // With the model as the reference the measured F is the model's own: no difference shown.
+  if (sc.fIndependent === false) {
+    table.append(el('tr', {}, el('td', { text: 'total field F' }),
+      el('td', { text: `${fixed(m.fNt, 0)} ± ${fixed(u.fNt, 0)} nT` }),
+      el('td', { text: 'the reference' }), el('td', { text: 'not checked' })));
+  } else {
+    table.append(row('total field F', m.fNt, u.fNt, 'nT', 0, sc.measuredFNt, sc.fDifferenceNt));
+  }
   table.append(row('inclination', m.inclinationDeg, u.inclinationDeg, '°', 2, sc.measuredInclinationDeg, sc.inclinationDifferenceDeg));
   table.append(row('declination', m.declinationDeg, u.declinationDeg, '°', 2, null, null));
   table.append(row('horizontal H', m.hNt, u.hNt, 'nT', 0, null, null));

@@ -50,12 +50,23 @@ pub struct SiteCheck {
     pub measured_f_nt: Option<f64>,
     /// |measured| − |model| inclination, degrees.
     pub inclination_difference_deg: Option<f64>,
-    /// Measured − model total field, nT.
+    /// Whether the measured total field is independent of the model's: false when the field
+    /// model was the orthogonality's reference field (the measured field is then the model's
+    /// own, and is not checked). Documents written before this field read as true.
+    #[serde(default = "independent")]
+    pub f_independent: bool,
+    /// Measured − model total field, nT; none when the total field is not independent.
     pub f_difference_nt: Option<f64>,
     /// True when a difference is beyond the check's limit (a local anomaly, an object nearby).
     pub flagged: bool,
     /// What the check found, in words.
     pub notes: Vec<String>,
+}
+
+/// The serde default of [`SiteCheck::f_independent`]: an older document's total field was
+/// checked.
+fn independent() -> bool {
+    true
 }
 
 /// The orthogonality part of a [`CalibrationDocument`].
@@ -80,6 +91,10 @@ pub struct OrthogonalitySection {
     pub correlation: Correlation,
     /// The total field the corrected |B| levels at, nT.
     pub field_nt: f64,
+    /// The standard uncertainty of `field_nt`, nT, when it is a reference field's with a
+    /// stated uncertainty (`--reference-field-u`, or the field model's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field_u_nt: Option<f64>,
     /// The reference total field the fit was held to, nT, if any.
     #[serde(default)]
     pub reference_field_nt: Option<f64>,
@@ -184,6 +199,7 @@ impl OrthogonalitySection {
             std_err: fit.std_err,
             correlation: fit.correlation.clone(),
             field_nt: fit.field_nt,
+            field_u_nt: fit.field_u_nt,
             reference_field_nt,
             method: r.method,
             samples: r.samples,

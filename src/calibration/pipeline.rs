@@ -131,8 +131,9 @@ pub struct CalibrateOptions {
     /// The session's date, `YYYY-MM-DD` or a decimal year (the field model needs it).
     pub date: Option<String>,
     /// Use the field model's total field at the site as the orthogonality's reference field
-    /// (all three gains fitted; its uncertainty carried into the gains' and offsets' standard
-    /// errors); default false.
+    /// (all three gains fitted; its uncertainty one common scale of the gains, carried into
+    /// their standard errors and correlations); default false. The site check then does not
+    /// check the total field (`f_independent: false`).
     pub field_model_reference: bool,
     /// The site check flags a difference beyond this many standard errors; default 3.
     pub site_check_sigmas: f64,
@@ -269,7 +270,14 @@ pub fn calibrate(
                 "a reference field from the field model needs the site and the date".into(),
             )
         })?;
+        if let Some(u) = o.reference_field_u_nt {
+            return Err(CalibrateError::FieldModel(format!(
+                "the field model's reference carries its own uncertainty ({} ± {:.0} nT): a reference field's uncertainty ({u} nT) goes only with a numeric reference field",
+                m.model, m.uncertainty.f_nt
+            )));
+        }
         o.reference_field_nt = Some(m.f_nt);
+        o.reference_field_u_nt = Some(m.uncertainty.f_nt);
     }
     if let Some(step) = &input.orthogonality {
         let o = &o;
@@ -309,7 +317,7 @@ pub fn calibrate(
             section.held_out_rms_nt = Some(held.rms_nt);
         }
         if let (true, Some(m)) = (options.field_model_reference, &model_field) {
-            carry_field_model_uncertainty(&mut section, m);
+            section.warnings.push(field_model_warning(m));
         }
         ortho_section = Some(section);
         ortho_fit = Some(fit);
@@ -448,22 +456,16 @@ fn model_field(options: &CalibrateOptions) -> Result<Option<ModelField>, Calibra
     }
 }
 
-/// A reference field from the model: its uncertainty is a common scale error of every gain
-/// and offset, added to their standard errors, and said.
-fn carry_field_model_uncertainty(section: &mut OrthogonalitySection, m: &ModelField) {
-    let rel = m.uncertainty.f_nt / m.f_nt;
-    for i in 0..3 {
-        let e = &mut section.std_err;
-        e.gains[i] = e.gains[i].hypot(section.gains[i] * rel);
-        e.offsets_nt[i] = e.offsets_nt[i].hypot(section.offsets_nt[i] * rel);
-    }
-    section.warnings.push(format!(
-        "the reference field is {}'s total field at the site, {:.0} ± {:.0} nT ({:.2} %): the gains' absolute scale carries that uncertainty, added to the gains' and offsets' standard errors",
+/// A reference field from the model: its uncertainty is one common scale of the three gains
+/// (carried by the fit into their standard errors and correlations), said.
+fn field_model_warning(m: &ModelField) -> String {
+    format!(
+        "the reference field is {}'s total field at the site, {:.0} ± {:.0} nT ({:.2} %): one common scale of the three gains, carried into their standard errors and correlations; it moves |B| and the gains' absolute values, not a heading",
         m.model,
         m.f_nt,
         m.uncertainty.f_nt,
-        100.0 * rel
-    ));
+        100.0 * m.uncertainty.f_nt / m.f_nt
+    )
 }
 
 /// The mean horizontal field of the corrected turn, nT.
@@ -510,7 +512,15 @@ fn site_check(
             ));
         }
     }
-    let df = f.map(|f| f - model.f_nt);
+    // With the field model as the reference the measured total field is the model's own.
+    let f_independent = !options.field_model_reference;
+    let df = f.filter(|_| f_independent).map(|f| f - model.f_nt);
+    if f.is_some() && !f_independent {
+        notes.push(format!(
+            "the total field is not checked: the fit was held to {}'s total field, so the measured field is the reference's own; the inclination is checked",
+            model.model
+        ));
+    }
     if let (Some(f), Some(d)) = (f, df) {
         if d.abs() > k * model.uncertainty.f_nt {
             flagged = true;
@@ -524,8 +534,13 @@ fn site_check(
         }
     }
     if !flagged {
+        let what = if f_independent {
+            "field"
+        } else {
+            "inclination"
+        };
         notes.push(format!(
-            "the measured field agrees with {} at the site within {k} sigma",
+            "the measured {what} agrees with {} at the site within {k} sigma",
             model.model
         ));
     }
@@ -533,6 +548,7 @@ fn site_check(
         measured_inclination_deg: inclination,
         measured_f_nt: f,
         inclination_difference_deg: di,
+        f_independent,
         f_difference_nt: df,
         flagged,
         notes,

@@ -178,6 +178,9 @@ export interface OrthogonalityOptions {
   method?: Method;
   /** A known total field, nT; the full model then fits all three gains. */
   referenceFieldNt?: number | null;
+  /** The 1σ uncertainty of referenceFieldNt, nT (also read as `referenceFieldU`): one common
+   * scale of the three gains, in their standard errors and correlations; never a heading. */
+  referenceFieldUNt?: number | null;
   /** Largest condition number of the start Jacobian accepted; default 1e6. */
   maxCondition?: number;
   /** Correlations above this are warned about; default 0.95. */
@@ -412,6 +415,8 @@ export interface OrthogonalitySection {
   correlation: Correlation;
   /** The total field the corrected |B| levels at, nT. */
   fieldNt: number;
+  /** The 1σ of fieldNt, nT, when it is a reference field's with a stated uncertainty. */
+  fieldUNt?: number;
   referenceFieldNt: number | null;
   method: Method;
   samples: number;
@@ -482,7 +487,11 @@ export interface CalibrationDocument {
   siteCheck?: {
     model: ModelField;
     measuredInclinationDeg: number | null; measuredFNt: number | null;
-    inclinationDifferenceDeg: number | null; fDifferenceNt: number | null;
+    inclinationDifferenceDeg: number | null;
+    /** False when the field model was the reference: F is its own, not checked. */
+    fIndependent: boolean;
+    /** Null when fIndependent is false. */
+    fDifferenceNt: number | null;
     flagged: boolean; notes: string[];
   };
   /** The heading error the calibration still implies against azimuth (both corrections). */

@@ -28,6 +28,10 @@ pub struct OrthoArgs {
     /// model's at --site and --date; the full model then fits all three gains.
     #[arg(long, value_name = "NT|wmm")]
     pub reference_field: Option<String>,
+    /// The standard uncertainty (1σ) of a numeric --reference-field, nT (e.g. 0.5): one common
+    /// scale of the three gains, in their standard errors and correlations, never a heading.
+    #[arg(long, value_name = "NT")]
+    pub reference_field_u: Option<f64>,
     #[command(flatten)]
     pub robust: RobustArgs,
     /// A polynomial drift of the level in time of this order (needs a time column); 0 = none.
@@ -146,6 +150,7 @@ pub fn ortho_options(a: &OrthoArgs) -> Result<OrthogonalityOptions, Failure> {
         model: a.model,
         method: a.method,
         reference_field_nt,
+        reference_field_u_nt: a.reference_field_u,
         robust: a.robust.options(),
         drift_order: a.drift_order,
         reference_mode: a.reference_mode,

@@ -56,6 +56,13 @@ pub struct OrthogonalityOptions {
     pub method: Method,
     /// A known total field (nT): the fit makes |B| equal to it and (full model) fits all three gains.
     pub reference_field_nt: Option<f64>,
+    /// The standard uncertainty (1σ) of `reference_field_nt`, nT (e.g. 0.5 for a proton
+    /// magnetometer's reading beside the sensor); default none. Its relative size `u/F` is
+    /// one common scale of the three gains: carried into the gains' standard errors and
+    /// their correlations (a rank-one term), and into `field_u_nt`; it turns no heading. JS
+    /// also accepts the key `referenceFieldU`.
+    #[serde(alias = "referenceFieldU")]
+    pub reference_field_u_nt: Option<f64>,
     /// Largest condition number of the start Jacobian accepted; default 1e6.
     pub max_condition: f64,
     /// Correlations above this are reported as warnings; default 0.95.
@@ -133,6 +140,7 @@ impl Default for OrthogonalityOptions {
             model: OrthogonalityModelKind::Angles,
             method: Method::Lm,
             reference_field_nt: None,
+            reference_field_u_nt: None,
             max_condition: 1e6,
             max_correlation: 0.95,
             max_plausible_angle_deg: 5.0,
@@ -172,6 +180,10 @@ pub struct OrthogonalityFit {
     pub correlation: Correlation,
     /// The total field the corrected |B| is level with (fitted mean, or the reference), nT.
     pub field_nt: f64,
+    /// The standard uncertainty of `field_nt` when it is a reference field's with a stated
+    /// uncertainty ([`OrthogonalityOptions::reference_field_u_nt`]), nT.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field_u_nt: Option<f64>,
     /// Temperature terms (full model with the samples' temperatures); `model`'s gains and
     /// offsets are then those at `t0_c`.
     pub temperature: Option<TemperatureTerms>,
@@ -225,14 +237,87 @@ pub fn fit_orthogonality_in_session(
     session: &Session<'_>,
     options: &OrthogonalityOptions,
 ) -> Result<OrthogonalityFit, FitError> {
-    if options.model != OrthogonalityModelKind::Auto {
-        return fit_in_session(samples, session, options);
+    let scale = reference_scale(options)?;
+    let mut fit = if options.model == OrthogonalityModelKind::Auto {
+        let (chosen, choice) = choose_model(samples, session, options)?;
+        let mut fit = fit_in_session(samples, session, &chosen)?;
+        fit.report.warnings.push(choice.sentence());
+        fit.model_choice = Some(choice);
+        fit
+    } else {
+        fit_in_session(samples, session, options)?
+    };
+    if let Some((f, u)) = scale {
+        carry_reference_scale(&mut fit, u / f);
+        fit.field_u_nt = Some(u);
     }
-    let (chosen, choice) = choose_model(samples, session, options)?;
-    let mut fit = fit_in_session(samples, session, &chosen)?;
-    fit.report.warnings.push(choice.sentence());
-    fit.model_choice = Some(choice);
     Ok(fit)
+}
+
+/// The reference field and its uncertainty, nT, when an uncertainty is given.
+///
+/// # Errors
+/// [`FitError::BadOption`] for an uncertainty that is not a finite number at least 0, or one
+/// given without a numeric reference field.
+fn reference_scale(options: &OrthogonalityOptions) -> Result<Option<(f64, f64)>, FitError> {
+    let Some(u) = options.reference_field_u_nt else {
+        return Ok(None);
+    };
+    if !(u.is_finite() && u >= 0.0) {
+        return Err(FitError::BadOption(format!(
+            "the reference field's uncertainty (referenceFieldUNt) must be a finite number of nT, at least 0, got {u}"
+        )));
+    }
+    match options.reference_field_nt {
+        Some(f) => Ok(Some((f, u))),
+        None => Err(FitError::BadOption(format!(
+            "a reference field's uncertainty ({u} nT) needs a numeric reference field (referenceFieldNt) to be the uncertainty of"
+        ))),
+    }
+}
+
+/// A reference field's relative uncertainty `s` as one common scale of the three gains: the
+/// free gains `g` gain the covariance `s²·g·gᵀ` (a rank-one term: every gain off by the same
+/// factor), so their standard errors grow and their correlations follow; the other
+/// parameters (angles, offsets: the centre of the raw readings' ellipsoid, whatever the
+/// scale) keep their variances, and their correlations with a gain shrink as its σ grows.
+pub(crate) fn carry_reference_scale(fit: &mut OrthogonalityFit, s: f64) {
+    let gains = fit.model.gains;
+    let names = &fit.correlation.parameters;
+    let gain_of = |name: &str| ["kx", "ky", "kz"].iter().position(|g| *g == name);
+    let of: Vec<Option<usize>> = names.iter().map(|n| gain_of(n)).collect();
+    let old = fit.std_err.gains;
+    let mut new = old;
+    for (i, g) in gains.iter().enumerate() {
+        if of.contains(&Some(i)) {
+            new[i] = old[i].hypot(s * g);
+        }
+    }
+    for (a, row) in fit.correlation.matrix.iter_mut().enumerate() {
+        for (b, rho) in row.iter_mut().enumerate() {
+            let (Some(ga), Some(gb)) = (of.get(a).copied().flatten(), of.get(b).copied().flatten())
+            else {
+                // A gain against another parameter: the covariance stays, the gain's σ grows.
+                if let Some(g) = of
+                    .get(a)
+                    .copied()
+                    .flatten()
+                    .or(of.get(b).copied().flatten())
+                {
+                    if new[g] > 0.0 {
+                        *rho *= old[g] / new[g];
+                    }
+                }
+                continue;
+            };
+            let cov = *rho * old[ga] * old[gb] + s * s * gains[ga] * gains[gb];
+            let den = new[ga] * new[gb];
+            if den > 0.0 {
+                *rho = cov / den;
+            }
+        }
+    }
+    fit.std_err.gains = new;
 }
 
 /// Leave-one-out cross-validation: each sample's |B| error when the model is fitted without it.

@@ -282,6 +282,7 @@ pub(super) fn fit_all(
             matrix: fit.correlation,
         },
         field_nt: fit.level,
+        field_u_nt: None,
         outliers: Vec::new(),
         level_terms: fit.level_terms.clone(),
         residual_trend: None,
