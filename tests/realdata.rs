@@ -461,7 +461,9 @@ fn px4_replay_data_no_worse_than_px4s_published_sphere_fit() {
 }
 
 #[test]
-#[ignore = "fluxcal is worse than PX4 on this recording: 3.786 % of |B| left against 3.654 % for PX4's published ellipsoid fit (offsets agree within 0.01 G). The attitudes leave kx, ky undetermined (the sensor's ±Y axis is poorly covered), so fluxcal fixes them at 1, where PX4 fits diag (1, 1.06, 0.94); with --reference-field 36150 fluxcal fits all three gains and leaves 3.105 %"]
+// (fluxcal leaves 3.124 % of |B| against 3.654 %: it was 3.786 % while a rule on the gains' σ
+// fixed kx and ky at 1 on this poorly covered recording; the gains the attitudes determine are
+// now fitted, and only combinations the samples do not determine are held)
 fn px4_replay_data_no_worse_than_px4s_published_ellipsoid_fit() {
     px4_against("PX4 lm_mag_fit ellipsoid", [1.0, 1.06, 0.94]);
 }
