@@ -251,9 +251,59 @@ pub fn significant(v: f64, digits: usize) -> String {
     }
 }
 
+/// A value and its standard uncertainty as printed (GUM 7.2.6): `u` to two significant
+/// digits, the value to the same decimal place (`(0.034757, 0.013809)` → `("0.035", "0.014")`,
+/// `(-334.22, 8.36)` → `("-334.2", "8.4")`, `(49376.2, 123.4)` → `("49380", "120")`). A `u`
+/// that is 0 or not finite leaves the value to 6 significant digits and `u` as it is.
+#[must_use]
+pub fn round_to_uncertainty(value: f64, u: f64) -> (String, String) {
+    if !(u.is_finite() && u > 0.0) || !value.is_finite() {
+        return (significant(value, 6), format!("{u}"));
+    }
+    let mut exponent = u.log10().floor() as i32;
+    // (u rounded to two digits can carry into a third: 0.0996 -> 0.10)
+    if (u / 10f64.powi(exponent - 1)).round() >= 100.0 {
+        exponent += 1;
+    }
+    let decimals = 1 - exponent;
+    if decimals >= 0 {
+        let d = decimals as usize;
+        let v = format!("{value:.d$}");
+        // (no "-0.0")
+        let v = if v.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+            v.trim_start_matches('-').to_string()
+        } else {
+            v
+        };
+        (v, format!("{u:.d$}"))
+    } else {
+        let step = 10f64.powi(-decimals);
+        let r = |x: f64| {
+            let v = (x / step).round() * step;
+            format!("{}", if v == 0.0 { 0.0 } else { v })
+        };
+        (r(value), r(u))
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::significant;
+    use super::{round_to_uncertainty, significant};
+
+    #[test]
+    fn values_are_rounded_to_their_uncertainty() {
+        let r = |v, u| {
+            let (a, b) = round_to_uncertainty(v, u);
+            format!("{a} {b}")
+        };
+        assert_eq!(r(0.034_757, 0.013_809), "0.035 0.014");
+        assert_eq!(r(-334.22, 8.36), "-334.2 8.4");
+        assert_eq!(r(49_376.2, 123.4), "49380 120");
+        assert_eq!(r(0.312_39, 0.000_36), "0.31239 0.00036");
+        assert_eq!(r(1.234, 0.0996), "1.23 0.10");
+        assert_eq!(r(-0.0001, 0.5), "0.00 0.50");
+        assert_eq!(r(1.0, 0.0), "1 0");
+    }
 
     #[test]
     fn figures_keep_the_digits_their_size_gives() {

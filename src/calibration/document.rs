@@ -1,9 +1,15 @@
-//! The calibration document, `fluxcal/1`: what `fit-ortho`, `fit-tilt` and `calibrate` write
+//! The calibration document, `fluxcal/2`: what `fit-ortho`, `fit-tilt` and `calibrate` write
 //! and `apply` reads (JSON, snake_case field names, angles in degrees, fields in nT).
+//! `fluxcal/1` documents (without the uncertainty statements and the certificate's sections)
+//! still read, apply and export.
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::calibration::certificate::{
+    Frame, Identification, Provenance, ReferenceInfo, SessionInfo, Validity,
+};
+use crate::calibration::uncertainty::Uncertainty;
 use crate::error::{DocumentError, FitError};
 use crate::input::table::RejectedLine;
 use crate::model::orthogonality::{
@@ -16,14 +22,35 @@ use crate::solve::robust::Outlier;
 use crate::solve::solver::{Method, Termination};
 use crate::solve::stats::Spread;
 
-/// The format this build writes and reads.
-pub const FORMAT: &str = "fluxcal/1";
+/// The format this build writes (and the newest it reads).
+pub const FORMAT: &str = "fluxcal/2";
+
+/// The formats this build reads.
+pub const READS: [&str; 2] = ["fluxcal/1", FORMAT];
 
 /// A calibration: the orthogonality correction, the tilt correction, or both.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CalibrationDocument {
-    /// Always [`FORMAT`].
+    /// [`FORMAT`] when written by this build; a `fluxcal/1` document read keeps its format.
     pub format: String,
+    /// Who and what was calibrated (`fluxcal/2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub identification: Option<Identification>,
+    /// When and where (`fluxcal/2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub session: Option<SessionInfo>,
+    /// What the orthogonality fit was held to, when it was held to a reference (`fluxcal/2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<ReferenceInfo>,
+    /// The temperatures and fields the samples covered (`fluxcal/2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validity: Option<Validity>,
+    /// What θ and φ are measured against (`fluxcal/2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<Frame>,
+    /// The software, its version, the options as used and the input files (`fluxcal/2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
     /// The orthogonality correction, applied first.
     pub orthogonality: Option<OrthogonalitySection>,
     /// The tilt correction, applied to orthogonality-corrected data.
@@ -84,8 +111,12 @@ pub struct OrthogonalitySection {
     pub gains: [f64; 3],
     /// Offsets (ox, oy, oz), nT.
     pub offsets_nt: [f64; 3],
-    /// 1σ standard errors (0 for parameters the model fixes).
+    /// Standard uncertainties u (k = 1; 0 for parameters the model fixes): the fit's and the
+    /// Type B sources' the budget marks `in_std_err`.
     pub std_err: OrthogonalityStdErr,
+    /// The GUM statement: ν, k, the expanded uncertainties U = k·u and the budget (`fluxcal/2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<Uncertainty<OrthogonalityStdErr>>,
     /// Correlations between the free parameters.
     #[serde(default)]
     pub correlation: Correlation,
@@ -146,8 +177,11 @@ pub struct TiltSection {
     pub theta_deg: f64,
     /// φ, degrees.
     pub phi_deg: f64,
-    /// 1σ standard errors.
+    /// Standard uncertainties u (k = 1): the fit's, and the base's levelness when given.
     pub std_err: TiltStdErr,
+    /// The GUM statement: ν, k, the expanded uncertainties U = k·u and the budget (`fluxcal/2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<Uncertainty<TiltStdErr>>,
     /// Correlation of θ and φ.
     #[serde(default)]
     pub correlation: Correlation,
@@ -197,6 +231,7 @@ impl OrthogonalitySection {
             gains: m.gains,
             offsets_nt: m.offsets_nt,
             std_err: fit.std_err,
+            uncertainty: None,
             correlation: fit.correlation.clone(),
             field_nt: fit.field_nt,
             field_u_nt: fit.field_u_nt,
@@ -242,6 +277,7 @@ impl TiltSection {
             theta_deg: fit.angles.theta_deg,
             phi_deg: fit.angles.phi_deg,
             std_err: fit.std_err,
+            uncertainty: None,
             correlation: fit.correlation.clone(),
             vertical_nt: fit.vertical_nt,
             method: r.method,
@@ -273,6 +309,12 @@ impl CalibrationDocument {
     pub fn new(orthogonality: Option<OrthogonalitySection>, tilt: Option<TiltSection>) -> Self {
         Self {
             format: FORMAT.to_string(),
+            identification: None,
+            session: None,
+            reference: None,
+            validity: None,
+            frame: None,
+            provenance: None,
             orthogonality,
             tilt,
             site_check: None,
@@ -288,7 +330,8 @@ impl CalibrationDocument {
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
 
-    /// Read a document, refusing other and newer formats with a clear reason.
+    /// Read a document (`fluxcal/1` or `fluxcal/2`), refusing other and newer formats with a
+    /// clear reason.
     ///
     /// # Errors
     /// [`DocumentError`] naming what is wrong.
@@ -304,11 +347,11 @@ impl CalibrationDocument {
             }
             None => return Err(DocumentError::NoFormat),
         };
-        if format != FORMAT {
+        if !READS.contains(&format.as_str()) {
             let newer = format
                 .strip_prefix("fluxcal/")
                 .and_then(|v| v.parse::<u32>().ok())
-                .is_some_and(|v| v > 1);
+                .is_some_and(|v| v > 2);
             return Err(if newer {
                 DocumentError::NewerFormat {
                     found: format,
@@ -379,7 +422,9 @@ impl CalibrationDocument {
     pub fn c_header(&self) -> Result<String, FitError> {
         let (c, o) = self.combined_correction()?;
         let mut h = String::new();
-        h.push_str("/* fluxcal calibration (format fluxcal/1), generated by fluxcal ");
+        h.push_str("/* fluxcal calibration (format ");
+        h.push_str(&self.format);
+        h.push_str("), generated by fluxcal ");
         h.push_str(env!("CARGO_PKG_VERSION"));
         h.push_str(
             ".
@@ -403,7 +448,7 @@ impl CalibrationDocument {
         }
         if let Some(t) = &self.tilt {
             h.push_str(&format!(
-                " * tilt ({} samples): theta {:.5} +- {:.5} deg, phi {:.5} +- {:.5} deg; Bz std {:.2} -> {:.2} nT
+                " * tilt ({} samples, against the turn axis): theta {:.5} (u {:.5}) deg, phi {:.5} (u {:.5}) deg; Bz std {:.2} -> {:.2} nT
 ",
                 t.samples, t.theta_deg, t.std_err.theta_deg, t.phi_deg, t.std_err.phi_deg,
                 t.before.std_nt, t.after.std_nt
@@ -416,6 +461,7 @@ impl CalibrationDocument {
 
 ",
         );
+        h.push_str(&self.c_identification());
         h.push_str(
             "static const double FLUXCAL_MATRIX[3][3] = {
 ",
@@ -452,6 +498,55 @@ impl CalibrationDocument {
 ",
         );
         Ok(h)
+    }
+
+    /// The certificate's identifier: the document's own, or (a `fluxcal/1` document) the
+    /// content hash of its results.
+    #[must_use]
+    pub fn certificate_id(&self) -> String {
+        self.identification.as_ref().map_or_else(
+            || {
+                let results = serde_json::to_string(&(&self.orthogonality, &self.tilt))
+                    .unwrap_or_default();
+                crate::calibration::certificate::certificate_id(&results)
+            },
+            |i| i.certificate_id.clone(),
+        )
+    }
+
+    /// The calibration's date, `YYYY-MM-DD`: the last sample's, else the issue's, when known.
+    #[must_use]
+    pub fn calibration_date(&self) -> Option<String> {
+        let s = self.session.as_ref()?;
+        let t = s.measured_end_utc.as_ref().or(s.issued_utc.as_ref())?;
+        t.get(..10).map(str::to_string)
+    }
+
+    /// The header's identification macros: the certificate, the sensor, the date and the
+    /// temperatures the calibration holds over (the last two where known).
+    fn c_identification(&self) -> String {
+        let serial = self
+            .identification
+            .as_ref()
+            .and_then(|i| i.sensor.serial.clone())
+            .unwrap_or_default();
+        let mut h = format!(
+            "#define FLUXCAL_CERT_ID \"{}\"\n#define FLUXCAL_SENSOR_SERIAL {}\n",
+            self.certificate_id(),
+            c_string(&serial)
+        );
+        if let Some(d) = self.calibration_date() {
+            h.push_str(&format!("#define FLUXCAL_CAL_DATE {}\n", c_string(&d)));
+        }
+        let v = self.validity.as_ref();
+        if let Some(t) = v.and_then(|v| v.temperature_min_c) {
+            h.push_str(&format!("#define FLUXCAL_VALID_T_MIN_C ({t:.17e})\n"));
+        }
+        if let Some(t) = v.and_then(|v| v.temperature_max_c) {
+            h.push_str(&format!("#define FLUXCAL_VALID_T_MAX_C ({t:.17e})\n"));
+        }
+        h.push('\n');
+        h
     }
 
     /// Apply the document to raw component columns (nT): `[x, y, z, |B|]` corrected, through
@@ -563,6 +658,28 @@ impl CalibrationDocument {
         }
         Ok(b)
     }
+}
+
+/// A C string literal of text: quotes, backslashes and control characters escaped.
+fn c_string(text: &str) -> String {
+    let mut out = String::from("\"");
+    for c in text.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '?' => out.push_str("\\?"),
+            c if c.is_ascii_graphic() || c == ' ' => out.push(c),
+            c => {
+                let mut b = [0u8; 4];
+                for byte in c.encode_utf8(&mut b).bytes() {
+                    // (octal, three digits: a following digit cannot extend it)
+                    out.push_str(&format!("\\{byte:03o}"));
+                }
+            }
+        }
+    }
+    out.push('"');
+    out
 }
 
 /// The C of a correction with temperature terms: constants and `fluxcal_correct`, a function of

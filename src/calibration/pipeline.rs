@@ -4,6 +4,8 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::calibration::certificate::{range_of, CertificateOptions, ReferenceKind};
+use crate::calibration::certify::{add_levelness, certify, SessionFacts};
 use crate::calibration::deviation::{
     deviation_card_of_turn, heading_error_of_levels, DeviationOptions, TurnLevels,
 };
@@ -139,6 +141,12 @@ pub struct CalibrateOptions {
     pub site_check_sigmas: f64,
     /// The heading error and the deviation card after the tilt step.
     pub deviation: DeviationOptions,
+    /// The probability the expanded uncertainties U = k·u cover (k from Student's t for the
+    /// fit's degrees of freedom); default 0.95.
+    pub coverage_probability: f64,
+    /// Who, what, where and from which files: the certificate's identification, session,
+    /// reference instrument and input files (the shells give the issued time and the files).
+    pub certificate: CertificateOptions,
 }
 
 impl Default for CalibrateOptions {
@@ -152,6 +160,8 @@ impl Default for CalibrateOptions {
             field_model_reference: false,
             site_check_sigmas: 3.0,
             deviation: DeviationOptions::default(),
+            coverage_probability: 0.95,
+            certificate: CertificateOptions::default(),
         }
     }
 }
@@ -159,7 +169,7 @@ impl Default for CalibrateOptions {
 /// A calibration: the document and the fits it was made from.
 #[derive(Clone, Debug)]
 pub struct Calibration {
-    /// The `fluxcal/1` document.
+    /// The `fluxcal/2` document.
     pub document: CalibrationDocument,
     /// The orthogonality fit, when that step was given.
     pub orthogonality: Option<OrthogonalityFit>,
@@ -259,6 +269,11 @@ pub fn calibrate(
     if input.orthogonality.is_none() && input.tilt.is_none() {
         return Err(CalibrateError::NoSteps);
     }
+    crate::calibration::uncertainty::check_level_u_deg(options.tilt.level_u_deg)
+        .map_err(|source| CalibrateError::Step {
+            step: Step::Tilt,
+            source,
+        })?;
     let model_field = model_field(options)?;
     let step_err = |step| move |source| CalibrateError::Step { step, source };
     let mut ortho_section = input.prior_orthogonality.cloned();
@@ -345,7 +360,9 @@ pub fn calibrate(
             };
             fit.report.warnings.extend(step.units_warning(field));
         }
-        tilt_section = Some(TiltSection::from_fit(&fit, step.rejected_lines.to_vec()));
+        let mut section = TiltSection::from_fit(&fit, step.rejected_lines.to_vec());
+        add_levelness(&mut section.std_err, options.tilt.level_u_deg);
+        tilt_section = Some(section);
         tilt_fit = Some(fit);
     }
     let mut document = CalibrationDocument::new(ortho_section, tilt_section);
@@ -357,7 +374,7 @@ pub fn calibrate(
             t.warnings.extend(warnings);
         }
     }
-    if let Some(m) = model_field {
+    if let Some(m) = model_field.clone() {
         let horizontal = match (&input.tilt, &document.tilt) {
             (Some(step), Some(_)) => {
                 Some(mean_horizontal(step.samples, &document).map_err(step_err(Step::Tilt))?)
@@ -366,11 +383,92 @@ pub fn calibrate(
         };
         document.site_check = Some(site_check(&document, horizontal, m, options));
     }
+    let facts = session_facts(input, options, &document, ortho_fit.as_ref(), tilt_fit.as_ref())
+        .map_err(step_err(Step::Orthogonality))?;
+    certify(&mut document, &facts, &options.certificate).map_err(step_err(
+        if ortho_fit.is_some() {
+            Step::Orthogonality
+        } else {
+            Step::Tilt
+        },
+    ))?;
     Ok(Calibration {
         document,
         orthogonality: ortho_fit,
         tilt: tilt_fit,
     })
+}
+
+/// What the certificate needs of the session: the fits' own standard errors, the reference,
+/// the samples' times, temperatures and corrected fields, the options as used.
+fn session_facts<'a>(
+    input: &CalibrationInput<'a>,
+    options: &CalibrateOptions,
+    document: &CalibrationDocument,
+    ortho: Option<&OrthogonalityFit>,
+    tilt: Option<&TiltFit>,
+) -> Result<SessionFacts<'a>, FitError> {
+    let steps = || input.orthogonality.iter().chain(input.tilt.iter());
+    let mut magnitudes = Vec::new();
+    for step in steps() {
+        let b = document.apply_at(step.samples, step.temperature_c)?;
+        magnitudes.extend(b.iter().map(|v| v.norm()));
+    }
+    let reference = if input.reference_series.is_some() && ortho.is_some() {
+        Some((ReferenceKind::Series, None, None))
+    } else if options.field_model_reference && ortho.is_some() {
+        let m = model_field(options).ok().flatten();
+        Some((
+            ReferenceKind::FieldModel,
+            m.as_ref().map(|m| m.model.clone()),
+            m.map(|m| m.uncertainty.f_nt),
+        ))
+    } else if let (Some(_), Some(_)) = (options.orthogonality.reference_field_nt, ortho) {
+        Some((
+            ReferenceKind::ScalarMagnetometer,
+            None,
+            numeric_reference_u_nt(options),
+        ))
+    } else {
+        None
+    };
+    let mut used = options.clone();
+    used.certificate = CertificateOptions::default();
+    Ok(SessionFacts {
+        orthogonality_type_a: ortho.map(|f| {
+            let temperature_terms = f.temperature.map_or(0, |t| {
+                t.std_err
+                    .omega_nt_per_c
+                    .iter()
+                    .chain(&t.std_err.kappa_per_c)
+                    .filter(|&&e| e > 0.0)
+                    .count()
+            });
+            let in_names = f.correlation.parameters.iter().any(|p| p.starts_with("omega"));
+            let free = f.correlation.parameters.len()
+                + f.level_terms.len()
+                + if in_names { 0 } else { temperature_terms };
+            (f.std_err, free)
+        }),
+        tilt_type_a: tilt.map(|f| f.std_err),
+        reference,
+        times: steps().filter_map(|s| s.time_s).collect(),
+        orthogonality_temperatures: input.orthogonality.and_then(|s| s.temperature_c),
+        tilt_temperatures: input.tilt.and_then(|s| s.temperature_c),
+        field_range_nt: range_of(magnitudes),
+        level_u_deg: options.tilt.level_u_deg,
+        coverage_probability: options.coverage_probability,
+        site: options.site.as_ref().map(|s| {
+            format!("{:.5}°, {:.5}°, {} km", s.lat_deg, s.lon_deg, s.alt_km)
+        }),
+        options: serde_json::to_value(&used).unwrap_or_default(),
+    })
+}
+
+/// The standard uncertainty of a reference total field entered as a number, nT, when it is
+/// known: none is entered on this build (the budget then lists no reference entry).
+fn numeric_reference_u_nt(_options: &CalibrateOptions) -> Option<f64> {
+    None
 }
 
 /// The compass after the tilt step: the heading error (with both corrections) and, with

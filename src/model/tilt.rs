@@ -173,6 +173,11 @@ pub struct TiltOptions {
     pub lm: LmSettings,
     /// Settings of the paper's CG method.
     pub paper_cg: PaperCgOptions,
+    /// The base's levelness: the standard uncertainty of the turn axis against the vertical,
+    /// degrees, entered by the user (θ and φ are measured against the turn axis); added to
+    /// their standard uncertainties and budget when given; default none (JS `levelU_deg`).
+    #[serde(rename = "levelU_deg")]
+    pub level_u_deg: Option<f64>,
 }
 
 impl Default for TiltOptions {
@@ -193,6 +198,7 @@ impl Default for TiltOptions {
             robust: crate::solve::robust::RobustOptions::default(),
             lm: LmSettings::default(),
             paper_cg: PaperCgOptions::default(),
+            level_u_deg: None,
         }
     }
 }

@@ -1,0 +1,264 @@
+//! What a calibration certificate says beside the numbers (format `fluxcal/2`): who and what
+//! was calibrated (`identification`), when and where (`session`), against what (`reference`),
+//! over which temperatures and fields it holds (`validity`), the frame its angles are in
+//! (`frame`), and how it was made (`provenance`).
+//!
+//! The core has no clock and reads no files: the issued time and the input files' names, sizes
+//! and SHA-256 come from the shells, in [`CertificateOptions`] ([`InputFile::of`] hashes the
+//! bytes a shell read).
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+/// The sensor calibrated.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Sensor {
+    /// Its maker.
+    pub make: Option<String>,
+    /// Its model.
+    pub model: Option<String>,
+    /// Its serial number.
+    pub serial: Option<String>,
+}
+
+/// An input file as the shell read it.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InputFile {
+    /// Its name (as given, without a path the user did not give).
+    pub name: String,
+    /// Its size, bytes.
+    pub bytes: u64,
+    /// The SHA-256 of its bytes, lower-case hex.
+    pub sha256: String,
+}
+
+impl InputFile {
+    /// The record of a file's bytes.
+    #[must_use]
+    pub fn of(name: &str, bytes: &[u8]) -> Self {
+        Self {
+            name: name.to_string(),
+            bytes: bytes.len() as u64,
+            sha256: sha256_hex(bytes),
+        }
+    }
+}
+
+/// The SHA-256 of bytes, lower-case hex.
+#[must_use]
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// What the user and the shell say about the calibration (JS: `certificate: {…}`, camelCase).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, rename_all = "camelCase", deny_unknown_fields)]
+pub struct CertificateOptions {
+    /// The sensor calibrated.
+    pub sensor: Sensor,
+    /// For whom.
+    pub customer: Option<String>,
+    /// The laboratory that calibrated it.
+    pub laboratory: Option<String>,
+    /// Who made the measurements.
+    pub operator: Option<String>,
+    /// Who authorised the certificate.
+    pub authorized_by: Option<String>,
+    /// Where the session was made, in words (the site's coordinates are used when absent).
+    pub location: Option<String>,
+    /// The reference instrument (a proton or Overhauser magnetometer), by name.
+    pub reference_instrument: Option<String>,
+    /// Its serial number.
+    pub reference_serial: Option<String>,
+    /// Its own calibration certificate's identifier.
+    pub reference_certificate_id: Option<String>,
+    /// When the certificate was issued, RFC 3339 UTC (the shell's clock; none in the core).
+    pub issued_utc: Option<String>,
+    /// The input files, as the shell read them.
+    pub inputs: Vec<InputFile>,
+}
+
+/// Who and what: the document's `identification`.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Identification {
+    /// The first 16 hex digits of the SHA-256 of the document's results (its `orthogonality`
+    /// and `tilt` sections as written): the same results give the same identifier.
+    pub certificate_id: String,
+    /// The sensor calibrated.
+    pub sensor: Sensor,
+    /// For whom.
+    pub customer: Option<String>,
+    /// The laboratory.
+    pub laboratory: Option<String>,
+    /// Who measured.
+    pub operator: Option<String>,
+    /// Who authorised it.
+    pub authorized_by: Option<String>,
+}
+
+/// When and where: the document's `session`.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SessionInfo {
+    /// The first sample's time, RFC 3339 UTC; `None` without a time column, or when the times
+    /// are not dates (a time column counting seconds from the start of the run, whose values
+    /// lie before 2000-01-01 as Unix time, has no date to tell).
+    pub measured_start_utc: Option<String>,
+    /// The last sample's time, RFC 3339 UTC; as `measured_start_utc`.
+    pub measured_end_utc: Option<String>,
+    /// When the certificate was issued, RFC 3339 UTC (from the shell).
+    pub issued_utc: Option<String>,
+    /// Where, in words or as the site's coordinates.
+    pub location: Option<String>,
+}
+
+/// What the reference was.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ReferenceKind {
+    /// A total field entered as a number (a scalar magnetometer's reading).
+    #[serde(rename = "scalar magnetometer")]
+    ScalarMagnetometer,
+    /// The field model's total field at the site and date.
+    #[serde(rename = "field model")]
+    FieldModel,
+    /// A scalar reference series at the samples' times.
+    #[serde(rename = "series")]
+    Series,
+}
+
+/// Against what: the document's `reference`, when the fit was held to one.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReferenceInfo {
+    /// What the reference was.
+    pub kind: ReferenceKind,
+    /// The instrument (or the field model's name).
+    pub instrument: Option<String>,
+    /// Its serial number.
+    pub serial: Option<String>,
+    /// Its calibration certificate's identifier.
+    pub certificate_id: Option<String>,
+    /// Its standard uncertainty, nT, when known.
+    pub u_nt: Option<f64>,
+}
+
+/// Over what the samples ranged: the document's `validity`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Validity {
+    /// The lowest sensor temperature of the samples, °C (with a temperature column).
+    pub temperature_min_c: Option<f64>,
+    /// The highest, °C.
+    pub temperature_max_c: Option<f64>,
+    /// The smallest corrected |B| of the samples, nT.
+    pub field_min_nt: Option<f64>,
+    /// The largest corrected |B| of the samples, nT.
+    pub field_max_nt: Option<f64>,
+}
+
+/// The frame the angles are in: the document's `frame`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Frame {
+    /// What θ and φ are measured against: "turn axis" (the axis the base turned about).
+    pub tilt_reference: String,
+    /// The base's levelness, the standard uncertainty of the turn axis against the vertical,
+    /// degrees (entered by the user; `None` when not given).
+    pub level_u_deg: Option<f64>,
+}
+
+/// How it was made: the document's `provenance`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// "fluxcal".
+    pub software: String,
+    /// Its version.
+    pub version: String,
+    /// The git commit it was built from, when the build knew it (`FLUXCAL_GIT_COMMIT`).
+    pub git_commit: Option<String>,
+    /// Every option as used (the pipeline's, the certificate's own left out: they are above).
+    pub options: serde_json::Value,
+    /// The input files.
+    pub inputs: Vec<InputFile>,
+}
+
+impl Provenance {
+    /// This build's provenance with the options as used.
+    #[must_use]
+    pub fn of_this_build(options: serde_json::Value, inputs: Vec<InputFile>) -> Self {
+        Self {
+            software: "fluxcal".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            git_commit: option_env!("FLUXCAL_GIT_COMMIT")
+                .filter(|c| !c.is_empty())
+                .map(str::to_string),
+            options,
+            inputs,
+        }
+    }
+}
+
+/// The earliest time a time column's values are taken as Unix time (2000-01-01T00:00:00Z), s.
+pub const EARLIEST_DATED_TIME_S: f64 = 946_684_800.0;
+
+/// The first and last of times as RFC 3339 UTC, when they are dates (see
+/// [`SessionInfo::measured_start_utc`]).
+#[must_use]
+pub fn measured_span_utc(times: &[f64]) -> (Option<String>, Option<String>) {
+    let (lo, hi) = times
+        .iter()
+        .filter(|t| t.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &t| {
+            (lo.min(t), hi.max(t))
+        });
+    if lo.is_finite() && lo >= EARLIEST_DATED_TIME_S {
+        let f = crate::input::columns::format_iso8601;
+        (Some(f(lo)), Some(f(hi)))
+    } else {
+        (None, None)
+    }
+}
+
+/// The smallest and largest finite values, when there are any.
+#[must_use]
+pub fn range_of(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    lo.is_finite().then_some((lo, hi))
+}
+
+/// The identifier of results: the first 16 hex digits of the SHA-256 of their JSON text.
+#[must_use]
+pub fn certificate_id(results_json: &str) -> String {
+    sha256_hex(results_json.as_bytes())[..16].to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hashes_spans_and_ranges() {
+        // FIPS 180-2's "abc".
+        assert_eq!(
+            sha256_hex(b"abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+        assert_eq!(InputFile::of("a.csv", b"abc").bytes, 3);
+        assert_eq!(
+            measured_span_utc(&[1_772_366_400.0, 1_772_366_460.5]),
+            (
+                Some("2026-03-01T12:00:00Z".into()),
+                Some("2026-03-01T12:01:00.5Z".into())
+            )
+        );
+        assert_eq!(measured_span_utc(&[0.0, 60.0]), (None, None));
+        assert_eq!(range_of([3.0, f64::NAN, -1.0]), Some((-1.0, 3.0)));
+        assert_eq!(range_of([]), None);
+    }
+}
