@@ -89,7 +89,7 @@ pub mod wasm;
 
 // Every module at its older path (`fluxcal::table`, `fluxcal::orthogonality`, …).
 #[doc(no_inline)]
-pub use calibration::{chart, deviation, document, export, pipeline};
+pub use calibration::{certificate, chart, deviation, document, export, pipeline, uncertainty};
 #[doc(no_inline)]
 pub use earth::{geomag, reference};
 #[doc(no_inline)]

@@ -220,6 +220,12 @@ pub fn measured_span_utc(times: &[f64]) -> (Option<String>, Option<String>) {
     }
 }
 
+/// A time (s since the Unix epoch) as RFC 3339 UTC, `2026-03-01T12:00:00Z` (to the ms).
+#[must_use]
+pub fn rfc3339_utc(unix_s: f64) -> String {
+    crate::input::columns::format_iso8601(unix_s)
+}
+
 /// The smallest and largest finite values, when there are any.
 #[must_use]
 pub fn range_of(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {

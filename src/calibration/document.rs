@@ -439,7 +439,7 @@ impl CalibrationDocument {
         if let Some(s) = &self.orthogonality {
             h.push_str(&format!(
                 " *
- * orthogonality ({:?} model, {} samples): alpha {:.5} +- {:.5} deg, beta {:.5} +- {:.5} deg, gamma {:.5} +- {:.5} deg
+ * orthogonality ({:?} model, {} samples; u = standard uncertainty, k = 1): alpha {:.5} (u {:.5}) deg, beta {:.5} (u {:.5}) deg, gamma {:.5} (u {:.5}) deg
  *   gains {:?}, offsets {:?} nT; |B| std {:.2} -> {:.2} nT
 ",
                 s.model.describe(), s.samples, s.alpha_deg, s.std_err.alpha_deg, s.beta_deg, s.std_err.beta_deg,

@@ -1,6 +1,6 @@
 //! The option groups several commands share (clap), and the core's options built from them.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 use fluxcal::geomag::Site;
@@ -69,6 +69,76 @@ impl SiteArgs {
         o.site = self.site;
         o.date.clone_from(&self.date);
         o.field_model_reference = reference.is_some_and(|r| r.eq_ignore_ascii_case("wmm"));
+    }
+}
+
+/// What the certificate says of the sensor, the people and the reference, and the base's
+/// levelness (the input files' names, sizes and SHA-256 and the issued time are added).
+#[derive(Args)]
+pub struct CertArgs {
+    /// The sensor's maker.
+    #[arg(long)]
+    pub sensor_make: Option<String>,
+    /// The sensor's model.
+    #[arg(long)]
+    pub sensor_model: Option<String>,
+    /// The sensor's serial number.
+    #[arg(long)]
+    pub sensor_serial: Option<String>,
+    /// For whom the sensor was calibrated.
+    #[arg(long)]
+    pub customer: Option<String>,
+    /// The calibrating laboratory.
+    #[arg(long)]
+    pub laboratory: Option<String>,
+    /// Who made the measurements.
+    #[arg(long)]
+    pub operator: Option<String>,
+    /// Who authorised the certificate.
+    #[arg(long)]
+    pub authorized_by: Option<String>,
+    /// Where the session was made, in words.
+    #[arg(long)]
+    pub location: Option<String>,
+    /// The reference instrument (a proton or Overhauser magnetometer).
+    #[arg(long)]
+    pub reference_instrument: Option<String>,
+    /// The reference instrument's serial number.
+    #[arg(long)]
+    pub reference_serial: Option<String>,
+    /// The reference instrument's calibration certificate.
+    #[arg(long)]
+    pub reference_certificate: Option<String>,
+    /// The base's levelness: the standard uncertainty of the turn axis against the vertical,
+    /// degrees (the tilt option levelU_deg), added to θ's and φ's uncertainty.
+    #[arg(long, value_name = "DEG")]
+    pub level_u_deg: Option<f64>,
+}
+
+impl CertArgs {
+    /// Into the options, with the files' records and the time now as the issued time.
+    pub fn apply(&self, o: &mut CalibrateOptions, files: &[&Path]) -> Result<(), Failure> {
+        let c = &mut o.certificate;
+        c.sensor.make.clone_from(&self.sensor_make);
+        c.sensor.model.clone_from(&self.sensor_model);
+        c.sensor.serial.clone_from(&self.sensor_serial);
+        c.customer.clone_from(&self.customer);
+        c.laboratory.clone_from(&self.laboratory);
+        c.operator.clone_from(&self.operator);
+        c.authorized_by.clone_from(&self.authorized_by);
+        c.location.clone_from(&self.location);
+        c.reference_instrument.clone_from(&self.reference_instrument);
+        c.reference_serial.clone_from(&self.reference_serial);
+        c.reference_certificate_id.clone_from(&self.reference_certificate);
+        c.issued_utc = Some(crate::io::now_utc());
+        c.inputs = files
+            .iter()
+            .map(|f| crate::io::input_file(f))
+            .collect::<Result<_, _>>()?;
+        if self.level_u_deg.is_some() {
+            o.tilt.level_u_deg = self.level_u_deg;
+        }
+        Ok(())
     }
 }
 

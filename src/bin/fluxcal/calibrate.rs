@@ -7,7 +7,7 @@ use fluxcal::{
     calibrate, CalibrateOptions, CalibrationInput, Method, PaperCgOptions, Step, TiltOptions,
 };
 
-use crate::args::{apply_settings, ortho_options, InputArgs, OrthoArgs, SiteArgs};
+use crate::args::{apply_settings, ortho_options, CertArgs, InputArgs, OrthoArgs, SiteArgs};
 use crate::io::{in_file, read_reference, read_table, step_of, write_output};
 use crate::output::{print_compass, print_ortho, print_rejected, print_site_check, print_tilt};
 use crate::Failure;
@@ -36,6 +36,8 @@ pub struct CalibrateArgs {
     input: InputArgs,
     #[command(flatten)]
     site: SiteArgs,
+    #[command(flatten)]
+    cert: CertArgs,
     /// Set any option of either step by its name, e.g. orthogonality.maxCondition=1e7,
     /// tilt.maxCorrelation=0.99 or heldOut=true (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -52,6 +54,7 @@ pub fn run(args: CalibrateArgs) -> Result<(), Failure> {
         ortho_args,
         input,
         site,
+        cert,
         settings,
         output,
     } = args;
@@ -70,6 +73,7 @@ pub fn run(args: CalibrateArgs) -> Result<(), Failure> {
         ..CalibrateOptions::default()
     };
     site.apply(&mut options, ortho_args.reference_field.as_deref());
+    cert.apply(&mut options, &[&ortho, &tilt])?;
     let options = apply_settings(options, &settings)?;
     let reference = read_reference(ortho_args.reference_series.as_deref())?;
     let cal = calibrate(
@@ -88,9 +92,16 @@ pub fn run(args: CalibrateArgs) -> Result<(), Failure> {
     print_rejected(&ortho, &ortho_rejected);
     print_rejected(&tilt, &tilt_rejected);
     write_output(output.as_deref(), &(cal.document.to_json() + "\n"))?;
-    if let (Some(o), Some(t), true) = (&cal.orthogonality, &cal.tilt, output.is_some()) {
-        print_ortho(o, None);
-        print_tilt(t);
+    let d = &cal.document;
+    if let (Some(o), Some(t), Some(os), Some(ts), true) = (
+        &cal.orthogonality,
+        &cal.tilt,
+        &d.orthogonality,
+        &d.tilt,
+        output.is_some(),
+    ) {
+        print_ortho(o, os);
+        print_tilt(t, ts);
         print_compass(&cal.document);
         print_site_check(&cal.document);
     }

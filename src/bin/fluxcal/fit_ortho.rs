@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use fluxcal::{calibrate, CalibrateOptions, CalibrationInput};
 
-use crate::args::{apply_settings, ortho_options, InputArgs, OrthoArgs, SiteArgs};
+use crate::args::{apply_settings, ortho_options, InputArgs, OrthoArgs, CertArgs, SiteArgs};
 use crate::io::{in_file, read_reference, read_table, step_of};
 use crate::output::{print_ortho, print_rejected, print_site_check};
 use crate::Failure;
@@ -21,13 +21,15 @@ pub struct FitOrthoArgs {
     input: InputArgs,
     #[command(flatten)]
     site: SiteArgs,
+    #[command(flatten)]
+    cert: CertArgs,
     /// Also compute the leave-one-out held-out |B| error (N extra fits).
     #[arg(long)]
     held_out: bool,
     /// Set any orthogonality option by its name, e.g. maxCondition=1e7 or lm.maxIterations=50 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     settings: Vec<String>,
-    /// Print the fluxcal/1 calibration document instead of a summary.
+    /// Print the fluxcal/2 calibration document instead of a summary.
     #[arg(long)]
     json: bool,
 }
@@ -38,6 +40,7 @@ pub fn run(args: FitOrthoArgs) -> Result<(), Failure> {
         ortho,
         input,
         site,
+        cert,
         held_out,
         settings,
         json,
@@ -50,6 +53,7 @@ pub fn run(args: FitOrthoArgs) -> Result<(), Failure> {
         ..CalibrateOptions::default()
     };
     site.apply(&mut options, ortho.reference_field.as_deref());
+    cert.apply(&mut options, &[&file])?;
     let reference = read_reference(ortho.reference_series.as_deref())?;
     let step = step_of(&table, &samples);
     let cal = calibrate(
@@ -65,7 +69,7 @@ pub fn run(args: FitOrthoArgs) -> Result<(), Failure> {
         println!("{}", cal.document.to_json());
     } else if let (Some(fit), Some(section)) = (&cal.orthogonality, &cal.document.orthogonality) {
         print_rejected(&file, &rejected);
-        print_ortho(fit, section.held_out_rms_nt);
+        print_ortho(fit, section);
         print_site_check(&cal.document);
     }
     Ok(())

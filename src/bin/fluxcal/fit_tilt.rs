@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use fluxcal::{calibrate, CalibrateOptions, CalibrationInput, Method, PaperCgOptions, TiltOptions};
 
-use crate::args::{apply_settings, CgArgs, InputArgs, RobustArgs, SiteArgs};
+use crate::args::{apply_settings, CertArgs, CgArgs, InputArgs, RobustArgs, SiteArgs};
 use crate::io::{in_file, read_document, read_table, step_of};
 use crate::output::{print_compass, print_rejected, print_site_check, print_tilt};
 use crate::Failure;
@@ -30,10 +30,12 @@ pub struct FitTiltArgs {
     input: InputArgs,
     #[command(flatten)]
     site: SiteArgs,
+    #[command(flatten)]
+    cert: CertArgs,
     /// Set any tilt option by its name, e.g. maxAzimuthGapDeg=60 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     settings: Vec<String>,
-    /// Print the fluxcal/1 calibration document instead of a summary.
+    /// Print the fluxcal/2 calibration document instead of a summary.
     #[arg(long)]
     json: bool,
 }
@@ -47,6 +49,7 @@ pub fn run(args: FitTiltArgs) -> Result<(), Failure> {
         robust,
         input,
         site,
+        cert,
         settings,
         json,
     } = args;
@@ -68,6 +71,9 @@ pub fn run(args: FitTiltArgs) -> Result<(), Failure> {
         ..CalibrateOptions::default()
     };
     site.apply(&mut options, None);
+    let mut files = vec![file.as_path()];
+    files.extend(calibration.as_deref());
+    cert.apply(&mut options, &files)?;
     let cal = calibrate(
         &CalibrationInput {
             tilt: Some(step_of(&table, &samples)),
@@ -79,9 +85,9 @@ pub fn run(args: FitTiltArgs) -> Result<(), Failure> {
     .map_err(|e| in_file(&file, e.reason()))?;
     if json {
         println!("{}", cal.document.to_json());
-    } else if let Some(fit) = &cal.tilt {
+    } else if let (Some(fit), Some(section)) = (&cal.tilt, &cal.document.tilt) {
         print_rejected(&file, &rejected);
-        print_tilt(fit);
+        print_tilt(fit, section);
         print_compass(&cal.document);
         print_site_check(&cal.document);
     }

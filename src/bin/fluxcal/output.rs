@@ -2,10 +2,11 @@
 
 use std::path::Path;
 
-use fluxcal::error::significant;
+use fluxcal::error::{round_to_uncertainty, significant};
 use fluxcal::table::RejectedLine;
 use fluxcal::{
-    CalibrationDocument, MeasuredHeading, OrthogonalityFit, OrthogonalityModelKind, TiltFit,
+    CalibrationDocument, MeasuredHeading, OrthogonalityFit, OrthogonalityModelKind,
+    OrthogonalitySection, TiltFit, TiltSection,
 };
 
 pub fn print_rejected(path: &Path, rejected: &[RejectedLine]) {
@@ -19,12 +20,32 @@ pub fn print_rejected(path: &Path, rejected: &[RejectedLine]) {
     }
 }
 
-pub fn print_ortho(fit: &OrthogonalityFit, held_out: Option<f64>) {
+/// A parameter's line: its value and u to GUM 7.2.6's rounding (u to two significant digits,
+/// the value to the same place), and U with its coverage factor where the document has one.
+fn parameter_line(name: &str, value: f64, u: f64, k: Option<f64>) {
+    if u == 0.0 {
+        println!("  {name:<10} {:>12}   (fixed)", significant(value, 7));
+        return;
+    }
+    let (v, us) = round_to_uncertainty(value, u);
+    match k {
+        Some(k) => {
+            let (_, big) = round_to_uncertainty(value, k * u);
+            println!("  {name:<10} {v:>12}   u {us:<10} U {big} (k = {k:.2}, ≈95 %)");
+        }
+        None => println!("  {name:<10} {v:>12}   u {us}"),
+    }
+}
+
+/// The orthogonality fit and its section (the standard uncertainties u with k = 1, and the
+/// expanded U = k·u).
+pub fn print_ortho(fit: &OrthogonalityFit, section: &OrthogonalitySection) {
     let m = &fit.model;
-    let e = &fit.std_err;
+    let e = &section.std_err;
+    let k = section.uncertainty.as_ref().map(|u| u.coverage_factor);
     let r = &fit.report;
     println!(
-        "orthogonality ({} model, {}, {} samples)",
+        "orthogonality ({} model, {}, {} samples; u: standard uncertainty, k = 1)",
         match m.kind {
             OrthogonalityModelKind::Angles => "angles",
             OrthogonalityModelKind::Full => "full",
@@ -33,31 +54,34 @@ pub fn print_ortho(fit: &OrthogonalityFit, held_out: Option<f64>) {
         r.method.name(),
         r.samples
     );
-    println!("  alpha_deg  {:>12.5} ± {:.5}", m.alpha_deg, e.alpha_deg);
-    println!("  beta_deg   {:>12.5} ± {:.5}", m.beta_deg, e.beta_deg);
-    println!("  gamma_deg  {:>12.5} ± {:.5}", m.gamma_deg, e.gamma_deg);
+    parameter_line("alpha_deg", m.alpha_deg, e.alpha_deg, k);
+    parameter_line("beta_deg", m.beta_deg, e.beta_deg, k);
+    parameter_line("gamma_deg", m.gamma_deg, e.gamma_deg, k);
     if m.kind == OrthogonalityModelKind::Full {
         for (i, axis) in ["x", "y", "z"].iter().enumerate() {
-            println!("  k{axis}         {:>12.6} ± {:.6}", m.gains[i], e.gains[i]);
+            parameter_line(&format!("k{axis}"), m.gains[i], e.gains[i], k);
         }
         for (i, axis) in ["x", "y", "z"].iter().enumerate() {
-            println!(
-                "  o{axis}_nt      {:>12.2} ± {:.2}",
-                m.offsets_nt[i], e.offsets_nt[i]
-            );
+            parameter_line(&format!("o{axis}_nt"), m.offsets_nt[i], e.offsets_nt[i], k);
         }
     }
+    // Without a reference the corrected |B| is in the Z axis's units (kz = 1).
+    let units = if section.reference_field_nt.is_some() || section.reference_series.is_some() {
+        "nT"
+    } else {
+        "nT in Z-axis units (kz = 1)"
+    };
     println!(
-        "  |B| std    {:>9} nT -> {} nT",
+        "  |B| std    {:>9} nT -> {} {units}",
         significant(r.before.std_nt, 4),
         significant(r.after.std_nt, 4)
     );
     println!(
-        "  |B| ptp    {:>9} nT -> {} nT",
+        "  |B| ptp    {:>9} nT -> {} {units}",
         significant(r.before.ptp_nt, 4),
         significant(r.after.ptp_nt, 4)
     );
-    if let Some(h) = held_out {
+    if let Some(h) = section.held_out_rms_nt {
         println!("  held-out |B| error RMS (leave-one-out) {h:.2} nT");
     }
     println!("  {} iterations, {}", r.iterations, r.termination);
@@ -66,17 +90,18 @@ pub fn print_ortho(fit: &OrthogonalityFit, held_out: Option<f64>) {
     }
 }
 
-pub fn print_tilt(fit: &TiltFit) {
+/// The tilt fit and its section: θ and φ against the turn axis.
+pub fn print_tilt(fit: &TiltFit, section: &TiltSection) {
     let r = &fit.report;
-    println!("tilt ({}, {} samples)", r.method.name(), r.samples);
+    let e = &section.std_err;
+    let k = section.uncertainty.as_ref().map(|u| u.coverage_factor);
     println!(
-        "  theta_deg  {:>12.5} ± {:.5}",
-        fit.angles.theta_deg, fit.std_err.theta_deg
+        "tilt ({}, {} samples; against the turn axis; u: standard uncertainty, k = 1)",
+        r.method.name(),
+        r.samples
     );
-    println!(
-        "  phi_deg    {:>12.5} ± {:.5}",
-        fit.angles.phi_deg, fit.std_err.phi_deg
-    );
+    parameter_line("theta_deg", fit.angles.theta_deg, e.theta_deg, k);
+    parameter_line("phi_deg", fit.angles.phi_deg, e.phi_deg, k);
     println!(
         "  Bz std     {:>9} nT -> {} nT",
         significant(r.before.std_nt, 4),
