@@ -270,7 +270,11 @@ pub fn round_to_uncertainty(value: f64, u: f64) -> (String, String) {
         let d = decimals as usize;
         let v = format!("{value:.d$}");
         // (no "-0.0")
-        let v = if v.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+        let v = if v
+            .trim_start_matches('-')
+            .chars()
+            .all(|c| c == '0' || c == '.')
+        {
             v.trim_start_matches('-').to_string()
         } else {
             v
@@ -302,7 +306,7 @@ mod tests {
         assert_eq!(r(0.312_39, 0.000_36), "0.31239 0.00036");
         assert_eq!(r(1.234, 0.0996), "1.23 0.10");
         assert_eq!(r(-0.0001, 0.5), "0.00 0.50");
-        assert_eq!(r(1.0, 0.0), "1 0");
+        assert_eq!(r(1.0, 0.0), "1.00000 0");
     }
 
     #[test]

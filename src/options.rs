@@ -85,7 +85,7 @@ mod tests {
         assert_eq!(t.max_correlation, 0.99);
         let e = set_option(&TiltOptions::default(), "maxConditon", "1").unwrap_err();
         assert!(
-            e.starts_with("there is no option \"maxConditon\"; the options are: lm, maxAzimuthGapDeg, maxComponentNt, maxCondition,"),
+            e.starts_with("there is no option \"maxConditon\"; the options are: levelU_deg, lm, maxAzimuthGapDeg, maxComponentNt, maxCondition,"),
             "{e}"
         );
         let e = set_option(&TiltOptions::default(), "lm.tol", "1").unwrap_err();

@@ -96,7 +96,7 @@ fn fit_ortho_json_is_the_calibration_document() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
-    assert_eq!(doc["format"], "fluxcal/1");
+    assert_eq!(doc["format"], "fluxcal/2");
     assert!(doc["tilt"].is_null());
     let a = doc["orthogonality"]["alpha_deg"].as_f64().unwrap();
     assert!((a - 0.5974).abs() < 1e-3);
@@ -262,7 +262,7 @@ fn failures_exit_non_zero_with_one_line() {
         ),
         (
             vec!["fit-tilt".into(), data("paper_table2.csv"), "--calibration".into(), dir.file("future.json", r#"{"format":"fluxcal/9"}"#)],
-            format!("fluxcal: {}: the calibration document is format fluxcal/9, newer than this fluxcal reads (fluxcal/1); update fluxcal", dir.path("future.json")),
+            format!("fluxcal: {}: the calibration document is format fluxcal/9, newer than this fluxcal reads (fluxcal/2); update fluxcal", dir.path("future.json")),
         ),
         (
             vec!["fit-tilt".into(), data("paper_table1.csv")],

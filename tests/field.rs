@@ -982,7 +982,7 @@ fn apply_and_the_c_header_honour_the_temperature_terms() {
     std::fs::write(dir.join("main.c"), main).unwrap();
     let exe = dir.join("main");
     let ok = std::process::Command::new(&cc)
-        .args(["-std=c99", "-O1", "-o"])
+        .args(["-std=c99", "-O1", "-Wall", "-Wextra", "-o"])
         .arg(&exe)
         .arg(dir.join("main.c"))
         .status()

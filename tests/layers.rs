@@ -443,8 +443,8 @@ fn a_lower_layer_importing_a_higher_one_is_found() {
     // The pipeline reads tables, which name units: the wrong-way edge also closes a circle.
     assert_eq!(problems.len(), 2, "{problems:?}");
     assert!(
-        problems[1]
-            .starts_with("an import circle between modules: input::units -> calibration::pipeline"),
+        problems[1].starts_with("an import circle between modules: ")
+            && problems[1].contains("input::units -> calibration::pipeline"),
         "{problems:?}"
     );
     // The same through `super::super::`, from a file two folders down.

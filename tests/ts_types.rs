@@ -41,7 +41,7 @@ fn ts_keys(name: &str) -> BTreeSet<String> {
             if !t.starts_with("/**") && !t.starts_with('*') && !t.starts_with("//") {
                 if let Some((k, _)) = t.split_once(':') {
                     let k = k.trim().trim_end_matches('?');
-                    if !k.is_empty() && k.chars().all(|c| c.is_alphanumeric()) {
+                    if !k.is_empty() && k.chars().all(|c| c.is_alphanumeric() || c == '_') {
                         keys.insert(k.to_string());
                     }
                 }

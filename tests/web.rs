@@ -138,7 +138,7 @@ fn js_api_fits_the_paper_tables() {
     .unwrap();
     let doc = get(&both, "document");
     let text = wasm::serialize_calibration(doc.clone()).unwrap();
-    assert!(text.contains("\"format\": \"fluxcal/1\""));
+    assert!(text.contains("\"format\": \"fluxcal/2\""));
     assert!(text.contains("\"alpha_deg\""), "the file is snake_case");
     let back = wasm::parse_calibration(&text).unwrap();
     assert_eq!(
@@ -210,8 +210,8 @@ fn js_api_errors_are_the_cores_messages() {
         e,
         "invalid option: the x, y and z columns differ in length (3, 3, 2)"
     );
-    let e = message(wasm::parse_calibration(r#"{"format": "fluxcal/2"}"#).unwrap_err());
-    assert_eq!(e, "the calibration document is format fluxcal/2, newer than this fluxcal reads (fluxcal/1); update fluxcal");
+    let e = message(wasm::parse_calibration(r#"{"format": "fluxcal/3"}"#).unwrap_err());
+    assert_eq!(e, "the calibration document is format fluxcal/3, newer than this fluxcal reads (fluxcal/2); update fluxcal");
     let e = message(wasm::parse_table_js("", JsValue::UNDEFINED).unwrap_err());
     assert_eq!(e, "the file is empty");
     let e = message(

@@ -81,7 +81,12 @@ pub fn orthogonality_uncertainty(
 ) -> Result<Uncertainty<OrthogonalityStdErr>, FitError> {
     let dof = section.samples.saturating_sub(free_parameters);
     let k = coverage_factor(dof, coverage_probability)?;
-    let mut budget = vec![type_a_entry(section.after.std_nt, section.samples, dof, ortho_params(type_a))];
+    let mut budget = vec![type_a_entry(
+        section.after.std_nt,
+        section.samples,
+        dof,
+        ortho_params(type_a),
+    )];
     if let (Some(u), Some(f)) = (reference_u_nt, section.reference_field_nt) {
         // A common scale error of the reference moves every gain and offset in proportion.
         let g = section.gains;
@@ -203,7 +208,6 @@ pub fn add_levelness(std_err: &mut TiltStdErr, level_u_deg: Option<f64>) {
     }
 }
 
-
 /// What the pipeline knows of a session, for [`certify`].
 #[derive(Clone, Debug, Default)]
 pub struct SessionFacts<'a> {
@@ -256,8 +260,8 @@ pub fn certify(
     if let (Some(t), Some(type_a)) = (document.tilt.as_mut(), &facts.tilt_type_a) {
         t.uncertainty = Some(tilt_uncertainty(t, type_a, facts.level_u_deg, p)?);
     }
-    let results = serde_json::to_string(&(&document.orthogonality, &document.tilt))
-        .unwrap_or_default();
+    let results =
+        serde_json::to_string(&(&document.orthogonality, &document.tilt)).unwrap_or_default();
     document.identification = Some(Identification {
         certificate_id: certificate_id(&results),
         sensor: certificate.sensor.clone(),
@@ -274,13 +278,19 @@ pub fn certify(
         issued_utc: certificate.issued_utc.clone(),
         location: certificate.location.clone().or_else(|| facts.site.clone()),
     });
-    document.reference = facts.reference.as_ref().map(|(kind, name, u)| ReferenceInfo {
-        kind: *kind,
-        instrument: certificate.reference_instrument.clone().or_else(|| name.clone()),
-        serial: certificate.reference_serial.clone(),
-        certificate_id: certificate.reference_certificate_id.clone(),
-        u_nt: *u,
-    });
+    document.reference = facts
+        .reference
+        .as_ref()
+        .map(|(kind, name, u)| ReferenceInfo {
+            kind: *kind,
+            instrument: certificate
+                .reference_instrument
+                .clone()
+                .or_else(|| name.clone()),
+            serial: certificate.reference_serial.clone(),
+            certificate_id: certificate.reference_certificate_id.clone(),
+            u_nt: *u,
+        });
     let temps = facts
         .orthogonality_temperatures
         .into_iter()

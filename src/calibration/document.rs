@@ -506,8 +506,8 @@ impl CalibrationDocument {
     pub fn certificate_id(&self) -> String {
         self.identification.as_ref().map_or_else(
             || {
-                let results = serde_json::to_string(&(&self.orthogonality, &self.tilt))
-                    .unwrap_or_default();
+                let results =
+                    serde_json::to_string(&(&self.orthogonality, &self.tilt)).unwrap_or_default();
                 crate::calibration::certificate::certificate_id(&results)
             },
             |i| i.certificate_id.clone(),

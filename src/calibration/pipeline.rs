@@ -269,11 +269,12 @@ pub fn calibrate(
     if input.orthogonality.is_none() && input.tilt.is_none() {
         return Err(CalibrateError::NoSteps);
     }
-    crate::calibration::uncertainty::check_level_u_deg(options.tilt.level_u_deg)
-        .map_err(|source| CalibrateError::Step {
+    crate::calibration::uncertainty::check_level_u_deg(options.tilt.level_u_deg).map_err(
+        |source| CalibrateError::Step {
             step: Step::Tilt,
             source,
-        })?;
+        },
+    )?;
     let model_field = model_field(options)?;
     let step_err = |step| move |source| CalibrateError::Step { step, source };
     let mut ortho_section = input.prior_orthogonality.cloned();
@@ -383,8 +384,14 @@ pub fn calibrate(
         };
         document.site_check = Some(site_check(&document, horizontal, m, options));
     }
-    let facts = session_facts(input, options, &document, ortho_fit.as_ref(), tilt_fit.as_ref())
-        .map_err(step_err(Step::Orthogonality))?;
+    let facts = session_facts(
+        input,
+        options,
+        &document,
+        ortho_fit.as_ref(),
+        tilt_fit.as_ref(),
+    )
+    .map_err(step_err(Step::Orthogonality))?;
     certify(&mut document, &facts, &options.certificate).map_err(step_err(
         if ortho_fit.is_some() {
             Step::Orthogonality
@@ -444,7 +451,11 @@ fn session_facts<'a>(
                     .filter(|&&e| e > 0.0)
                     .count()
             });
-            let in_names = f.correlation.parameters.iter().any(|p| p.starts_with("omega"));
+            let in_names = f
+                .correlation
+                .parameters
+                .iter()
+                .any(|p| p.starts_with("omega"));
             let free = f.correlation.parameters.len()
                 + f.level_terms.len()
                 + if in_names { 0 } else { temperature_terms };
@@ -458,9 +469,10 @@ fn session_facts<'a>(
         field_range_nt: range_of(magnitudes),
         level_u_deg: options.tilt.level_u_deg,
         coverage_probability: options.coverage_probability,
-        site: options.site.as_ref().map(|s| {
-            format!("{:.5}°, {:.5}°, {} km", s.lat_deg, s.lon_deg, s.alt_km)
-        }),
+        site: options
+            .site
+            .as_ref()
+            .map(|s| format!("{:.5}°, {:.5}°, {} km", s.lat_deg, s.lon_deg, s.alt_km)),
         options: serde_json::to_value(&used).unwrap_or_default(),
     })
 }

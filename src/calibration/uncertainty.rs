@@ -82,8 +82,9 @@ pub fn coverage_factor(dof: usize, p: f64) -> Result<f64, FitError> {
                 .into(),
         ));
     }
-    let t = StudentsT::new(0.0, 1.0, dof as f64)
-        .map_err(|e| FitError::BadOption(format!("Student's t for {dof} degrees of freedom: {e}")))?;
+    let t = StudentsT::new(0.0, 1.0, dof as f64).map_err(|e| {
+        FitError::BadOption(format!("Student's t for {dof} degrees of freedom: {e}"))
+    })?;
     Ok(t.inverse_cdf(0.5 + p / 2.0))
 }
 
@@ -113,7 +114,7 @@ mod tests {
         assert!((coverage_factor(1_000_000, 0.95).unwrap() - 1.960).abs() < 1e-3);
         assert_eq!(
             coverage_factor(0, 0.95).unwrap_err().to_string(),
-            "bad option: no degrees of freedom are left for an uncertainty: the fit has as many parameters as samples"
+            "invalid option: no degrees of freedom are left for an uncertainty: the fit has as many parameters as samples"
         );
         assert!(coverage_factor(5, 1.0).is_err());
         assert!(check_level_u_deg(Some(-1.0)).is_err() && check_level_u_deg(None).is_ok());

@@ -124,7 +124,7 @@ fn corrected_object(columns: [&[f64]; 4]) -> Result<Object, JsValue> {
     Ok(obj)
 }
 
-/// The `fluxcal/1` JSON text of a calibration document (camelCase object in, snake_case file out).
+/// The `fluxcal/2` JSON text of a calibration document (a `fluxcal/1` one keeps its format) (camelCase object in, snake_case file out).
 ///
 /// # Errors
 /// A document of the wrong or a newer format, or bad fields.
@@ -163,11 +163,27 @@ pub fn correction_matrix(
     to_js(&serde_json::json!({ "matrix": rows, "offsets_nt": [o.x, o.y, o.z] }))
 }
 
-/// Read a `fluxcal/1` calibration document's JSON text.
+/// Read a `fluxcal/1` or `fluxcal/2` calibration document's JSON text.
 ///
 /// # Errors
 /// Not JSON, not a fluxcal document, a newer format, or bad fields.
 #[wasm_bindgen(js_name = parseCalibration, unchecked_return_type = "CalibrationDocument")]
 pub fn parse_calibration(text: &str) -> Result<Object, JsValue> {
     to_js(&CalibrationDocument::from_json(text).map_err(|e| document_error(&e))?)
+}
+
+/// A value and its standard uncertainty as printed (GUM 7.2.6): `[value, u]`, u to two
+/// significant digits and the value to the same decimal place (the CLI's rule).
+#[wasm_bindgen(js_name = roundToUncertainty, unchecked_return_type = "[string, string]")]
+#[must_use]
+pub fn round_to_uncertainty(value: f64, u: f64) -> js_sys::Array {
+    let (v, u) = crate::error::round_to_uncertainty(value, u);
+    js_sys::Array::of2(&JsValue::from_str(&v), &JsValue::from_str(&u))
+}
+
+/// The SHA-256 of a file's bytes, lower-case hex (a certificate's `inputs[].sha256`).
+#[wasm_bindgen(js_name = sha256Hex)]
+#[must_use]
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    crate::calibration::certificate::sha256_hex(bytes)
 }

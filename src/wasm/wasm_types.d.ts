@@ -335,6 +335,8 @@ export interface TiltOptions {
   robust?: RobustOptions;
   lm?: LmSettings;
   paperCg?: PaperCgOptions;
+  /** The base's levelness: the standard uncertainty of the turn axis against the vertical, degrees; added to θ's and φ's u and budget; default none. */
+  levelU_deg?: number | null;
 }
 
 export interface CalibrateOptions {
@@ -352,6 +354,34 @@ export interface CalibrateOptions {
   siteCheckSigmas?: number;
   /** The heading error and the deviation card after the tilt step. */
   deviation?: DeviationOptions;
+  /** The probability the expanded uncertainties U = k·u cover (k from Student's t); default 0.95. */
+  coverageProbability?: number;
+  /** Who, what, where and from which files (the certificate's sections); the page gives the issued time and the files. */
+  certificate?: CertificateOptions;
+}
+
+export interface CertificateOptions {
+  sensor?: { make?: string | null; model?: string | null; serial?: string | null };
+  customer?: string | null;
+  laboratory?: string | null;
+  operator?: string | null;
+  authorizedBy?: string | null;
+  /** Where, in words (the site's coordinates when absent). */
+  location?: string | null;
+  referenceInstrument?: string | null;
+  referenceSerial?: string | null;
+  referenceCertificateId?: string | null;
+  /** RFC 3339 UTC, e.g. new Date().toISOString(). */
+  issuedUtc?: string | null;
+  /** The input files: {name, bytes, sha256} (sha256Hex(bytes) gives the hash). */
+  inputs?: { name: string; bytes: number; sha256: string }[];
+}
+
+/** A GUM uncertainty statement of a step: U = k·u in the shape of stdErr (u, k = 1). */
+export interface Uncertainty<E> {
+  dof: number; coverageFactor: number; coverageProbability: number; expanded: E;
+  budget: { source: string; u: number; unit: string; distribution: "normal" | "student-t";
+    sensitivity: { parameter: string; coefficient: number }[]; inStdErr: boolean; note?: string }[];
 }
 
 export interface DeviationOptions {
@@ -412,6 +442,7 @@ export interface OrthogonalitySection {
   gains: [number, number, number];
   offsetsNt: [number, number, number];
   stdErr: { alphaDeg: number; betaDeg: number; gammaDeg: number; gains: [number, number, number]; offsetsNt: [number, number, number]; };
+  uncertainty?: Uncertainty<OrthogonalitySection["stdErr"]>;
   correlation: Correlation;
   /** The total field the corrected |B| levels at, nT. */
   fieldNt: number;
@@ -440,6 +471,7 @@ export interface OrthogonalitySection {
 export interface TiltSection {
   thetaDeg: number; phiDeg: number;
   stdErr: { thetaDeg: number; phiDeg: number; };
+  uncertainty?: Uncertainty<TiltSection["stdErr"]>;
   correlation: Correlation;
   /** Mean vertical field of the corrected turn, nT. */
   verticalNt: number;
@@ -478,9 +510,15 @@ export interface TiltResult extends TiltSection {
   chart?: TiltChart;
 }
 
-/** A fluxcal/1 calibration document, camelCase (serializeCalibration writes the snake_case file). */
+/** A fluxcal/2 (or a read fluxcal/1) calibration document, camelCase (serializeCalibration writes the snake_case file). */
 export interface CalibrationDocument {
-  format: "fluxcal/1";
+  format: "fluxcal/1" | "fluxcal/2";
+  identification?: { certificateId: string; sensor: { make: string | null; model: string | null; serial: string | null }; customer: string | null; laboratory: string | null; operator: string | null; authorizedBy: string | null };
+  session?: { measuredStartUtc: string | null; measuredEndUtc: string | null; issuedUtc: string | null; location: string | null };
+  reference?: { kind: "scalar magnetometer" | "field model" | "series"; instrument: string | null; serial: string | null; certificateId: string | null; uNt: number | null };
+  validity?: { temperatureMinC: number | null; temperatureMaxC: number | null; fieldMinNt: number | null; fieldMaxNt: number | null };
+  frame?: { tiltReference: "turn axis"; levelUDeg: number | null };
+  provenance?: { software: string; version: string; gitCommit: string | null; options: object; inputs: { name: string; bytes: number; sha256: string }[] };
   orthogonality: OrthogonalitySection | null;
   tilt: TiltSection | null;
   /** The measured field against WMM2025 at the site, when a site and date were given. */

@@ -646,7 +646,7 @@ pub fn document_round_trip() {
     let back = CalibrationDocument::from_json(&json).unwrap();
     assert_eq!(back, doc);
     let value: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert_eq!(value["format"], "fluxcal/1");
+    assert_eq!(value["format"], "fluxcal/2");
     for key in [
         "model",
         "alpha_deg",
@@ -713,12 +713,12 @@ pub fn document_round_trip() {
 /// Documents of another format, newer format, or broken JSON are refused with their reason.
 pub fn document_refusals() {
     let cases = [
-        (r#"{"format": "fluxcal/2", "orthogonality": null, "tilt": null}"#,
-         "the calibration document is format fluxcal/2, newer than this fluxcal reads (fluxcal/1); update fluxcal"),
+        (r#"{"format": "fluxcal/3", "orthogonality": null, "tilt": null}"#,
+         "the calibration document is format fluxcal/3, newer than this fluxcal reads (fluxcal/2); update fluxcal"),
         (r#"{"orthogonality": null}"#,
          "this is not a fluxcal calibration document: it has no \"format\" field"),
         (r#"{"format": "magcal", "tilt": null}"#,
-         "the calibration document's format is \"magcal\", not fluxcal/1"),
+         "the calibration document's format is \"magcal\", not fluxcal/2"),
         (r#"{"format": "fluxcal/1", "orthogonality": null, "tilt": null}"#,
          "the calibration document holds neither an orthogonality nor a tilt correction"),
     ];

@@ -324,7 +324,7 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     const body = JSON.parse(exp.text);
     assert.equal(body.format, 'fluxcal-history/1');
     assert.equal(body.calibrations.length, 2);
-    for (const c of body.calibrations) { assert.equal(c.doc.format, 'fluxcal/1'); assert.equal(c.sensor, 'FG-17 #0042'); }
+    for (const c of body.calibrations) { assert.equal(c.doc.format, 'fluxcal/2'); assert.equal(c.sensor, 'FG-17 #0042'); }
     await s.close();
 
     const t = await open(undefined, { viewport: { width: 390, height: 844 } });

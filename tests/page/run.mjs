@@ -626,7 +626,7 @@ await test('output: JSON document, corrected CSV, C header; a saved calibration 
   await waitResults(s.page);
   const json = await downloadText(s.page, 'export-json');
   const doc = JSON.parse(json.text);
-  assert.equal(doc.format, 'fluxcal/1');
+  assert.equal(doc.format, 'fluxcal/2');
   assert.ok(Math.abs(doc.orthogonality.alpha_deg - PAPER.alpha) <= TOL);
   assert.ok(Math.abs(doc.tilt.theta_deg - PAPER.theta) <= TOL);
   const csv = await downloadText(s.page, 'export-csv-tilt');
@@ -665,7 +665,7 @@ await test('single file: dist/fluxcal.html works from file:// with no request of
   await s.page.setInputFiles('[data-testid="ortho-file"]', data('paper_table1.csv'));
   await s.page.waitForFunction(() => /paper_table1\.csv: 20 samples/.test(document.querySelector('[data-testid="ortho-source"]').textContent), null, { timeout: T });
   const json = await downloadText(s.page, 'export-json');
-  assert.equal(JSON.parse(json.text).format, 'fluxcal/1');
+  assert.equal(JSON.parse(json.text).format, 'fluxcal/2');
   assert.ok(s.requests.every((u) => u.startsWith('file:') || u.startsWith('blob:') || u.startsWith('data:')), s.requests.join('\n'));
   // no service worker and no manifest from file:// (app.js skips the registration in the single file)
   assert.equal(await s.page.evaluate(() => !!(navigator.serviceWorker && navigator.serviceWorker.controller)), false);

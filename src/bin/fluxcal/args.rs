@@ -127,9 +127,11 @@ impl CertArgs {
         c.operator.clone_from(&self.operator);
         c.authorized_by.clone_from(&self.authorized_by);
         c.location.clone_from(&self.location);
-        c.reference_instrument.clone_from(&self.reference_instrument);
+        c.reference_instrument
+            .clone_from(&self.reference_instrument);
         c.reference_serial.clone_from(&self.reference_serial);
-        c.reference_certificate_id.clone_from(&self.reference_certificate);
+        c.reference_certificate_id
+            .clone_from(&self.reference_certificate);
         c.issued_utc = Some(crate::io::now_utc());
         c.inputs = files
             .iter()

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use fluxcal::{calibrate, CalibrateOptions, CalibrationInput};
 
-use crate::args::{apply_settings, ortho_options, InputArgs, OrthoArgs, CertArgs, SiteArgs};
+use crate::args::{apply_settings, ortho_options, CertArgs, InputArgs, OrthoArgs, SiteArgs};
 use crate::io::{in_file, read_reference, read_table, step_of};
 use crate::output::{print_ortho, print_rejected, print_site_check};
 use crate::Failure;

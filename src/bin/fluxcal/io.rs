@@ -199,7 +199,11 @@ pub fn input_file(path: &Path) -> Result<fluxcal::certificate::InputFile, Failur
     Ok(fluxcal::certificate::InputFile {
         name: path.display().to_string(),
         bytes,
-        sha256: hasher.finalize().iter().map(|b| format!("{b:02x}")).collect(),
+        sha256: hasher
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect(),
     })
 }
 

@@ -45,7 +45,7 @@ pub fn print_ortho(fit: &OrthogonalityFit, section: &OrthogonalitySection) {
     let k = section.uncertainty.as_ref().map(|u| u.coverage_factor);
     let r = &fit.report;
     println!(
-        "orthogonality ({} model, {}, {} samples; u: standard uncertainty, k = 1)",
+        "orthogonality ({} model, {}, {} samples)",
         match m.kind {
             OrthogonalityModelKind::Angles => "angles",
             OrthogonalityModelKind::Full => "full",
@@ -54,6 +54,7 @@ pub fn print_ortho(fit: &OrthogonalityFit, section: &OrthogonalitySection) {
         r.method.name(),
         r.samples
     );
+    println!("  u: standard uncertainty (k = 1); U = k·u, the expanded uncertainty");
     parameter_line("alpha_deg", m.alpha_deg, e.alpha_deg, k);
     parameter_line("beta_deg", m.beta_deg, e.beta_deg, k);
     parameter_line("gamma_deg", m.gamma_deg, e.gamma_deg, k);
@@ -95,11 +96,8 @@ pub fn print_tilt(fit: &TiltFit, section: &TiltSection) {
     let r = &fit.report;
     let e = &section.std_err;
     let k = section.uncertainty.as_ref().map(|u| u.coverage_factor);
-    println!(
-        "tilt ({}, {} samples; against the turn axis; u: standard uncertainty, k = 1)",
-        r.method.name(),
-        r.samples
-    );
+    println!("tilt ({}, {} samples)", r.method.name(), r.samples);
+    println!("  θ and φ against the turn axis; u: standard uncertainty (k = 1)");
     parameter_line("theta_deg", fit.angles.theta_deg, e.theta_deg, k);
     parameter_line("phi_deg", fit.angles.phi_deg, e.phi_deg, k);
     println!(

@@ -320,7 +320,8 @@ fn the_pipeline_puts_the_card_and_the_heading_error_in_the_document() {
     // Without headings: the heading error, no card, and neither key in the file.
     let plain = pipeline_calibration(None);
     assert!(plain.document.deviation.is_none() && plain.document.heading_error.is_some());
-    assert!(!plain.document.to_json().contains("\"deviation\""));
+    let value: serde_json::Value = serde_json::from_str(&plain.document.to_json()).unwrap();
+    assert!(value.get("deviation").is_none());
 }
 
 #[test]

@@ -108,7 +108,7 @@ w("counts_without_scale.csv", "\n".join(counts) + "\n")
 
 doc = json.loads(open(os.path.join(HERE, "ortho_angles.json.in")).read())
 w("doc_valid_bom.json", "\ufeff" + json.dumps(doc, indent=2))
-future = dict(doc, format="fluxcal/2")
+future = dict(doc, format="fluxcal/3")
 w("doc_future_format.json", json.dumps(future, indent=2))
 w("doc_other_format.json", json.dumps(dict(doc, format="magcal/1"), indent=2))
 w("doc_no_format.json", json.dumps({k: v for k, v in doc.items() if k != "format"}, indent=2))
