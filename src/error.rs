@@ -257,7 +257,7 @@ pub fn significant(v: f64, digits: usize) -> String {
 /// that is 0 or not finite leaves the value to 6 significant digits and `u` as it is.
 #[must_use]
 pub fn round_to_uncertainty(value: f64, u: f64) -> (String, String) {
-    if !(u.is_finite() && u > 0.0) || !value.is_finite() {
+    if !(u.is_finite() && u > 0.0 && value.is_finite()) {
         return (significant(value, 6), format!("{u}"));
     }
     let mut exponent = u.log10().floor() as i32;
