@@ -88,22 +88,16 @@ pub fn orthogonality_uncertainty(
         ortho_params(type_a),
     )];
     if let (Some(u), Some(f)) = (reference_u_nt, section.reference_field_nt) {
-        // A common scale error of the reference moves every gain and offset in proportion.
+        // A common scale error of the reference moves the three gains in proportion (one
+        // factor: their correlations carry it, and it turns no heading); the offsets, the
+        // centre of the raw readings, do not move with it.
         let g = section.gains;
-        let o = section.offsets_nt;
         budget.push(BudgetEntry {
             source: "reference field".into(),
             u,
             unit: "nT".into(),
             distribution: Distribution::Normal,
-            sensitivity: sensitivities([
-                ("kx", g[0] / f),
-                ("ky", g[1] / f),
-                ("kz", g[2] / f),
-                ("ox_nt", o[0] / f),
-                ("oy_nt", o[1] / f),
-                ("oz_nt", o[2] / f),
-            ]),
+            sensitivity: sensitivities([("kx", g[0] / f), ("ky", g[1] / f), ("kz", g[2] / f)]),
             in_std_err: true,
             note: None,
         });

@@ -434,7 +434,7 @@ fn session_facts<'a>(
         Some((
             ReferenceKind::ScalarMagnetometer,
             None,
-            numeric_reference_u_nt(options),
+            options.orthogonality.reference_field_u_nt,
         ))
     } else {
         None
@@ -475,12 +475,6 @@ fn session_facts<'a>(
             .map(|s| format!("{:.5}°, {:.5}°, {} km", s.lat_deg, s.lon_deg, s.alt_km)),
         options: serde_json::to_value(&used).unwrap_or_default(),
     })
-}
-
-/// The standard uncertainty of a reference total field entered as a number, nT, when it is
-/// known: none is entered on this build (the budget then lists no reference entry).
-fn numeric_reference_u_nt(_options: &CalibrateOptions) -> Option<f64> {
-    None
 }
 
 /// The compass after the tilt step: the heading error (with both corrections) and, with
