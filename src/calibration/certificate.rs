@@ -49,10 +49,37 @@ impl InputFile {
 /// The SHA-256 of bytes, lower-case hex.
 #[must_use]
 pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    hex(&Sha256::digest(bytes))
+}
+
+fn hex(digest: &[u8]) -> String {
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// An input file's record built as its bytes arrive, in slices (a file read in chunks by the
+/// CLI, a `File` in slices by the page's worker): the same record as [`InputFile::of`].
+#[derive(Clone, Debug, Default)]
+pub struct InputHasher {
+    hasher: Sha256,
+    bytes: u64,
+}
+
+impl InputHasher {
+    /// The next slice of the file's bytes.
+    pub fn update(&mut self, bytes: &[u8]) {
+        self.hasher.update(bytes);
+        self.bytes += bytes.len() as u64;
+    }
+
+    /// The record of the bytes so far, named `name`.
+    #[must_use]
+    pub fn record(&self, name: &str) -> InputFile {
+        InputFile {
+            name: name.to_string(),
+            bytes: self.bytes,
+            sha256: hex(&self.hasher.clone().finalize()),
+        }
+    }
 }
 
 /// What the user and the shell say about the calibration (JS: `certificate: {…}`, camelCase).

@@ -49,6 +49,8 @@ pub struct TableReaderJs {
     /// The live estimate of the samples read so far, fed when `estimate` is called.
     live: crate::LiveOrthogonality,
     live_fed: usize,
+    /// The bytes' size and SHA-256, as they arrive (the certificate's record of the input).
+    hash: crate::calibration::certificate::InputHasher,
 }
 
 #[wasm_bindgen(js_class = TableReader)]
@@ -66,6 +68,7 @@ impl TableReaderJs {
             inner: Some(crate::input::table::TableReader::new(o)),
             live: crate::LiveOrthogonality::new(),
             live_fed: 0,
+            hash: Default::default(),
         })
     }
 
@@ -105,7 +108,17 @@ impl TableReaderJs {
     pub fn push(&mut self, bytes: &[u8]) {
         if let Some(r) = &mut self.inner {
             r.push(bytes);
+            self.hash.update(bytes);
         }
+    }
+
+    /// The certificate's record of the bytes pushed so far, named `name`: `{ name, bytes,
+    /// sha256 }` (the `certificate.inputs` entry of `calibrate`'s options).
+    ///
+    /// # Errors
+    /// Never in practice (a record is plain data).
+    pub fn input(&self, name: &str) -> Result<Object, JsValue> {
+        super::convert::to_js(&self.hash.record(name))
     }
 
     /// Samples read so far.

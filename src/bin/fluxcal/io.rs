@@ -182,29 +182,18 @@ pub fn write_output(path: Option<&Path>, text: &str) -> Result<(), Failure> {
 
 /// The record of an input file for the certificate: its name as given, size and SHA-256.
 pub fn input_file(path: &Path) -> Result<fluxcal::certificate::InputFile, Failure> {
-    use sha2::Digest;
     use std::io::Read;
     let mut file = std::fs::File::open(path).map_err(|e| in_file(path, e))?;
-    let mut hasher = sha2::Sha256::new();
+    let mut hasher = fluxcal::certificate::InputHasher::default();
     let mut buf = vec![0u8; 1 << 16];
-    let mut bytes = 0u64;
     loop {
         let n = file.read(&mut buf).map_err(|e| in_file(path, e))?;
         if n == 0 {
             break;
         }
         hasher.update(&buf[..n]);
-        bytes += n as u64;
     }
-    Ok(fluxcal::certificate::InputFile {
-        name: path.display().to_string(),
-        bytes,
-        sha256: hasher
-            .finalize()
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect(),
-    })
+    Ok(hasher.record(&path.display().to_string()))
 }
 
 /// The time now, RFC 3339 UTC to the second.
