@@ -205,9 +205,37 @@ pub struct Provenance {
     /// The git commit it was built from, when the build knew it (`FLUXCAL_GIT_COMMIT`).
     pub git_commit: Option<String>,
     /// Every option as used (the pipeline's, the certificate's own left out: they are above).
+    /// Read back, a whole number beyond ±2⁵³ is a float (a JS writer's `1e16` comes back as
+    /// `10000000000000000`, which JS could not hold as an integer).
+    #[serde(deserialize_with = "options_as_read")]
     pub options: serde_json::Value,
     /// The input files.
     pub inputs: Vec<InputFile>,
+}
+
+fn options_as_read<'de, D: serde::Deserializer<'de>>(d: D) -> Result<serde_json::Value, D::Error> {
+    Ok(plain_numbers(serde_json::Value::deserialize(d)?))
+}
+
+/// `value` with every whole number beyond ±2⁵³ as a float.
+fn plain_numbers(value: serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    const SAFE: u64 = 1 << 53;
+    match value {
+        Value::Number(n)
+            if n.as_u64().is_some_and(|u| u > SAFE)
+                || n.as_i64().is_some_and(|i| i.unsigned_abs() > SAFE) =>
+        {
+            n.as_f64()
+                .and_then(serde_json::Number::from_f64)
+                .map_or(Value::Number(n), Value::Number)
+        }
+        Value::Array(a) => Value::Array(a.into_iter().map(plain_numbers).collect()),
+        Value::Object(o) => {
+            Value::Object(o.into_iter().map(|(k, v)| (k, plain_numbers(v))).collect())
+        }
+        other => other,
+    }
 }
 
 impl Provenance {
@@ -293,5 +321,24 @@ mod tests {
         assert_eq!(measured_span_utc(&[0.0, 60.0]), (None, None));
         assert_eq!(range_of([3.0, f64::NAN, -1.0]), Some((-1.0, 3.0)));
         assert_eq!(range_of([]), None);
+    }
+}
+
+#[cfg(test)]
+mod provenance_tests {
+    use super::Provenance;
+
+    #[test]
+    fn options_read_back_hold_no_whole_number_js_cannot() {
+        // JSON.stringify(1e16) is "10000000000000000": read back, it must stay a number JS holds
+        let p: Provenance = serde_json::from_str(
+            r#"{"software":"fluxcal","version":"0","git_commit":null,"inputs":[],
+                "options":{"lm":{"maxDamping":10000000000000000,"maxIterations":100},"list":[-10000000000000000]}}"#,
+        )
+        .unwrap();
+        assert!(p.options["lm"]["maxDamping"].is_f64());
+        assert_eq!(p.options["lm"]["maxDamping"].as_f64(), Some(1e16));
+        assert!(p.options["list"][0].is_f64());
+        assert_eq!(p.options["lm"]["maxIterations"].as_u64(), Some(100));
     }
 }
