@@ -180,6 +180,9 @@ export interface OrthogonalityOptions {
     method?: Method;
     /** A known total field, nT; the full model then fits all three gains. */
     referenceFieldNt?: number | null;
+    /** The 1σ uncertainty of referenceFieldNt, nT (also read as `referenceFieldU`): one common
+     * scale of the three gains, in their standard errors and correlations; never a heading. */
+    referenceFieldUNt?: number | null;
     /** Largest condition number of the start Jacobian accepted; default 1e6. */
     maxCondition?: number;
     /** Correlations above this are warned about; default 0.95. */
@@ -198,14 +201,12 @@ export interface OrthogonalityOptions {
     fullModelBetterRatio?: number;
     /** Components beyond this (nT) are refused; default 1e9. */
     maxComponentNt?: number;
-    /** A gain whose variance the others inflate beyond this factor is undetermined; default 1e4. */
+    /** A combination of the gains whose variance the others inflate beyond this factor is held at its start and the rest fitted; a parameter beyond it is barely determined; default 1e4. */
     maxVarianceInflation?: number;
     /** Fix undetermined gains at 1 and say so (default true), or refuse the fit. */
     fixUndeterminedGains?: boolean;
     /** An axis varying by less than this share of |B| does not determine its gain; default 0.05. */
     minAxisVariation?: number;
-    /** A gain with a standard error above this is not determined; default 0.01. */
-    maxGainStdErr?: number;
     /** A free parameter whose variance the others inflate beyond this refuses the fit (kind "poor-coverage"); default 1e8. */
     maxParameterInflation?: number;
     /** Robust fitting: outliers left out and listed; on by default. */
@@ -336,6 +337,8 @@ export interface TiltOptions {
     robust?: RobustOptions;
     lm?: LmSettings;
     paperCg?: PaperCgOptions;
+    /** The base's levelness: the standard uncertainty of the turn axis against the vertical, degrees; added to θ's and φ's u and budget; default none. */
+    levelU_deg?: number | null;
 }
 
 export interface CalibrateOptions {
@@ -353,6 +356,34 @@ export interface CalibrateOptions {
     siteCheckSigmas?: number;
     /** The heading error and the deviation card after the tilt step. */
     deviation?: DeviationOptions;
+    /** The probability the expanded uncertainties U = k·u cover (k from Student's t); default 0.95. */
+    coverageProbability?: number;
+    /** Who, what, where and from which files (the certificate's sections); the page gives the issued time and the files. */
+    certificate?: CertificateOptions;
+}
+
+export interface CertificateOptions {
+    sensor?: { make?: string | null; model?: string | null; serial?: string | null };
+    customer?: string | null;
+    laboratory?: string | null;
+    operator?: string | null;
+    authorizedBy?: string | null;
+    /** Where, in words (the site's coordinates when absent). */
+    location?: string | null;
+    referenceInstrument?: string | null;
+    referenceSerial?: string | null;
+    referenceCertificateId?: string | null;
+    /** RFC 3339 UTC, e.g. new Date().toISOString(). */
+    issuedUtc?: string | null;
+    /** The input files: {name, bytes, sha256} (sha256Hex(bytes) gives the hash). */
+    inputs?: { name: string; bytes: number; sha256: string }[];
+}
+
+/** A GUM uncertainty statement of a step: U = k·u in the shape of stdErr (u, k = 1). */
+export interface Uncertainty<E> {
+    dof: number; coverageFactor: number; coverageProbability: number; expanded: E;
+    budget: { source: string; u: number; unit: string; distribution: "normal" | "student-t";
+    sensitivity: { parameter: string; coefficient: number }[]; inStdErr: boolean; note?: string }[];
 }
 
 export interface DeviationOptions {
@@ -413,9 +444,12 @@ export interface OrthogonalitySection {
     gains: [number, number, number];
     offsetsNt: [number, number, number];
     stdErr: { alphaDeg: number; betaDeg: number; gammaDeg: number; gains: [number, number, number]; offsetsNt: [number, number, number]; };
+    uncertainty?: Uncertainty<OrthogonalitySection["stdErr"]>;
     correlation: Correlation;
     /** The total field the corrected |B| levels at, nT. */
     fieldNt: number;
+    /** The 1σ of fieldNt, nT, when it is a reference field's with a stated uncertainty. */
+    fieldUNt?: number;
     referenceFieldNt: number | null;
     method: Method;
     samples: number;
@@ -439,6 +473,7 @@ export interface OrthogonalitySection {
 export interface TiltSection {
     thetaDeg: number; phiDeg: number;
     stdErr: { thetaDeg: number; phiDeg: number; };
+    uncertainty?: Uncertainty<TiltSection["stdErr"]>;
     correlation: Correlation;
     /** Mean vertical field of the corrected turn, nT. */
     verticalNt: number;
@@ -477,16 +512,26 @@ export interface TiltResult extends TiltSection {
     chart?: TiltChart;
 }
 
-/** A fluxcal/1 calibration document, camelCase (serializeCalibration writes the snake_case file). */
+/** A fluxcal/2 (or a read fluxcal/1) calibration document, camelCase (serializeCalibration writes the snake_case file). */
 export interface CalibrationDocument {
-    format: "fluxcal/1";
+    format: "fluxcal/1" | "fluxcal/2";
+    identification?: { certificateId: string; sensor: { make: string | null; model: string | null; serial: string | null }; customer: string | null; laboratory: string | null; operator: string | null; authorizedBy: string | null };
+    session?: { measuredStartUtc: string | null; measuredEndUtc: string | null; issuedUtc: string | null; location: string | null };
+    reference?: { kind: "scalar magnetometer" | "field model" | "series"; instrument: string | null; serial: string | null; certificateId: string | null; uNt: number | null };
+    validity?: { temperatureMinC: number | null; temperatureMaxC: number | null; fieldMinNt: number | null; fieldMaxNt: number | null };
+    frame?: { tiltReference: "turn axis"; levelUDeg: number | null };
+    provenance?: { software: string; version: string; gitCommit: string | null; options: object; inputs: { name: string; bytes: number; sha256: string }[] };
     orthogonality: OrthogonalitySection | null;
     tilt: TiltSection | null;
     /** The measured field against WMM2025 at the site, when a site and date were given. */
     siteCheck?: {
         model: ModelField;
         measuredInclinationDeg: number | null; measuredFNt: number | null;
-        inclinationDifferenceDeg: number | null; fDifferenceNt: number | null;
+        inclinationDifferenceDeg: number | null;
+        /** False when the field model was the reference: F is its own, not checked. */
+        fIndependent: boolean;
+        /** Null when fIndependent is false. */
+        fDifferenceNt: number | null;
         flagged: boolean; notes: string[];
     };
     /** The heading error the calibration still implies against azimuth (both corrections). */
@@ -880,6 +925,14 @@ export class TableReader {
      */
     finish(): ParsedTable;
     /**
+     * The certificate's record of the bytes pushed so far, named `name`: `{ name, bytes,
+     * sha256 }` (the `certificate.inputs` entry of `calibrate`'s options).
+     *
+     * # Errors
+     * Never in practice (a record is plain data).
+     */
+    input(name: string): object;
+    /**
      * A reader with the table options (`{ columns?, units?, time?, temperature?, heading? }`).
      *
      * # Errors
@@ -1002,7 +1055,7 @@ export function leaveOneOut(x: Float64Array | number[], y: Float64Array | number
 export function paperTables(): PaperTables;
 
 /**
- * Read a `fluxcal/1` calibration document's JSON text.
+ * Read a `fluxcal/1` or `fluxcal/2` calibration document's JSON text.
  *
  * # Errors
  * Not JSON, not a fluxcal document, a newer format, or bad fields.
@@ -1037,12 +1090,23 @@ export function parseSerial(previous_remainder: string, chunk: string, options_j
 export function parseTable(text: string, options_js: TableOptions | undefined): ParsedTable;
 
 /**
- * The `fluxcal/1` JSON text of a calibration document (camelCase object in, snake_case file out).
+ * A value and its standard uncertainty as printed (GUM 7.2.6): `[value, u]`, u to two
+ * significant digits and the value to the same decimal place (the CLI's rule).
+ */
+export function roundToUncertainty(value: number, u: number): [string, string];
+
+/**
+ * The `fluxcal/2` JSON text of a calibration document (a `fluxcal/1` one keeps its format) (camelCase object in, snake_case file out).
  *
  * # Errors
  * A document of the wrong or a newer format, or bad fields.
  */
 export function serializeCalibration(doc: CalibrationDocument): string;
+
+/**
+ * The SHA-256 of a file's bytes, lower-case hex (a certificate's `inputs[].sha256`).
+ */
+export function sha256Hex(bytes: Uint8Array | number[]): string;
 
 /**
  * Seeded synthetic raw readings (nT): `{ x, y, z }`.
@@ -1096,6 +1160,7 @@ export interface InitOutput {
     readonly parseReferenceSeries: (a: number, b: number) => [number, number, number];
     readonly parseSerial: (a: number, b: number, c: number, d: number, e: any, f: number) => [number, number, number];
     readonly parseTable: (a: number, b: number, c: any) => [number, number, number];
+    readonly roundToUncertainty: (a: number, b: number) => any;
     readonly samplestore_applyCalibration: (a: number, b: any, c: number, d: number) => [number, number, number];
     readonly samplestore_column: (a: number, b: number, c: number, d: number, e: number) => [number, number, number];
     readonly samplestore_count: (a: number) => [number, number, number];
@@ -1116,12 +1181,14 @@ export interface InitOutput {
     readonly serialcapture_restart: (a: number, b: any, c: number) => [number, number];
     readonly serialcapture_unfinished: (a: number) => [number, number];
     readonly serializeCalibration: (a: any) => [number, number, number, number];
+    readonly sha256Hex: (a: number, b: number) => [number, number];
     readonly simulate: (a: any) => [number, number, number];
     readonly start: () => void;
     readonly tablereader_estimate: (a: number, b: number) => [number, number, number];
     readonly tablereader_expectBytes: (a: number, b: number) => void;
     readonly tablereader_finish: (a: number) => [number, number, number];
     readonly tablereader_finishStore: (a: number) => [number, number, number];
+    readonly tablereader_input: (a: number, b: number, c: number) => [number, number, number];
     readonly tablereader_lines: (a: number) => number;
     readonly tablereader_new: (a: any) => [number, number, number];
     readonly tablereader_push: (a: number, b: number, c: number) => void;

@@ -605,6 +605,24 @@ export class TableReader {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
+     * The certificate's record of the bytes pushed so far, named `name`: `{ name, bytes,
+     * sha256 }` (the `certificate.inputs` entry of `calibrate`'s options).
+     *
+     * # Errors
+     * Never in practice (a record is plain data).
+     * @param {string} name
+     * @returns {object}
+     */
+    input(name) {
+        const ptr0 = passStringToWasm0(name, wasm.__wbindgen_malloc, wasm.__wbindgen_realloc);
+        const len0 = WASM_VECTOR_LEN;
+        const ret = wasm.tablereader_input(this.__wbg_ptr, ptr0, len0);
+        if (ret[2]) {
+            throw takeFromExternrefTable0(ret[1]);
+        }
+        return takeFromExternrefTable0(ret[0]);
+    }
+    /**
      * Lines read so far.
      * @returns {number}
      */
@@ -985,7 +1003,7 @@ export function paperTables() {
 }
 
 /**
- * Read a `fluxcal/1` calibration document's JSON text.
+ * Read a `fluxcal/1` or `fluxcal/2` calibration document's JSON text.
  *
  * # Errors
  * Not JSON, not a fluxcal document, a newer format, or bad fields.
@@ -1074,7 +1092,19 @@ export function parseTable(text, options_js) {
 }
 
 /**
- * The `fluxcal/1` JSON text of a calibration document (camelCase object in, snake_case file out).
+ * A value and its standard uncertainty as printed (GUM 7.2.6): `[value, u]`, u to two
+ * significant digits and the value to the same decimal place (the CLI's rule).
+ * @param {number} value
+ * @param {number} u
+ * @returns {[string, string]}
+ */
+export function roundToUncertainty(value, u) {
+    const ret = wasm.roundToUncertainty(value, u);
+    return ret;
+}
+
+/**
+ * The `fluxcal/2` JSON text of a calibration document (a `fluxcal/1` one keeps its format) (camelCase object in, snake_case file out).
  *
  * # Errors
  * A document of the wrong or a newer format, or bad fields.
@@ -1095,6 +1125,26 @@ export function serializeCalibration(doc) {
         deferred2_0 = ptr1;
         deferred2_1 = len1;
         return getStringFromWasm0(ptr1, len1);
+    } finally {
+        wasm.__wbindgen_free(deferred2_0, deferred2_1, 1);
+    }
+}
+
+/**
+ * The SHA-256 of a file's bytes, lower-case hex (a certificate's `inputs[].sha256`).
+ * @param {Uint8Array | number[]} bytes
+ * @returns {string}
+ */
+export function sha256Hex(bytes) {
+    let deferred2_0;
+    let deferred2_1;
+    try {
+        const ptr0 = passArray8ToWasm0(bytes, wasm.__wbindgen_malloc);
+        const len0 = WASM_VECTOR_LEN;
+        const ret = wasm.sha256Hex(ptr0, len0);
+        deferred2_0 = ret[0];
+        deferred2_1 = ret[1];
+        return getStringFromWasm0(ret[0], ret[1]);
     } finally {
         wasm.__wbindgen_free(deferred2_0, deferred2_1, 1);
     }
@@ -1393,6 +1443,10 @@ function __wbg_get_imports() {
             const ret = arg0.next();
             return ret;
         }, arguments); },
+        __wbg_of_e7ea0fcd535c1444: function(arg0, arg1) {
+            const ret = Array.of(arg0, arg1);
+            return ret;
+        },
         __wbg_prototypesetcall_13162965d1fe7aa3: function(arg0, arg1, arg2) {
             Uint8Array.prototype.set.call(getArrayU8FromWasm0(arg0, arg1), arg2);
         },

@@ -16,7 +16,7 @@ import { $, el, message, fixed, showError, clearError, nextTask } from './dom.js
 import { STEP, page, hooks } from './state.js';
 import { loadFile, textFile, drawCoverage } from './steps.js';
 import { renderSerialUi, setupSerial } from './capture.js';
-import { today, setupSession } from './session.js';
+import { today, setupSession, certificateOptions } from './session.js';
 
 // dist/fluxcal.html sets this: the wasm as base64 and the worker as a blob: URL.
 const single = globalThis.__FLUXCAL_SINGLE || null;
@@ -68,10 +68,15 @@ function orthoOptions() {
   const o = { model: $('ortho-model').value, method: $('ortho-method').value, robust: { enabled: $('robust').checked } };
   const ref = $('ortho-ref').value.trim();
   if (ref !== '') o.referenceFieldNt = Number(ref);
+  const refU = $('ortho-ref-u').value.trim();
+  if (ref !== '' && refU !== '') o.referenceFieldUNt = Number(refU);
   if (page.reference) o.referenceMode = $('reference-mode').value;
   return o;
 }
-const tiltOptions = () => ({ method: $('tilt-method').value });
+function tiltOptions() {
+  const level = $('level-u-deg').value.trim();
+  return { method: $('tilt-method').value, ...(level !== '' ? { levelU_deg: Number(level) } : {}) };
+}
 /**
  * A step's samples as the pipeline takes them: the worker's stored columns, with the file lines
  * (outliers are named by line), the units' source, and the times and temperatures where the file had them.
@@ -132,7 +137,9 @@ async function run() {
     const refIn = o && page.reference ? { timeS: page.reference.timeS, totalNt: page.reference.totalNt } : null;
     // One pipeline for one step or both: the core builds the document.
     // the charts' data come decimated to the page's width (the series of a million samples stay in wasm)
-    const r = await page.engine.call('calibrate', { orthogonality: orthoIn, tilt: stepInput(t), referenceSeries: refIn }, { orthogonality: oo, tilt: to, ...site.options, chartColumns: chartColumns() });
+    // the certificate's identification, the time of issue and the input files' records
+    const certificate = certificateOptions([o, t].filter((s) => s && s.input).map((s) => s.input));
+    const r = await page.engine.call('calibrate', { orthogonality: orthoIn, tilt: stepInput(t), referenceSeries: refIn }, { orthogonality: oo, tilt: to, ...site.options, certificate, chartColumns: chartColumns() });
     const res = { doc: r.document, ortho: r.orthogonality, tilt: r.tilt, siteNote: site.note || null, reference: refIn && page.reference };
     const notes = [];
     if ($('compare-methods').checked) {
@@ -282,12 +289,29 @@ const waitingFor = (step) => (what) => {
   label.className = 'source pending';
 };
 
+/**
+ * The engine's code, fetched and compiled once per page load: the page's instance and the
+ * worker's are both made from this one WebAssembly.Module (posted to the worker), so the
+ * 1.2 MB wasm is neither downloaded nor compiled twice.
+ */
+async function compileEngine() {
+  if (single) return WebAssembly.compile(base64Bytes(single.wasmBase64));
+  const url = new URL('../pkg/fluxcal_bg.wasm', import.meta.url);
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`the engine (${url.pathname}) could not be loaded: HTTP ${response.status}`);
+  // (a server that sends no application/wasm type takes the slower road, not a failure)
+  if (WebAssembly.compileStreaming && /application\/wasm/.test(response.headers.get('content-type') || '')) {
+    return WebAssembly.compileStreaming(response);
+  }
+  return WebAssembly.compile(await response.arrayBuffer());
+}
+
 async function startEngine() {
-  const wasmBytes = single ? base64Bytes(single.wasmBase64) : null;
-  await init(wasmBytes ? { module_or_path: wasmBytes } : undefined);
+  const module = await compileEngine();
+  await init({ module_or_path: module });
   page.engine = new Engine(wasm);
   const workerUrl = single ? single.workerUrl : new URL('./worker.js', import.meta.url);
-  const mode = await page.engine.start(workerUrl, wasmBytes, single ? single.workerType : 'module');
+  const mode = await page.engine.start(workerUrl, module, single ? single.workerType : 'module');
   $('engine').textContent = `fluxcal ${wasm.version()} · fits ${mode === 'worker' ? 'in a Web Worker' : 'inline (no worker)'}`;
   $('engine').dataset.mode = mode;
   $('version-line').textContent = `fluxcal ${wasm.version()} (wasm), uPlot charts. ${single ? 'Single-file build.' : ''}`;
@@ -342,8 +366,8 @@ async function setupGuided() {
     const o = STEP.ortho;
     const gate = o.fit ? guided.readiness(o.coverage, o.fit) : null;
     guided.renderCertificate($('certificate'), {
-      sensor: $('sensor-name').value.trim(), site: $('site').value.trim(), savedAt: page.result.saved ? page.result.saved.savedAt : Date.now(),
-      version: wasm.version(), gate, coverage: o.coverage ? o.coverage.percent : null, doc: page.result.doc,
+      site: $('site').value.trim(), gate, coverage: o.coverage ? o.coverage.percent : null, doc: page.result.doc,
+      round: wasm.roundToUncertainty,
     });
     $('certificate').hidden = false;
     window.print();

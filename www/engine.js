@@ -28,8 +28,11 @@ export class Engine {
     this.nextLocal = 1;
   }
 
-  /** Try to start the worker; resolves to 'worker' or 'inline'. */
-  async start(workerUrl, wasmBytes, type = 'module') {
+  /**
+   * Try to start the worker with the page's compiled WebAssembly.Module (one download, one
+   * compile for both); resolves to 'worker' or 'inline'.
+   */
+  async start(workerUrl, wasmModule, type = 'module') {
     if (typeof Worker === 'undefined' || !workerUrl) return this.mode;
     let worker;
     try {
@@ -44,7 +47,12 @@ export class Engine {
         else if (ev.data && ev.data.type === 'init-failed') { clearTimeout(timer); resolve(false); }
       };
       worker.onerror = (ev) => { ev.preventDefault(); clearTimeout(timer); resolve(false); };
-      worker.postMessage({ type: 'init', wasm: wasmBytes || null });
+      try {
+        worker.postMessage({ type: 'init', wasm: wasmModule || null });
+      } catch {
+        // (a browser that cannot post a Module: the worker fetches the engine itself)
+        worker.postMessage({ type: 'init', wasm: null });
+      }
     });
     if (!ok) { worker.terminate(); return this.mode; }
     worker.onmessage = (ev) => this.#settle(ev.data);

@@ -298,22 +298,118 @@ function renderPlan(out, { samples, noiseNt, model, runs, refusals }) {
 
 // ------------------------------------------------------------------ certificate
 
-/** The head of the printed certificate: sensor, site, date, software, the gate. */
-export function renderCertificate(box, { sensor, site, savedAt, version, gate, coverage, doc }) {
+/** The statement that ends a certificate (GUM; JCGM 100:2008). */
+export const UNCERTAINTY_STATEMENT = 'The expanded uncertainty U is the standard uncertainty u multiplied by the coverage factor k, which for a t-distribution with ν degrees of freedom gives a coverage probability of about 95 %.';
+
+/** A parameter's row of the certificate's table: value and u rounded to u (GUM 7.2.6), U with its k. */
+function certRow(round, label, value, u, big, unit, testid) {
+  if (!(u > 0)) return el('tr', { 'data-testid': testid }, el('th', { scope: 'row', text: label }), el('td', { class: 'num', text: `${fixed(value, 6)}${unit}` }), el('td', { colSpan: 2, text: 'fixed (not fitted)' }));
+  const [v, su] = round(value, u);
+  const [, sU] = round(value, big);
+  return el('tr', { 'data-testid': testid },
+    el('th', { scope: 'row', text: label }),
+    el('td', { class: 'num', 'data-testid': `${testid}-value`, text: `${v}${unit}` }),
+    el('td', { class: 'num', 'data-testid': `${testid}-u`, text: `${su}${unit}` }),
+    el('td', { class: 'num', 'data-testid': `${testid}-U`, text: `${sU}${unit}` }));
+}
+
+/** A step's table: each parameter with u (k = 1) and U (k, ν). */
+function certTable(round, caption, rows, unc) {
+  const k = unc ? unc.coverageFactor : null;
+  const head = k != null
+    ? `U (k = ${k.toFixed(2)}, ν = ${unc.dof}, ≈${Math.round(unc.coverageProbability * 100)} %)`
+    : 'U (no coverage factor)';
+  const t = el('table', { class: 'params cert-params' },
+    el('caption', { text: caption }),
+    el('tr', {}, el('th', { scope: 'col', text: 'parameter' }), el('th', { scope: 'col', text: 'value' }), el('th', { scope: 'col', text: 'u (k = 1)' }), el('th', { scope: 'col', text: head })));
+  for (const [label, value, u, key, unit, testid] of rows) {
+    const big = unc ? pick(unc.expanded, key) : NaN;
+    t.append(certRow(round, label, value, u, big, unit, testid));
+  }
+  return t;
+}
+
+/** stdErr-shaped objects: `key` is "alphaDeg" or ["gains", 1]. */
+const pick = (o, key) => (Array.isArray(key) ? o[key[0]][key[1]] : o[key]);
+
+/**
+ * The printed certificate of a fitted calibration (never of a live estimate): its ID, the
+ * sensor's identity, the UTC dates, the reference and its traceability, the validity range,
+ * each parameter with u and U (k, ν), whether the session met its targets, the uncertainty
+ * statement, and lines for the operator and the authorizing person. `round` is the wasm API's
+ * roundToUncertainty (one GUM 7.2.6 rule for the CLI, the page and the certificate).
+ */
+export function renderCertificate(box, { doc, gate, coverage, site, round }) {
   box.textContent = '';
-  const row = (k, v, testid) => { const d = el('dd', { text: v }); if (testid) d.setAttribute('data-testid', testid); return [el('dt', { text: k }), d]; };
+  const row = (k, v, testid) => { const d = el('dd', { text: v == null || v === '' ? '—' : String(v) }); if (testid) d.setAttribute('data-testid', testid); return [el('dt', { text: k }), d]; };
+  const id = doc.identification || {};
+  const sensor = id.sensor || {};
+  const session = doc.session || {};
+  const ref = doc.reference;
+  const prov = doc.provenance || {};
+  const val = doc.validity || {};
+  const o = doc.orthogonality, t = doc.tilt;
+  const utc = (s) => (s ? s.replace('T', ' ').replace(/Z$/, ' UTC') : null);
+  const refText = ref
+    ? [ref.kind, ref.instrument, ref.serial && `serial ${ref.serial}`, ref.certificateId && `certificate ${ref.certificateId}`, ref.uNt != null && `u ${sig(ref.uNt, 2)} nT`].filter(Boolean).join(', ')
+    : (o && o.referenceFieldNt == null ? 'none: the gains are relative to Z (kz = 1), |B| in Z-axis units' : null);
+  const range = (a, b, unit) => (a != null && b != null ? `${sig(a, 5)} – ${sig(b, 5)} ${unit}` : null);
+  const inputs = (prov.inputs || []).map((f) => `${f.name} (${f.bytes} bytes, SHA-256 ${f.sha256.slice(0, 16)}…)`).join('; ');
   const steps = [];
-  if (doc.orthogonality) steps.push(`step 1: ${doc.orthogonality.samples} samples, ${doc.orthogonality.model} model`);
-  if (doc.tilt) steps.push(`step 2: ${doc.tilt.samples} samples`);
+  if (o) steps.push(`step 1: ${o.samples} samples, ${o.model} model`);
+  if (t) steps.push(`step 2: ${t.samples} samples of a turn`);
+  // Only a fitted result is certified; where it missed its targets, it says so in words.
+  const met = gate && gate.ready;
+  const targets = !gate ? null
+    : met ? `Targets met: ${gate.text.replace(/^Ready: /, '')}`
+      : `Targets not met: ${gate.text.replace(/^Not ready yet — needs /, '').replace(/\.$/, '')}. The values below are the fit's, with their uncertainties; the session did not reach the coverage and σ it aimed for.`;
   box.append(
     el('h2', { text: 'Calibration certificate' }),
     el('dl', { class: 'cert' },
-      ...row('Sensor', sensor || '(unnamed)', 'cert-sensor'),
-      ...row('Site', site || '—', 'cert-site'),
-      ...row('Fitted', new Date(savedAt).toLocaleString(), 'cert-date'),
-      ...row('Software', `fluxcal ${version} (wasm), format ${doc.format}`),
+      ...row('Certificate ID', id.certificateId, 'cert-id'),
+      ...row('Sensor', [sensor.make, sensor.model].filter(Boolean).join(' ') || null, 'cert-sensor-type'),
+      ...row('Serial', sensor.serial || '(unnamed)', 'cert-sensor'),
+      ...row('Customer', id.customer, 'cert-customer-out'),
+      ...row('Laboratory', id.laboratory, 'cert-laboratory-out'),
+      ...row('Site', session.location || site, 'cert-site'),
+      ...row('Measured', session.measuredStartUtc ? `${utc(session.measuredStartUtc)} – ${utc(session.measuredEndUtc)}` : 'the samples have no clock times', 'cert-measured'),
+      ...row('Issued', utc(session.issuedUtc), 'cert-date'),
+      ...row('Reference', refText, 'cert-reference'),
+      ...row('Valid for', [range(val.fieldMinNt, val.fieldMaxNt, 'nT (|B| of the samples)'), range(val.temperatureMinC, val.temperatureMaxC, '°C')].filter(Boolean).join('; ') || null, 'cert-validity'),
       ...row('Samples', steps.join('; ')),
-      ...row('Coverage (step 1)', coverage != null ? `${coverage} % of 120 equal-area direction cells` : '—'),
-      ...row('Readiness', gate ? gate.text : '—', 'cert-ready')),
-    el('p', { class: 'small muted', text: 'Each parameter with its 1σ standard error, the spreads before and after, the warnings and the charts follow, as the fit gave them.' }));
+      ...row('Coverage (step 1)', coverage != null ? `${coverage} % of 120 equal-area direction cells` : null),
+      ...row('Software', `${prov.software || 'fluxcal'} ${prov.version || ''}${prov.gitCommit ? ` (${prov.gitCommit.slice(0, 12)})` : ''}, format ${doc.format}`),
+      ...row('Inputs', inputs || null, 'cert-inputs')),
+    targets && el('p', { class: met ? 'good' : 'bad', 'data-testid': 'cert-ready', text: targets }));
+  if (o) {
+    const e = o.stdErr;
+    const rows = [
+      ['α', o.alphaDeg, e.alphaDeg, 'alphaDeg', '°', 'cert-alpha'],
+      ['β', o.betaDeg, e.betaDeg, 'betaDeg', '°', 'cert-beta'],
+      ['γ', o.gammaDeg, e.gammaDeg, 'gammaDeg', '°', 'cert-gamma'],
+    ];
+    if (o.model !== 'angles') {
+      ['kx', 'ky', 'kz'].forEach((n, i) => rows.push([n, o.gains[i], e.gains[i], ['gains', i], '', `cert-${n}`]));
+      ['ox', 'oy', 'oz'].forEach((n, i) => rows.push([`${n}, nT`, o.offsetsNt[i], e.offsetsNt[i], ['offsetsNt', i], '', `cert-${n}`]));
+    }
+    box.append(certTable(round, 'Orthogonality correction (step 1)', rows, o.uncertainty));
+    const field = o.fieldUNt
+      ? (() => { const [v, u] = round(o.fieldNt, o.fieldUNt); return `|B| ${v} nT, u ${u} nT (the reference's)`; })()
+      : `|B| ${sig(o.fieldNt, 6)} in Z-axis units (kz = 1): no reference field, so not an absolute field`;
+    box.append(el('p', { class: 'small', 'data-testid': 'cert-field', text: field }));
+  }
+  if (t) {
+    const e = t.stdErr;
+    box.append(certTable(round, 'Tilt correction (step 2), against the turn axis', [
+      ['θ', t.thetaDeg, e.thetaDeg, 'thetaDeg', '°', 'cert-theta'],
+      ['φ', t.phiDeg, e.phiDeg, 'phiDeg', '°', 'cert-phi'],
+    ], t.uncertainty));
+    const level = doc.frame && doc.frame.levelUDeg;
+    box.append(el('p', { class: 'small', text: `θ and φ are measured against the turn axis${level != null ? `; the base's levelness (u ${level}°) is in their u` : '; the base\'s levelness is not in their u (none was given)'}.` }));
+  }
+  const sign = (who, name, testid) => el('p', { class: 'cert-sign' }, `${who}: `, el('span', { 'data-testid': testid, text: name || '' }), el('span', { class: 'cert-line', text: ' ' }), ' signature and date');
+  box.append(
+    el('p', { 'data-testid': 'cert-statement', text: UNCERTAINTY_STATEMENT }),
+    sign('Operator', id.operator, 'cert-operator-out'),
+    sign('Authorized by', id.authorizedBy, 'cert-authorized-out'));
 }

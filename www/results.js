@@ -1,4 +1,4 @@
-// The fit's results: each parameter ±1σ, the spreads before and after, how each step was fitted,
+// The fit's results: each parameter with u (k = 1) and U (k, ≈95 %), the spreads before and after, how each step was fitted,
 // the warnings in the core's words, the model choice, the outliers, the drift trend in words,
 // the site check and the firmware matrix (correctionMatrix); then the results' charts, one per
 // task, from the steps' chart data (decimated in wasm to the page's width). Display only: every
@@ -10,14 +10,34 @@ import { $, el, message, fixed, sig, nextTask } from './dom.js';
 /** A fit method's name in words. */
 export const methodName = (m) => ({ lm: 'Levenberg–Marquardt', 'paper-cg': "paper's gradient search", 'closed-form': 'closed form' }[m] || m);
 
-/** A parameter's row; `digits`: decimals, or 'sig' for 3 significant digits (tiny values such as κ). */
-function paramRow(name, testid, value, sd, unit, digits) {
-  const v = el('td', { class: 'value', text: digits === 'sig' ? sig(value) : fixed(value, digits) });
+/**
+ * A parameter's row: with a standard uncertainty u, the value and u rounded to u (GUM 7.2.6,
+ * the wasm API's roundToUncertainty: u to two significant digits, the value to the same place)
+ * and U = k·u with its k (`unc`: the step's uncertainty statement; `key` picks the parameter
+ * in its `expanded`); without one (a fixed or derived figure), `digits` decimals, or 'sig' for
+ * 3 significant digits (tiny values such as κ).
+ */
+function paramRow(name, testid, value, u, unit, digits, unc = null, key = null) {
+  let text, uText = '—', bigText = '—', kText = null;
+  if (u > 0 && Number.isFinite(value)) {
+    [text, uText] = wasm.roundToUncertainty(value, u);
+    const big = unc && key != null ? pick(unc.expanded, key) : NaN;
+    if (big > 0) { bigText = wasm.roundToUncertainty(value, big)[1]; kText = `k = ${unc.coverageFactor.toFixed(2)}`; }
+  } else {
+    text = digits === 'sig' ? sig(value) : fixed(value, digits);
+    if (u === 0) uText = 'fixed';
+  }
+  const v = el('td', { class: 'value', text });
   if (testid) v.setAttribute('data-testid', testid);
-  const s = el('td', { text: sig(sd) });
+  const s = el('td', { text: uText });
   if (testid) s.setAttribute('data-testid', `${testid}-sd`);
-  return el('tr', {}, el('td', { text: name }), v, s, el('td', { text: unit }));
+  const b = el('td', {}, bigText, kText && el('span', { class: 'k', text: kText }));
+  if (testid) b.setAttribute('data-testid', `${testid}-U`);
+  return el('tr', {}, el('td', { text: name }), v, s, b, el('td', { text: unit }));
 }
+
+/** stdErr-shaped objects: `key` is "alphaDeg" or ["gains", 1]. */
+const pick = (o, key) => (Array.isArray(key) ? o[key[0]][key[1]] : o[key]);
 
 /**
  * The results of a fit (`res`: app.js's result), then its charts one per task while
@@ -28,13 +48,14 @@ export async function renderResults(res, notes, current) {
   body.textContent = '';
   const o = res.ortho, t = res.tilt;
   if (o) {
-    body.append(paramRow('α (alpha): X axis out of the XY plane', 'result-alpha', o.alphaDeg, o.stdErr.alphaDeg, '°', 5));
-    body.append(paramRow('β (beta): Y axis out of the XY plane', 'result-beta', o.betaDeg, o.stdErr.betaDeg, '°', 5));
-    body.append(paramRow('γ (gamma): Y axis towards X', 'result-gamma', o.gammaDeg, o.stdErr.gammaDeg, '°', 5));
+    const u = o.uncertainty;
+    body.append(paramRow('α (alpha): X axis out of the XY plane', 'result-alpha', o.alphaDeg, o.stdErr.alphaDeg, '°', 5, u, 'alphaDeg'));
+    body.append(paramRow('β (beta): Y axis out of the XY plane', 'result-beta', o.betaDeg, o.stdErr.betaDeg, '°', 5, u, 'betaDeg'));
+    body.append(paramRow('γ (gamma): Y axis towards X', 'result-gamma', o.gammaDeg, o.stdErr.gammaDeg, '°', 5, u, 'gammaDeg'));
     if (o.model === 'full') {
       const at = o.temperature ? ` at ${fixed(o.temperature.t0C, 2)} °C` : '';
-      ['x', 'y', 'z'].forEach((a, i) => body.append(paramRow(`gain k${a}${at}`, `result-k${a}`, o.gains[i], o.stdErr.gains[i], '', 6)));
-      ['x', 'y', 'z'].forEach((a, i) => body.append(paramRow(`offset o${a}${at}`, `result-o${a}`, o.offsetsNt[i], o.stdErr.offsetsNt[i], 'nT', 1)));
+      ['x', 'y', 'z'].forEach((a, i) => body.append(paramRow(`gain k${a}${at}`, `result-k${a}`, o.gains[i], o.stdErr.gains[i], '', 6, u, ['gains', i])));
+      ['x', 'y', 'z'].forEach((a, i) => body.append(paramRow(`offset o${a}${at}`, `result-o${a}`, o.offsetsNt[i], o.stdErr.offsetsNt[i], 'nT', 1, u, ['offsetsNt', i])));
     }
     if (o.temperature) {
       const tt = o.temperature;
@@ -42,13 +63,17 @@ export async function renderResults(res, notes, current) {
       ['x', 'y', 'z'].forEach((a, i) => body.append(paramRow(`ω${a}: offset o${a} per °C`, `result-omega-${a}`, tt.omegaNtPerC[i], tt.stdErr.omegaNtPerC[i], 'nT/°C', 4)));
       ['x', 'y', 'z'].forEach((a, i) => body.append(paramRow(`κ${a}: gain k${a} per °C`, `result-kappa-${a}`, tt.kappaPerC[i], tt.stdErr.kappaPerC[i], '/°C', 'sig')));
     }
-    body.append(paramRow('total field |B| after correction', 'result-field', o.fieldNt, NaN, 'nT', 1));
+    // |B| is absolute only against a reference field; else it is in the Z axis's units
+    body.append(o.fieldUNt > 0
+      ? paramRow("total field |B| after correction (the reference's scale)", 'result-field', o.fieldNt, o.fieldUNt, 'nT', 1)
+      : paramRow('|B| after correction, in Z-axis units (kz = 1)', 'result-field', o.fieldNt, NaN, o.referenceFieldNt != null ? 'nT' : 'Z units', 1));
   } else {
     for (const id of ['alpha', 'beta', 'gamma']) body.append(paramRow(id, `result-${id}`, NaN, NaN, '°', 5));
   }
   if (t) {
-    body.append(paramRow('θ (theta): X axis from level', 'result-theta', t.thetaDeg, t.stdErr.thetaDeg, '°', 5));
-    body.append(paramRow('φ (phi): Y axis from level', 'result-phi', t.phiDeg, t.stdErr.phiDeg, '°', 5));
+    const u = t.uncertainty;
+    body.append(paramRow('θ (theta): X axis against the turn axis', 'result-theta', t.thetaDeg, t.stdErr.thetaDeg, '°', 5, u, 'thetaDeg'));
+    body.append(paramRow('φ (phi): Y axis against the turn axis', 'result-phi', t.phiDeg, t.stdErr.phiDeg, '°', 5, u, 'phiDeg'));
     body.append(paramRow('vertical field after correction', 'result-vertical', t.verticalNt, NaN, 'nT', 1));
   } else {
     for (const id of ['theta', 'phi']) body.append(paramRow(id, `result-${id}`, NaN, NaN, '°', 5));

@@ -145,9 +145,31 @@ function setupCountsScale() {
   });
 }
 
+/** The certificate's fields, remembered in this browser (ids of index.html's #cert-fields). */
+const CERT_FIELDS = ['sensor-make', 'sensor-model', 'cert-customer', 'cert-laboratory', 'cert-operator', 'cert-authorized-by',
+  'reference-instrument', 'reference-serial', 'reference-certificate', 'level-u-deg'];
+
+/**
+ * The certificate's part of calibrate's options (`certificate: {…}`), from the session's
+ * fields: the sensor's identity (its serial is the sensor name), who and where, the reference's
+ * traceability, the time of issue (UTC, now) and the input files' records.
+ */
+export function certificateOptions(inputs) {
+  const v = (id) => $(id).value.trim() || null;
+  return {
+    sensor: { make: v('sensor-make'), model: v('sensor-model'), serial: v('sensor-name') },
+    customer: v('cert-customer'), laboratory: v('cert-laboratory'), operator: v('cert-operator'), authorizedBy: v('cert-authorized-by'),
+    location: v('site'), referenceInstrument: v('reference-instrument'), referenceSerial: v('reference-serial'),
+    referenceCertificateId: v('reference-certificate'),
+    issuedUtc: new Date().toISOString().replace(/\.\d{3}Z$/, 'Z'),
+    inputs,
+  };
+}
+
 /** Wire the session's inputs, in this order: sensor and site, date and location, targets, reference series, the field's sense. */
 export function setupSession() {
   remember('sensor-name', 'fluxcal.sensor');
+  for (const id of CERT_FIELDS) remember(id, `fluxcal.${id}`);
   setupCountsScale();
   remember('site', 'fluxcal.site');
   setupSiteAndDate();

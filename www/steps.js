@@ -85,7 +85,7 @@ async function loadFileNow(step, file, options) {
   await nextTask();
   setProgress(step, null);
   setSource(step, {
-    kind: 'file', name, file, options, parsed: got, source: got.source, count: got.count,
+    kind: 'file', name, file, options, parsed: got, source: got.source, count: got.count, input: got.input,
     rejectedLines: got.rejectedLines, rejectedCount: got.rejectedCount,
     hasTime: !!got.hasTime, hasTemperature: !!got.hasTemperature, unitsSource: got.unitsSource,
     liveEstimateShown: !!(liveBox && !liveBox.hidden),

@@ -1,6 +1,6 @@
 // The fit worker: the wasm API behind postMessage, so a long read, parse or fit never freezes the page.
 // Protocol (page -> worker; every reply carries the request's id):
-//   {type:'init', wasm?: Uint8Array}                 -> {type:'ready'} | {type:'init-failed', message}
+//   {type:'init', wasm?: WebAssembly.Module}         -> {type:'ready'} | {type:'init-failed', message}
 //   {id, fn, args, slim?}                            -> {id, ok, value | message, kind, step}   one wasm API call
 //   {id, op:'load', file, options, limits}           -> {id, progress, live}…, then {id, ok, value}
 //     (limits.live 'full' | 'angles': each progress carries the live estimate of what was read)
@@ -194,7 +194,7 @@ async function loadFile(id, file, options, limits) {
   const reader = new api.TableReader(options);
   reader.expectBytes(file.size);
   let head = '';
-  let t;
+  let t, input;
   try {
     progress(0);
     let pos = 0;
@@ -207,10 +207,12 @@ async function loadFile(id, file, options, limits) {
       const live = limits.live ? reader.estimate(limits.live === 'full') : null;
       progress(pos / file.size, live);
     }
+    // the certificate's record of the file: its name, size and SHA-256, hashed as it was read
+    input = reader.input(file.name || 'file');
     t = reader.finishStore();
   } finally {
     reader.free();
   }
   const { store, ...table } = t;
-  return { ...putSource(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200), head };
+  return { ...putSource(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200), head, input };
 }

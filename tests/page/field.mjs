@@ -167,7 +167,8 @@ export default async function field({ test, open, art, T, text, waitResults, sho
       const omega = Number(await text(page, 'result-omega-x')), omegaSd = Number(await text(page, 'result-omega-x-sd'));
       assert.ok(Math.abs(omega) < 5 * omegaSd + 0.01, `no temperature term was simulated: ωx ${omega} ± ${omegaSd}`);
       assert.match(await text(page, 'result-t0'), /^17\.50$/);
-      assert.match(await text(page, 'result-kx'), /^1\.0100/);
+      // (the value is rounded to its u: GUM 7.2.6)
+      assert.ok(Math.abs(Number(await text(page, 'result-kx')) - 1.01) < 1e-4, `kx ${await text(page, 'result-kx')}`);
       // the corrected CSV is written at each sample's temperature (applyCalibration with temperatureC)
       const [dl] = await Promise.all([page.waitForEvent('download', { timeout: T }), page.click('[data-testid="export-csv-ortho"]')]);
       const corrected = (await readFile(await dl.path(), 'utf8')).split('\n').filter((l) => /^\d/.test(l));

@@ -258,6 +258,54 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     }
   });
 
+  await test('guided: the printed certificate names the calibration (ID, identity, UTC issue, inputs), states u and U (k, ν) rounded to u, and says the example missed its targets', async () => {
+    const s = await open(undefined, { init: stubPrint });
+    const { page } = s;
+    const set = async (id, v) => { await page.fill(`[data-testid="${id}"]`, v); await page.locator(`[data-testid="${id}"]`).dispatchEvent('change'); };
+    await set('sensor-name', 'FG-17 #0042');
+    await page.locator('[data-testid="cert-fields"] summary').click();
+    await set('sensor-make', 'Acme');
+    await set('sensor-model', 'FG-3');
+    await set('cert-laboratory', 'Field lab 2');
+    await set('cert-operator', 'A. Operator');
+    await set('cert-authorized-by', 'B. Chief');
+    await set('level-u-deg', '0.01');
+    await page.click('[data-testid="load-example"]');
+    await waitResults(page);
+    await page.click('[data-testid="print-certificate"]');
+    assert.equal(await page.evaluate(() => window.__printed), 1, 'window.print() was called');
+    assert.match(await text(page, 'cert-id'), /^[0-9a-f]{16}$/);
+    assert.equal(await text(page, 'cert-sensor-type'), 'Acme FG-3');
+    assert.equal(await text(page, 'cert-sensor'), 'FG-17 #0042');
+    assert.equal(await text(page, 'cert-laboratory-out'), 'Field lab 2');
+    assert.match(await text(page, 'cert-date'), /^20\d\d-\d\d-\d\d \d\d:\d\d:\d\d UTC$/);
+    assert.match(await text(page, 'cert-inputs'), /^the paper's Table 1 \(example\) \(\d+ bytes, SHA-256 [0-9a-f]{16}…\); the paper's Table 2 \(example\) \(\d+ bytes, SHA-256 [0-9a-f]{16}…\)$/);
+    assert.match(await text(page, 'cert-reference'), /none: the gains are relative to Z/);
+    // α with u to two significant digits and the value to the same place; U with its k and ν
+    const alpha = [await text(page, 'cert-alpha-value'), await text(page, 'cert-alpha-u'), await text(page, 'cert-alpha-U')];
+    assert.match(alpha[0], /^0\.59\d\d?°$/, `α ${alpha}`);
+    assert.match(alpha[1], /^0\.0\d\d?°$/, `u(α) ${alpha}`);
+    const places = (x) => (x.replace('°', '').split('.')[1] || '').length;
+    assert.equal(places(alpha[0]), places(alpha[1]), `α and u(α) to the same place: ${alpha}`);
+    const cert = await page.locator('#certificate').textContent();
+    assert.match(cert, /U \(k = 2\.\d\d, ν = 1\d, ≈95 %\)/);
+    assert.match(cert, /θ and φ are measured against the turn axis; the base's levelness \(u 0\.01°\) is in their u/);
+    // the example's 20 attitudes miss the coverage target: said, never "Not ready yet", never the live estimate
+    assert.match(await text(page, 'cert-ready'), /^Targets not met: coverage \d+ % of 80 %/);
+    assert.doesNotMatch(cert, /Not ready yet|Live estimate|±1σ/);
+    assert.equal(await text(page, 'cert-statement'), 'The expanded uncertainty U is the standard uncertainty u multiplied by the coverage factor k, which for a t-distribution with ν degrees of freedom gives a coverage probability of about 95 %.');
+    assert.equal(await text(page, 'cert-operator-out'), 'A. Operator');
+    assert.equal(await text(page, 'cert-authorized-out'), 'B. Chief');
+    await page.emulateMedia({ media: 'print' });
+    for (const hidden of ['[data-testid="ortho-live"]', '#ortho-ready', '#cert-fields']) {
+      assert.equal(await page.locator(hidden).first().isVisible(), false, `${hidden} is printed`);
+    }
+    await shot(page, '14-certificate-print-1366.png');
+    await page.emulateMedia({ media: 'screen' });
+    console.log(`     certificate ${await text(page, 'cert-id')}: α ${alpha[0]}, u ${alpha[1]}, U ${alpha[2]}; ${(await text(page, 'cert-ready')).slice(0, 60)}…`);
+    await s.close();
+  });
+
   await test('guided: every fit is kept in the history with sensor and site; it survives a reload; two side by side; a chart; export and import round-trip; the certificate prints', async () => {
     const s = await open(undefined, { init: stubPrint });
     const { page } = s;

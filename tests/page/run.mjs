@@ -69,14 +69,16 @@ async function open(url = server.url, { viewport = { width: 1366, height: 768 },
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console.error: ${m.text()}`); });
   page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
   page.on('worker', (w) => w.on('console', (m) => { if (m.type() === 'error') problems.push(`worker console.error: ${m.text()}`); }));
+  const pageRequests = []; // the page's and its workers' (not the service worker's precache)
   context.on('request', (r) => {
     requests.push(r.url());
+    if (!r.serviceWorker()) pageRequests.push(r.url());
     if (!localUrl(r.url())) problems.push(`request that leaves the page: ${r.url()}`);
   });
   await page.goto(url);
   await page.waitForSelector('body[data-ready="true"]', { timeout: T });
   return {
-    page, context, requests, problems,
+    page, context, requests, pageRequests, problems,
     async close() {
       await context.close();
       assert.deepEqual(problems, [], 'console errors, page errors or outside requests');
@@ -172,6 +174,10 @@ await test("example: one click shows the paper's figures (fits in a worker)", as
   await s.page.click('[data-testid="load-example"]');
   await waitResults(s.page);
   assertPaper(await readFigures(s.page));
+  // one download of the engine for the page and its worker (one compiled Module, posted)
+  const wasmRequests = s.pageRequests.filter((u) => /fluxcal_bg\.wasm$/.test(u));
+  assert.equal(wasmRequests.length, 1, `the wasm was requested ${wasmRequests.length} times: ${wasmRequests.join(', ')}`);
+  console.log(`     the engine: ${wasmRequests.length} wasm request for the page and its worker`);
   for (const id of ['chart-magnitude', 'chart-trace', 'chart-params', 'chart-bz', 'chart-components', 'chart-histogram']) {
     assert.ok(await s.page.locator(`[data-testid="${id}"] canvas`).count() > 0, `${id} drew nothing`);
   }
@@ -321,7 +327,8 @@ await test('the full model with a reference field: gains and offsets with their 
   await s.page.fill('[data-testid="ortho-ref"]', '49240');
   await s.page.click('[data-testid="run"]');
   await waitResults(s.page);
-  for (const id of ['kx', 'ky', 'kz', 'ox', 'oy', 'oz']) assert.match(await text(s.page, `result-${id}`), /^-?\d+\.\d+$/, id);
+  // (each value rounded to its u, GUM 7.2.6: an offset with u ≥ 10 nT has no decimals)
+  for (const id of ['kx', 'ky', 'kz', 'ox', 'oy', 'oz']) assert.match(await text(s.page, `result-${id}`), /^-?\d+(\.\d+)?$/, id);
   assert.match(await text(s.page, 'result-theta'), /^—$/);
   assert.match(await text(s.page, 'warnings'), /strongly correlated/);
   await s.close();
