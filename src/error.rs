@@ -61,7 +61,7 @@ pub enum FitError {
         limit: f64,
     },
     /// Gains the attitudes do not determine (with `fix_undetermined_gains` off).
-    #[error("{reason}; turn the sensor so that this axis also points along the field, or let fluxcal fix these gains at 1 (fixUndeterminedGains)")]
+    #[error("{reason}; turn the sensor through more directions (every axis along the field, upside down too), or let fluxcal fix or hold what they leave undetermined (fixUndeterminedGains)")]
     UndeterminedGains {
         /// Which gains and why, in words.
         reason: String,

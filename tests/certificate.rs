@@ -126,6 +126,7 @@ fn a_fluxcal_1_document_still_reads_applies_and_exports() {
     let raw = fluxcal::paper::table2();
     let applied = doc.apply(&raw).unwrap();
     let expected = include_str!("data/fluxcal1_paper_apply_table2.csv");
+    assert_eq!(expected.lines().count() - 1, applied.len());
     for (line, b) in expected.lines().skip(1).zip(&applied) {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
         for j in 0..3 {
@@ -178,6 +179,22 @@ fn a_fluxcal_2_document_round_trips_with_its_certificate() {
     let id = doc.identification.as_ref().unwrap();
     assert_eq!(id.certificate_id.len(), 16);
     assert_eq!(doc.certificate_id(), id.certificate_id);
+    // another serial, the same results: another certificate
+    let mut other = options.clone();
+    other.certificate.sensor.serial = Some("FG-17 #0043".into());
+    let again = calibrate(
+        &CalibrationInput {
+            orthogonality: Some(StepInput::new(&t1)),
+            tilt: Some(StepInput::new(&t2)),
+            ..CalibrationInput::default()
+        },
+        &other,
+    )
+    .unwrap();
+    assert_ne!(
+        again.document.identification.unwrap().certificate_id,
+        id.certificate_id
+    );
     assert_eq!(doc.calibration_date().as_deref(), Some("2026-03-02"));
     let p = doc.provenance.as_ref().unwrap();
     assert_eq!(p.inputs[0].sha256.len(), 64);
@@ -222,4 +239,48 @@ pub fn compile_header(header: &str, extra: &str) {
         String::from_utf8_lossy(&out.stderr)
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The budget adds up to the standard uncertainty it explains: with a reference field and its
+/// u, each gain's Type A part and the reference's part make its std_err (the reference's common
+/// scale is in the budget once), and a fixed gain carries nothing of the reference.
+#[test]
+fn the_budget_of_a_gain_adds_up_to_its_standard_uncertainty() {
+    let t1 = fluxcal::paper::table1();
+    let mut options = CalibrateOptions::default();
+    options.orthogonality.model = OrthogonalityModelKind::Full;
+    options.orthogonality.reference_field_nt = Some(49_240.0);
+    options.orthogonality.reference_field_u_nt = Some(25.0);
+    let cal = calibrate(
+        &CalibrationInput {
+            orthogonality: Some(StepInput::new(&t1)),
+            ..CalibrationInput::default()
+        },
+        &options,
+    )
+    .unwrap();
+    let o = cal.document.orthogonality.unwrap();
+    let budget = &o.uncertainty.as_ref().unwrap().budget;
+    let part = |source: &str, parameter: &str| -> f64 {
+        budget
+            .iter()
+            .filter(|e| e.source == source)
+            .flat_map(|e| {
+                e.sensitivity
+                    .iter()
+                    .filter(|s| s.parameter == parameter)
+                    .map(move |s| s.coefficient * e.u)
+            })
+            .sum()
+    };
+    for (i, name) in ["kx", "ky", "kz"].into_iter().enumerate() {
+        let (a, r) = (part("fit (Type A)", name), part("reference field", name));
+        let u = o.std_err.gains[i];
+        assert!(u > 0.0 && r > 0.0, "{name}: u {u}, reference part {r}");
+        assert!(
+            (a.hypot(r) - u).abs() < 1e-6 * u,
+            "{name}: Type A {a} and reference {r} make {} against u {u}",
+            a.hypot(r)
+        );
+    }
 }

@@ -1421,7 +1421,7 @@ fn a_level_turns_common_scale_is_found_as_a_near_null_combination_of_the_gains()
     .unwrap();
     let warnings = general.report.warnings.join(" ");
     assert!(
-        warnings.contains("the attitudes do not determine one combination of the parameters (k"),
+        warnings.contains("the attitudes do not determine one combination of the gains (k"),
         "{warnings}"
     );
     let ratio = general.model.gains[1] / general.model.gains[0];

@@ -293,7 +293,9 @@ pub fn range_of(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
     lo.is_finite().then_some((lo, hi))
 }
 
-/// The identifier of results: the first 16 hex digits of the SHA-256 of their JSON text.
+/// The identifier of a certificate: the first 16 hex digits of the SHA-256 of its content's
+/// JSON text (the results, and for a `fluxcal/2` document the identification, the time of
+/// issue and the inputs' records).
 #[must_use]
 pub fn certificate_id(results_json: &str) -> String {
     sha256_hex(results_json.as_bytes())[..16].to_string()

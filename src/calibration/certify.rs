@@ -97,7 +97,13 @@ pub fn orthogonality_uncertainty(
             u,
             unit: "nT".into(),
             distribution: Distribution::Normal,
-            sensitivity: sensitivities([("kx", g[0] / f), ("ky", g[1] / f), ("kz", g[2] / f)]),
+            // (the fitted gains only: a fixed gain carries nothing of it)
+            sensitivity: sensitivities(
+                [("kx", 0), ("ky", 1), ("kz", 2)]
+                    .into_iter()
+                    .filter(|&(_, i)| section.std_err.gains[i] > 0.0)
+                    .map(|(name, i)| (name, g[i] / f)),
+            ),
             in_std_err: true,
             note: None,
         });
@@ -194,11 +200,32 @@ pub fn tilt_uncertainty(
     })
 }
 
-/// The base's levelness added to θ's and φ's standard errors (in quadrature).
-pub fn add_levelness(std_err: &mut TiltStdErr, level_u_deg: Option<f64>) {
-    if let Some(u) = level_u_deg {
-        std_err.theta_deg = std_err.theta_deg.hypot(u);
-        std_err.phi_deg = std_err.phi_deg.hypot(u);
+/// The base's levelness added to θ's and φ's standard errors (in quadrature), independent of
+/// the fit: their covariance stays, so their correlation shrinks as their σ grow.
+pub fn add_levelness(
+    std_err: &mut TiltStdErr,
+    correlation: &mut crate::solve::fit::Correlation,
+    level_u_deg: Option<f64>,
+) {
+    let Some(u) = level_u_deg else {
+        return;
+    };
+    let old = [std_err.theta_deg, std_err.phi_deg];
+    std_err.theta_deg = std_err.theta_deg.hypot(u);
+    std_err.phi_deg = std_err.phi_deg.hypot(u);
+    let new = [std_err.theta_deg, std_err.phi_deg];
+    let factor = |name: &str| match name {
+        "theta_deg" if new[0] > 0.0 => old[0] / new[0],
+        "phi_deg" if new[1] > 0.0 => old[1] / new[1],
+        _ => 1.0,
+    };
+    let f: Vec<f64> = correlation.parameters.iter().map(|n| factor(n)).collect();
+    for (a, row) in correlation.matrix.iter_mut().enumerate() {
+        for (b, rho) in row.iter_mut().enumerate() {
+            if a != b {
+                *rho *= f.get(a).copied().unwrap_or(1.0) * f.get(b).copied().unwrap_or(1.0);
+            }
+        }
     }
 }
 
@@ -254,8 +281,10 @@ pub fn certify(
     if let (Some(t), Some(type_a)) = (document.tilt.as_mut(), &facts.tilt_type_a) {
         t.uncertainty = Some(tilt_uncertainty(t, type_a, facts.level_u_deg, p)?);
     }
-    let results =
-        serde_json::to_string(&(&document.orthogonality, &document.tilt)).unwrap_or_default();
+    // (the results with who, what and when: a reissue, another serial or other inputs is
+    // another certificate, and an edit of any of them no longer matches its ID)
+    let results = serde_json::to_string(&(&document.orthogonality, &document.tilt, certificate))
+        .unwrap_or_default();
     document.identification = Some(Identification {
         certificate_id: certificate_id(&results),
         sensor: certificate.sensor.clone(),

@@ -362,7 +362,11 @@ pub fn calibrate(
             fit.report.warnings.extend(step.units_warning(field));
         }
         let mut section = TiltSection::from_fit(&fit, step.rejected_lines.to_vec());
-        add_levelness(&mut section.std_err, options.tilt.level_u_deg);
+        add_levelness(
+            &mut section.std_err,
+            &mut section.correlation,
+            options.tilt.level_u_deg,
+        );
         tilt_section = Some(section);
         tilt_fit = Some(fit);
     }
@@ -459,7 +463,18 @@ fn session_facts<'a>(
             let free = f.correlation.parameters.len()
                 + f.level_terms.len()
                 + if in_names { 0 } else { temperature_terms };
-            (f.std_err, free)
+            // (the fit's own part: a reference's common scale, added to the gains' σ by the
+            // fit, is the budget's reference entry, not Type A)
+            let mut type_a = f.std_err;
+            if let Some(u) = f.field_u_nt {
+                let s = u / f.field_nt;
+                for (e, g) in type_a.gains.iter_mut().zip(f.model.gains) {
+                    if *e > 0.0 {
+                        *e = (*e * *e - (s * g).powi(2)).max(0.0).sqrt();
+                    }
+                }
+            }
+            (type_a, free)
         }),
         tilt_type_a: tilt.map(|f| f.std_err),
         reference,

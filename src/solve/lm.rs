@@ -63,6 +63,32 @@ pub(crate) struct Pass {
     pub(crate) variance: f64,
 }
 
+/// The standard errors and the correlation matrix of `n` parameters of covariance `cov(a, b)`
+/// (a parameter with no variance, fixed or held, is uncorrelated with the others).
+pub(crate) fn std_err_and_correlation(
+    n: usize,
+    cov: impl Fn(usize, usize) -> f64,
+) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let std_err: Vec<f64> = (0..n).map(|a| cov(a, a).max(0.0).sqrt()).collect();
+    let correlation = (0..n)
+        .map(|a| {
+            (0..n)
+                .map(|b| {
+                    let den = std_err[a] * std_err[b];
+                    if den > 0.0 {
+                        cov(a, b) / den
+                    } else if a == b {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    (std_err, correlation)
+}
+
 /// The widest model the unrolled passes take.
 const MAX_UNROLLED: usize = 9;
 
@@ -468,25 +494,7 @@ impl Pass {
         }
         let dof = samples.saturating_sub(self.p).max(1) as f64;
         let s2 = ssr / dof;
-        let cov = |a: usize, b: usize| s2 * inv[(a, b)] / (d[a] * d[b]);
-        let std_err: Vec<f64> = (0..n).map(|a| cov(a, a).max(0.0).sqrt()).collect();
-        let correlation = (0..n)
-            .map(|a| {
-                (0..n)
-                    .map(|b| {
-                        let den = std_err[a] * std_err[b];
-                        if den > 0.0 {
-                            cov(a, b) / den
-                        } else if a == b {
-                            1.0
-                        } else {
-                            0.0
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
-        (std_err, correlation)
+        std_err_and_correlation(n, |a, b| s2 * inv[(a, b)] / (d[a] * d[b]))
     }
 
     /// How much each of the first `n` parameters' variance is inflated by its correlation with

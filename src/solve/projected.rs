@@ -22,6 +22,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::error::FitError;
 use crate::solve::fit::{run_method, Problem, Solver, SpreadFit};
+use crate::solve::lm::std_err_and_correlation;
 use crate::solve::solver::{ParamKind, SpreadModel, MAX_PARAMS};
 
 /// A combination of the parameters the samples do not determine.
@@ -119,7 +120,17 @@ impl Directions {
         (0..self.free.nrows())
             .map(|a| {
                 (0..self.free.ncols())
-                    .map(|j| self.free[(a, j)].powi(2) / self.free_information[j])
+                    .map(|j| {
+                        // (a direction with no information leaves its parameters unbounded)
+                        let l = self.free_information[j];
+                        if l > 0.0 {
+                            self.free[(a, j)].powi(2) / l
+                        } else if self.free[(a, j)] == 0.0 {
+                            0.0
+                        } else {
+                            f64::INFINITY
+                        }
+                    })
                     .sum()
             })
             .collect()
@@ -297,23 +308,7 @@ pub(crate) fn run_held<M: SpreadModel>(
     });
     let cov = &basis * cov_q * basis.transpose();
     let n = params.len();
-    let std_err: Vec<f64> = (0..n).map(|a| cov[(a, a)].max(0.0).sqrt()).collect();
-    let correlation = (0..n)
-        .map(|a| {
-            (0..n)
-                .map(|b| {
-                    let den = std_err[a] * std_err[b];
-                    if den > 0.0 {
-                        cov[(a, b)] / den
-                    } else if a == b {
-                        1.0
-                    } else {
-                        0.0
-                    }
-                })
-                .collect()
-        })
-        .collect();
+    let (std_err, correlation) = std_err_and_correlation(n, |a, b| cov[(a, b)]);
     let trace = fit
         .trace
         .iter()

@@ -166,13 +166,15 @@ pub(super) fn carried_by_gains(model: &MagnitudeModel, weights: &[f64]) -> bool 
 /// largest (in the scaled parameters).
 const NAMED_WEIGHT: f64 = 0.3;
 
-/// Why the near-null combinations ([`crate::solve::projected`]) are held, naming each one's
-/// main parameters and the directions the attitudes least covered.
+/// Why the near-null combinations ([`crate::solve::projected`]) are held (`held`), or why the
+/// fit is refused (not `held`: `fixUndeterminedGains` off), naming each one's main parameters
+/// and the directions the attitudes least covered.
 pub(super) fn held_combinations_reason(
     model: &MagnitudeModel,
     near_null: &[NearNullDirection],
     samples: &[Vector3<f64>],
     left_out: Option<&[bool]>,
+    held: bool,
 ) -> String {
     let (axis, rms_deg) = match left_out {
         Some(m) => {
@@ -196,14 +198,26 @@ pub(super) fn held_combinations_reason(
         })
         .collect();
     let n = combinations.len();
-    format!(
-        "the attitudes do not determine {} of the parameters ({}): the samples change |B| alike along {}, so {} held at its value for gains of 1 and everything else fitted, with standard errors for what the samples do determine (the directions least covered are near the sensor's {} axis, {rms_deg:.1} deg RMS from the plane across it; turning the sensor through more directions would separate them)",
-        if n == 1 { "one combination".to_string() } else { format!("{n} combinations") },
-        combinations.join("; "),
-        if n == 1 { "it" } else { "each" },
-        if n == 1 { "it is" } else { "they are" },
+    let what = if n == 1 {
+        "one combination".to_string()
+    } else {
+        format!("{n} combinations")
+    };
+    let covered = format!(
+        "the directions least covered are near the sensor's {} axis, {rms_deg:.1} deg RMS from the plane across it",
         crate::model::geometry::describe_axis(&axis),
-    )
+    );
+    let list = combinations.join("; ");
+    if held {
+        format!(
+            "the attitudes do not determine {what} of the gains ({list}): the samples change |B| alike along {}, so {} held at {} for gains of 1 and everything else fitted, with standard errors for what the samples do determine ({covered}; turning the sensor through more directions would separate them)",
+            if n == 1 { "it" } else { "each" },
+            if n == 1 { "it is" } else { "they are" },
+            if n == 1 { "its value" } else { "their values" },
+        )
+    } else {
+        format!("the attitudes do not determine {what} of the gains ({list}): the samples change |B| alike along {} ({covered})", if n == 1 { "it" } else { "each" })
+    }
 }
 
 /// The sentence naming the parameters the attitudes barely determine, if any.

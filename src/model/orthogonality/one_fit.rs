@@ -130,8 +130,53 @@ pub(super) fn fit_all(
         kinds: &kinds,
     };
     let mut fit = run_method(&solver, &problem)?;
-    // A parameter no combination of the others leaves room for (a turn with no wobble at
-    // all: the angles cannot be told from the offsets) refuses the fit.
+    // Then the combinations of the gains the attitudes leave undetermined (their common scale
+    // on a turn about a tilted axis, or a gain the offsets and angles mimic): held at the
+    // values at the nominal gains (1), and everything else fitted (`crate::solve::projected`), so that a
+    // gain the samples do determine stays free. A combination of the angles and offsets (a
+    // tilt of X toward Z acts as an offset of X when Z hardly changes) is not held: the
+    // samples do determine it, with the large standard error reported (held, its parameters'
+    // errors would no longer be honest). Not in the paper's CG, its reference mode.
+    let mut directions = None;
+    // (an information with a non-finite number holds nothing: the checks below refuse it)
+    if options.method == Method::Lm && fit.information.iter().all(|v| v.is_finite()) {
+        // (for two parameters the eigenvalue is 1 − |ρ|, half the inverse of their variance
+        // inflation 1/(1 − ρ²): the same limit as the inflation's)
+        let min_information = 0.5 / options.max_variance_inflation;
+        let found = near_null_directions(&fit.information, min_information, |w| {
+            carried_by_gains(&model, w)
+        });
+        if !found.near_null.is_empty() {
+            if !options.fix_undetermined_gains {
+                return Err(FitError::UndeterminedGains {
+                    reason: held_combinations_reason(
+                        &model,
+                        &found.near_null,
+                        samples,
+                        left_out,
+                        false,
+                    ),
+                });
+            }
+            let why = held_combinations_reason(&model, &found.near_null, samples, left_out, true);
+            // (held at the nominal gains, 1: the fit without them held wanders along them)
+            let nominal: Vec<f64> = model
+                .free
+                .iter()
+                .zip(&fit.params)
+                .map(|(p, &v)| if p.kind() == ParamKind::Gain { 1.0 } else { v })
+                .collect();
+            let origin = found.held_at(&fit.params, &nominal);
+            fit = run_held(&solver, &problem, &found, &origin)?;
+            coverage_warning = Some(match coverage_warning {
+                Some(flat) => format!("{flat}; then {why}"),
+                None => why,
+            });
+            directions = Some(found);
+        }
+    }
+    // A parameter no combination of the others leaves room for, once the gains' are held (a
+    // turn with no wobble at all: the angles cannot be told from the offsets), refuses the fit.
     let undetermined = |v: f64| v.is_nan() || v > options.max_parameter_inflation;
     let worst: Vec<&str> = model
         .free
@@ -150,42 +195,6 @@ pub(super) fn fit_all(
                 .fold(0.0, f64::max),
             limit: options.max_parameter_inflation,
         });
-    }
-    // Then the combinations of the gains the attitudes leave undetermined (their common scale
-    // on a turn about a tilted axis, or a gain the offsets and angles mimic): held at the
-    // values at the nominal gains (1), and everything else fitted (`crate::solve::projected`), so that a
-    // gain the samples do determine stays free. A combination of the angles and offsets (a
-    // tilt of X toward Z acts as an offset of X when Z hardly changes) is not held: the
-    // samples do determine it, with the large standard error reported (held, its parameters'
-    // errors would no longer be honest). Not in the paper's CG, its reference mode.
-    let mut directions = None;
-    if options.method == Method::Lm {
-        // (for two parameters the eigenvalue is 1 − |ρ|, half the inverse of their variance
-        // inflation 1/(1 − ρ²): the same limit as the inflation's)
-        let min_information = 0.5 / options.max_variance_inflation;
-        let found = near_null_directions(&fit.information, min_information, |w| {
-            carried_by_gains(&model, w)
-        });
-        if !found.near_null.is_empty() {
-            let why = held_combinations_reason(&model, &found.near_null, samples, left_out);
-            if !options.fix_undetermined_gains {
-                return Err(FitError::UndeterminedGains { reason: why });
-            }
-            // (held at the nominal gains, 1: the fit without them held wanders along them)
-            let nominal: Vec<f64> = model
-                .free
-                .iter()
-                .zip(&fit.params)
-                .map(|(p, &v)| if p.kind() == ParamKind::Gain { 1.0 } else { v })
-                .collect();
-            let origin = found.held_at(&fit.params, &nominal);
-            fit = run_held(&solver, &problem, &found, &origin)?;
-            coverage_warning = Some(match coverage_warning {
-                Some(flat) => format!("{flat}; then {why}"),
-                None => why,
-            });
-            directions = Some(found);
-        }
     }
     if let Some(barely) = barely_determined(&model, &fit, options) {
         coverage_warning = Some(match coverage_warning {
