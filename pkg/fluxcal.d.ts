@@ -201,7 +201,7 @@ export interface OrthogonalityOptions {
     fullModelBetterRatio?: number;
     /** Components beyond this (nT) are refused; default 1e9. */
     maxComponentNt?: number;
-    /** A combination of the gains whose variance the others inflate beyond this factor is held at its start and the rest fitted; a parameter beyond it is barely determined; default 1e4. */
+    /** A combination of the gains whose variance the others inflate beyond this factor is held at its value for gains of 1 and the rest fitted; a parameter beyond it is barely determined; default 1e4. */
     maxVarianceInflation?: number;
     /** Fix undetermined gains at 1 and say so (default true), or refuse the fit. */
     fixUndeterminedGains?: boolean;

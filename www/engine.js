@@ -145,9 +145,10 @@ export class Engine {
       const bytes = new Uint8Array(buf);
       const reader = new this.api.TableReader(options);
       reader.expectBytes(bytes.length);
-      let t;
+      let t, input;
       try {
         reader.push(bytes);
+        input = reader.input(file.name || 'file'); // the certificate's record, as in the worker
         t = reader.finishStore();
       } finally {
         reader.free();
@@ -155,7 +156,7 @@ export class Engine {
       const { store, ...table } = t;
       if (table.count > MAX_SAMPLES) { store.free(); throw new Error(tooManyMessage); }
       const head = new TextDecoder('utf-8').decode(bytes.subarray(0, 4096));
-      return { ...this.#putLocal(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200), head };
+      return { ...this.#putLocal(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200), head, input };
     }));
   }
 

@@ -305,7 +305,8 @@ export const UNCERTAINTY_STATEMENT = 'The expanded uncertainty U is the standard
 function certRow(round, label, value, u, big, unit, testid) {
   if (!(u > 0)) return el('tr', { 'data-testid': testid }, el('th', { scope: 'row', text: label }), el('td', { class: 'num', text: `${fixed(value, 6)}${unit}` }), el('td', { colSpan: 2, text: 'fixed (not fitted)' }));
   const [v, su] = round(value, u);
-  const [, sU] = round(value, big);
+  // (a document without an uncertainty statement, fluxcal/1's, has no U)
+  const sU = big > 0 ? round(value, big)[1] : '—';
   return el('tr', { 'data-testid': testid },
     el('th', { scope: 'row', text: label }),
     el('td', { class: 'num', 'data-testid': `${testid}-value`, text: `${v}${unit}` }),
@@ -318,7 +319,7 @@ function certTable(round, caption, rows, unc) {
   const k = unc ? unc.coverageFactor : null;
   const head = k != null
     ? `U (k = ${k.toFixed(2)}, ν = ${unc.dof}, ≈${Math.round(unc.coverageProbability * 100)} %)`
-    : 'U (no coverage factor)';
+    : 'U (no uncertainty statement in this document)';
   const t = el('table', { class: 'params cert-params' },
     el('caption', { text: caption }),
     el('tr', {}, el('th', { scope: 'col', text: 'parameter' }), el('th', { scope: 'col', text: 'value' }), el('th', { scope: 'col', text: 'u (k = 1)' }), el('th', { scope: 'col', text: head })));
@@ -380,7 +381,8 @@ export function renderCertificate(box, { doc, gate, coverage, site, round }) {
       ...row('Coverage (step 1)', coverage != null ? `${coverage} % of 120 equal-area direction cells` : null),
       ...row('Software', `${prov.software || 'fluxcal'} ${prov.version || ''}${prov.gitCommit ? ` (${prov.gitCommit.slice(0, 12)})` : ''}, format ${doc.format}`),
       ...row('Inputs', inputs || null, 'cert-inputs')),
-    targets && el('p', { class: met ? 'good' : 'bad', 'data-testid': 'cert-ready', text: targets }));
+)
+  if (targets) box.append(el('p', { class: met ? 'good' : 'bad', 'data-testid': 'cert-ready', text: targets }));
   if (o) {
     const e = o.stdErr;
     const rows = [
@@ -393,9 +395,12 @@ export function renderCertificate(box, { doc, gate, coverage, site, round }) {
       ['ox', 'oy', 'oz'].forEach((n, i) => rows.push([`${n}, nT`, o.offsetsNt[i], e.offsetsNt[i], ['offsetsNt', i], '', `cert-${n}`]));
     }
     box.append(certTable(round, 'Orthogonality correction (step 1)', rows, o.uncertainty));
-    const field = o.fieldUNt
+    // |B| is absolute only against a reference (a field, or an absolute series)
+    const absolute = o.referenceFieldNt != null || (ref && ref.kind !== 'series');
+    const field = o.fieldUNt > 0
       ? (() => { const [v, u] = round(o.fieldNt, o.fieldUNt); return `|B| ${v} nT, u ${u} nT (the reference's)`; })()
-      : `|B| ${sig(o.fieldNt, 6)} in Z-axis units (kz = 1): no reference field, so not an absolute field`;
+      : absolute ? `|B| ${sig(o.fieldNt, 6)} nT, the reference's (no uncertainty was given for it)`
+        : `|B| ${sig(o.fieldNt, 6)} in Z-axis units (kz = 1): no reference field, so not an absolute field`;
     box.append(el('p', { class: 'small', 'data-testid': 'cert-field', text: field }));
   }
   if (t) {
@@ -408,8 +413,12 @@ export function renderCertificate(box, { doc, gate, coverage, site, round }) {
     box.append(el('p', { class: 'small', text: `θ and φ are measured against the turn axis${level != null ? `; the base's levelness (u ${level}°) is in their u` : '; the base\'s levelness is not in their u (none was given)'}.` }));
   }
   const sign = (who, name, testid) => el('p', { class: 'cert-sign' }, `${who}: `, el('span', { 'data-testid': testid, text: name || '' }), el('span', { class: 'cert-line', text: ' ' }), ' signature and date');
+  const p = (o && o.uncertainty) || (t && t.uncertainty);
+  const statement = p && Math.round(p.coverageProbability * 100) !== 95
+    ? UNCERTAINTY_STATEMENT.replace('about 95 %', `about ${Math.round(p.coverageProbability * 100)} %`)
+    : UNCERTAINTY_STATEMENT;
   box.append(
-    el('p', { 'data-testid': 'cert-statement', text: UNCERTAINTY_STATEMENT }),
+    el('p', { 'data-testid': 'cert-statement', text: statement }),
     sign('Operator', id.operator, 'cert-operator-out'),
     sign('Authorized by', id.authorizedBy, 'cert-authorized-out'));
 }

@@ -66,7 +66,9 @@ export async function renderResults(res, notes, current) {
     // |B| is absolute only against a reference field; else it is in the Z axis's units
     body.append(o.fieldUNt > 0
       ? paramRow("total field |B| after correction (the reference's scale)", 'result-field', o.fieldNt, o.fieldUNt, 'nT', 1)
-      : paramRow('|B| after correction, in Z-axis units (kz = 1)', 'result-field', o.fieldNt, NaN, o.referenceFieldNt != null ? 'nT' : 'Z units', 1));
+      : o.referenceFieldNt != null || (res.doc && res.doc.reference && res.doc.reference.kind !== 'series')
+        ? paramRow("total field |B| after correction (the reference's)", 'result-field', o.fieldNt, NaN, 'nT', 1)
+        : paramRow('|B| after correction, in Z-axis units (kz = 1)', 'result-field', o.fieldNt, NaN, 'Z units', 1));
   } else {
     for (const id of ['alpha', 'beta', 'gamma']) body.append(paramRow(id, `result-${id}`, NaN, NaN, '°', 5));
   }
