@@ -380,8 +380,7 @@ export function renderCertificate(box, { doc, gate, coverage, site, round }) {
       ...row('Samples', steps.join('; ')),
       ...row('Coverage (step 1)', coverage != null ? `${coverage} % of 120 equal-area direction cells` : null),
       ...row('Software', `${prov.software || 'fluxcal'} ${prov.version || ''}${prov.gitCommit ? ` (${prov.gitCommit.slice(0, 12)})` : ''}, format ${doc.format}`),
-      ...row('Inputs', inputs || null, 'cert-inputs')),
-)
+      ...row('Inputs', inputs || null, 'cert-inputs')));
   if (targets) box.append(el('p', { class: met ? 'good' : 'bad', 'data-testid': 'cert-ready', text: targets }));
   if (o) {
     const e = o.stdErr;
