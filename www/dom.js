@@ -25,6 +25,18 @@ export const fixed = (v, d) => (Number.isFinite(v) ? v.toFixed(d) : '—');
 /** `p` significant digits, or an em dash. */
 export const sig = (v, p = 3) => (Number.isFinite(v) ? (v === 0 ? '0' : v.toPrecision(p)) : '—');
 
+/**
+ * A value with its standard uncertainty u and its expanded U as printed (GUM 7.2.6 through
+ * `round`, the wasm API's roundToUncertainty: u to two significant digits, the value to the
+ * same place). `unc`: the step's uncertainty statement; `key`: the parameter in its `expanded`
+ * ("alphaDeg" or ["gains", 1]). Without a U (a fluxcal/1 document) `big` is '—' and `k` null.
+ */
+export function withUncertainty(round, value, u, unc, key) {
+  const [v, su] = round(value, u);
+  const big = unc && key != null ? (Array.isArray(key) ? unc.expanded[key[0]][key[1]] : unc.expanded[key]) : NaN;
+  return { value: v, u: su, big: big > 0 ? round(value, big)[1] : '—', k: big > 0 ? unc.coverageFactor : null };
+}
+
 /** Show a message in the page's error box. */
 export function showError(msg) {
   const box = $('error');

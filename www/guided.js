@@ -4,7 +4,7 @@
 // fitOrthogonality, simulate); here they are compared with targets, put into words and tables.
 // The one piece of arithmetic on figures is the planner's mean and spread of 30 simulated fits,
 // which are display, not a fit.
-import { $, el, message, fixed, sig } from './dom.js';
+import { $, el, message, fixed, sig, withUncertainty } from './dom.js';
 
 /**
  * The readiness targets (www/README.md): the 1σ each fitted parameter must be below (angles in
@@ -302,11 +302,10 @@ function renderPlan(out, { samples, noiseNt, model, runs, refusals }) {
 export const UNCERTAINTY_STATEMENT = 'The expanded uncertainty U is the standard uncertainty u multiplied by the coverage factor k, which for a t-distribution with ν degrees of freedom gives a coverage probability of about 95 %.';
 
 /** A parameter's row of the certificate's table: value and u rounded to u (GUM 7.2.6), U with its k. */
-function certRow(round, label, value, u, big, unit, testid) {
+function certRow(round, label, value, u, unc, key, unit, testid) {
   if (!(u > 0)) return el('tr', { 'data-testid': testid }, el('th', { scope: 'row', text: label }), el('td', { class: 'num', text: `${fixed(value, 6)}${unit}` }), el('td', { colSpan: 2, text: 'fixed (not fitted)' }));
-  const [v, su] = round(value, u);
   // (a document without an uncertainty statement, fluxcal/1's, has no U)
-  const sU = big > 0 ? round(value, big)[1] : '—';
+  const { value: v, u: su, big: sU } = withUncertainty(round, value, u, unc, key);
   return el('tr', { 'data-testid': testid },
     el('th', { scope: 'row', text: label }),
     el('td', { class: 'num', 'data-testid': `${testid}-value`, text: `${v}${unit}` }),
@@ -323,15 +322,9 @@ function certTable(round, caption, rows, unc) {
   const t = el('table', { class: 'params cert-params' },
     el('caption', { text: caption }),
     el('tr', {}, el('th', { scope: 'col', text: 'parameter' }), el('th', { scope: 'col', text: 'value' }), el('th', { scope: 'col', text: 'u (k = 1)' }), el('th', { scope: 'col', text: head })));
-  for (const [label, value, u, key, unit, testid] of rows) {
-    const big = unc ? pick(unc.expanded, key) : NaN;
-    t.append(certRow(round, label, value, u, big, unit, testid));
-  }
+  for (const [label, value, u, key, unit, testid] of rows) t.append(certRow(round, label, value, u, unc, key, unit, testid));
   return t;
 }
-
-/** stdErr-shaped objects: `key` is "alphaDeg" or ["gains", 1]. */
-const pick = (o, key) => (Array.isArray(key) ? o[key[0]][key[1]] : o[key]);
 
 /**
  * The printed certificate of a fitted calibration (never of a live estimate): its ID, the

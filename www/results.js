@@ -5,7 +5,7 @@
 // figure is the wasm API's.
 import * as wasm from '../pkg/fluxcal.js';
 import * as charts from './charts.js';
-import { $, el, message, fixed, sig, nextTask } from './dom.js';
+import { $, el, message, fixed, sig, nextTask, withUncertainty } from './dom.js';
 
 /** A fit method's name in words. */
 export const methodName = (m) => ({ lm: 'Levenberg–Marquardt', 'paper-cg': "paper's gradient search", 'closed-form': 'closed form' }[m] || m);
@@ -20,9 +20,9 @@ export const methodName = (m) => ({ lm: 'Levenberg–Marquardt', 'paper-cg': "pa
 function paramRow(name, testid, value, u, unit, digits, unc = null, key = null) {
   let text, uText = '—', bigText = '—', kText = null;
   if (u > 0 && Number.isFinite(value)) {
-    [text, uText] = wasm.roundToUncertainty(value, u);
-    const big = unc && key != null ? pick(unc.expanded, key) : NaN;
-    if (big > 0) { bigText = wasm.roundToUncertainty(value, big)[1]; kText = `k = ${unc.coverageFactor.toFixed(2)}`; }
+    const r = withUncertainty(wasm.roundToUncertainty, value, u, unc, key);
+    [text, uText, bigText] = [r.value, r.u, r.big];
+    if (r.k != null) kText = `k = ${r.k.toFixed(2)}`;
   } else {
     text = digits === 'sig' ? sig(value) : fixed(value, digits);
     if (u === 0) uText = 'fixed';
@@ -35,9 +35,6 @@ function paramRow(name, testid, value, u, unit, digits, unc = null, key = null) 
   if (testid) b.setAttribute('data-testid', `${testid}-U`);
   return el('tr', {}, el('td', { text: name }), v, s, b, el('td', { text: unit }));
 }
-
-/** stdErr-shaped objects: `key` is "alphaDeg" or ["gains", 1]. */
-const pick = (o, key) => (Array.isArray(key) ? o[key[0]][key[1]] : o[key]);
 
 /**
  * The results of a fit (`res`: app.js's result), then its charts one per task while
