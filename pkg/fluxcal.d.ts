@@ -89,6 +89,22 @@ export interface TableReaderLike {
     finishStore(): StoredTable;
 }
 
+/** The certificate's record of an input file: its name, size and SHA-256 of the bytes read. */
+export interface InputRecord { name: string; bytes: number; sha256: string }
+
+/** readTableFile's limits (all optional). */
+export interface ReadLimits {
+    /** Bytes per slice (default 4 MiB). */
+    sliceBytes?: number;
+    /** Refuse a file with more samples than this, with tooManyMessage's words. */
+    maxSamples?: number;
+    tooManyMessage?: string;
+    /** Each progress report carries the live estimate of what was read (as LiveFit's). */
+    live?: "full" | "angles" | null;
+    /** The file's name in the input record (default the File's name). */
+    name?: string;
+}
+
 /** TableReader.finishStore()'s result: parseTable's fields but the per-sample columns, and the store. */
 export interface StoredTable extends Omit<ParsedTable, "x" | "y" | "z" | "lines" | "timeS" | "temperatureC" | "headingDeg"> {
     /** The samples, in wasm memory: pass it as a step of calibrate(); free() it when done. */
@@ -752,6 +768,15 @@ export class SampleStore {
      */
     column(name: string, start?: number | null, end?: number | null): Float64Array | null;
     /**
+     * The samples corrected with `doc` (at their temperatures, when they have them) as an
+     * IAGA-2002 file's text (as `correctedIaga2002`), without copying a column out of wasm.
+     *
+     * # Errors
+     * As `correctedIaga2002`: a bad document, no times (IAGA-2002 needs them), a time that is
+     * not a date.
+     */
+    correctedIaga2002(doc: CalibrationDocument | string, comment?: string | null): string;
+    /**
      * The coverage views' bins of the samples' directions (`geometry::coverage_bins`):
      * `{ grid: Uint32Array(180 × 120), azimuthDegrees: Uint8Array(360) }`, so that the page
      * draws a million samples' coverage without a per-sample series.
@@ -1039,6 +1064,16 @@ export function fitTilt(x: Float64Array | number[], y: Float64Array | number[], 
 export function geomagneticField(lat_deg: number, lon_deg: number, alt_km: number, date: string): ModelField;
 
 /**
+ * The certificate's record of a `File` or `Blob`: `{ name, bytes, sha256 }` of its bytes, read
+ * as `readTableFile` reads them (`name`: default the File's name). `onProgress(fraction)`
+ * after each slice.
+ *
+ * # Errors
+ * `read-failed` when the browser cannot read the file.
+ */
+export function hashFile(file: Blob, name: string | null | undefined, on_progress: ((fraction: number) => void) | null | undefined): Promise<Promise<InputRecord>>;
+
+/**
  * Leave-one-out held-out |B| errors (nT) of an orthogonality model on samples (nT).
  *
  * # Errors
@@ -1088,6 +1123,20 @@ export function parseSerial(previous_remainder: string, chunk: string, options_j
  * The parser's message (empty file, no usable rows, columns not found, …), with its `kind`.
  */
 export function parseTable(text: string, options_js: TableOptions | undefined): ParsedTable;
+
+/**
+ * Read a `File` or `Blob` of table text in slices into the core's streaming table reader and
+ * keep its samples in wasm memory. `onProgress(fraction, live)` is called before the first
+ * slice (0) and after each one (the fraction of the bytes read; `live`, the live estimate when
+ * `limits.live` asks for it, else null). Resolves to `TableReader.finishStore`'s object plus
+ * `head` (the first 4096 bytes as text) and `input` (the certificate's `{ name, bytes,
+ * sha256 }` of the bytes read).
+ *
+ * # Errors
+ * The parser's refusal with its `kind`; `too-many-samples` past `limits.maxSamples`;
+ * `read-failed` when the browser cannot read the file (it changed or was removed).
+ */
+export function readTableFile(file: Blob, table_options: TableOptions | undefined, limits: ReadLimits | undefined, on_progress: ((fraction: number, live: LiveEstimate | null) => void) | null | undefined): Promise<StoredTable & { head: string; input: InputRecord }>;
 
 /**
  * A value and its standard uncertainty as printed (GUM 7.2.6): `[value, u]`, u to two
@@ -1144,6 +1193,7 @@ export interface InitOutput {
     readonly fitOrthogonality: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];
     readonly fitTilt: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];
     readonly geomagneticField: (a: number, b: number, c: number, d: number, e: number) => [number, number, number];
+    readonly hashFile: (a: any, b: number, c: number, d: number) => any;
     readonly leaveOneOut: (a: number, b: number, c: number, d: number, e: number, f: number, g: any) => [number, number, number];
     readonly livefit_estimate: (a: number, b: number) => [number, number, number];
     readonly livefit_new: () => number;
@@ -1160,9 +1210,11 @@ export interface InitOutput {
     readonly parseReferenceSeries: (a: number, b: number) => [number, number, number];
     readonly parseSerial: (a: number, b: number, c: number, d: number, e: any, f: number) => [number, number, number];
     readonly parseTable: (a: number, b: number, c: any) => [number, number, number];
+    readonly readTableFile: (a: any, b: any, c: any, d: number) => any;
     readonly roundToUncertainty: (a: number, b: number) => any;
     readonly samplestore_applyCalibration: (a: number, b: any, c: number, d: number) => [number, number, number];
     readonly samplestore_column: (a: number, b: number, c: number, d: number, e: number) => [number, number, number];
+    readonly samplestore_correctedIaga2002: (a: number, b: any, c: number, d: number) => [number, number, number, number];
     readonly samplestore_count: (a: number) => [number, number, number];
     readonly samplestore_coverageBins: (a: number) => [number, number, number];
     readonly samplestore_directions: (a: number) => [number, number, number];
@@ -1195,6 +1247,8 @@ export interface InitOutput {
     readonly tablereader_samples: (a: number) => number;
     readonly version: () => [number, number];
     readonly wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__true_: (a: number, b: number, c: any, d: any) => any;
+    readonly wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___js_sys_5c960a0bcccc6875___Function_fn_wasm_bindgen_d1d36bc1c0d5b9c3___JsValue_____wasm_bindgen_d1d36bc1c0d5b9c3___sys__Undefined___js_sys_5c960a0bcccc6875___Function_fn_wasm_bindgen_d1d36bc1c0d5b9c3___JsValue_____wasm_bindgen_d1d36bc1c0d5b9c3___sys__Undefined_______true_: (a: number, b: number, c: any, d: any) => void;
+    readonly wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__core_c4124321cdeb024c___result__Result_____wasm_bindgen_d1d36bc1c0d5b9c3___JsError___true_: (a: number, b: number, c: any) => [number, number];
     readonly __wbindgen_malloc: (a: number, b: number) => number;
     readonly __wbindgen_realloc: (a: number, b: number, c: number, d: number) => number;
     readonly __wbindgen_free: (a: number, b: number, c: number) => void;

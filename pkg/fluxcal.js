@@ -250,6 +250,37 @@ export class SampleStore {
         return takeFromExternrefTable0(ret[0]);
     }
     /**
+     * The samples corrected with `doc` (at their temperatures, when they have them) as an
+     * IAGA-2002 file's text (as `correctedIaga2002`), without copying a column out of wasm.
+     *
+     * # Errors
+     * As `correctedIaga2002`: a bad document, no times (IAGA-2002 needs them), a time that is
+     * not a date.
+     * @param {CalibrationDocument | string} doc
+     * @param {string | null} [comment]
+     * @returns {string}
+     */
+    correctedIaga2002(doc, comment) {
+        let deferred3_0;
+        let deferred3_1;
+        try {
+            var ptr0 = isLikeNone(comment) ? 0 : passStringToWasm0(comment, wasm.__wbindgen_malloc, wasm.__wbindgen_realloc);
+            var len0 = WASM_VECTOR_LEN;
+            const ret = wasm.samplestore_correctedIaga2002(this.__wbg_ptr, doc, ptr0, len0);
+            var ptr2 = ret[0];
+            var len2 = ret[1];
+            if (ret[3]) {
+                ptr2 = 0; len2 = 0;
+                throw takeFromExternrefTable0(ret[2]);
+            }
+            deferred3_0 = ptr2;
+            deferred3_1 = len2;
+            return getStringFromWasm0(ptr2, len2);
+        } finally {
+            wasm.__wbindgen_free(deferred3_0, deferred3_1, 1);
+        }
+    }
+    /**
      * How many samples the store holds.
      *
      * # Errors
@@ -955,6 +986,25 @@ export function geomagneticField(lat_deg, lon_deg, alt_km, date) {
 }
 
 /**
+ * The certificate's record of a `File` or `Blob`: `{ name, bytes, sha256 }` of its bytes, read
+ * as `readTableFile` reads them (`name`: default the File's name). `onProgress(fraction)`
+ * after each slice.
+ *
+ * # Errors
+ * `read-failed` when the browser cannot read the file.
+ * @param {Blob} file
+ * @param {string | null | undefined} name
+ * @param {((fraction: number) => void) | null | undefined} on_progress
+ * @returns {Promise<InputRecord>}
+ */
+export function hashFile(file, name, on_progress) {
+    var ptr0 = isLikeNone(name) ? 0 : passStringToWasm0(name, wasm.__wbindgen_malloc, wasm.__wbindgen_realloc);
+    var len0 = WASM_VECTOR_LEN;
+    const ret = wasm.hashFile(file, ptr0, len0, isLikeNone(on_progress) ? 0 : addToExternrefTable0(on_progress));
+    return ret;
+}
+
+/**
  * Leave-one-out held-out |B| errors (nT) of an orthogonality model on samples (nT).
  *
  * # Errors
@@ -1089,6 +1139,28 @@ export function parseTable(text, options_js) {
         throw takeFromExternrefTable0(ret[1]);
     }
     return takeFromExternrefTable0(ret[0]);
+}
+
+/**
+ * Read a `File` or `Blob` of table text in slices into the core's streaming table reader and
+ * keep its samples in wasm memory. `onProgress(fraction, live)` is called before the first
+ * slice (0) and after each one (the fraction of the bytes read; `live`, the live estimate when
+ * `limits.live` asks for it, else null). Resolves to `TableReader.finishStore`'s object plus
+ * `head` (the first 4096 bytes as text) and `input` (the certificate's `{ name, bytes,
+ * sha256 }` of the bytes read).
+ *
+ * # Errors
+ * The parser's refusal with its `kind`; `too-many-samples` past `limits.maxSamples`;
+ * `read-failed` when the browser cannot read the file (it changed or was removed).
+ * @param {Blob} file
+ * @param {TableOptions | undefined} table_options
+ * @param {ReadLimits | undefined} limits
+ * @param {((fraction: number, live: LiveEstimate | null) => void) | null | undefined} on_progress
+ * @returns {StoredTable & { head: string; input: InputRecord }}
+ */
+export function readTableFile(file, table_options, limits, on_progress) {
+    const ret = wasm.readTableFile(file, table_options, limits, isLikeNone(on_progress) ? 0 : addToExternrefTable0(on_progress));
+    return ret;
 }
 
 /**
@@ -1286,14 +1358,34 @@ function __wbg_get_imports() {
         __wbg__wbg_cb_unref_09736879a3f67559: function(arg0) {
             arg0._wbg_cb_unref();
         },
+        __wbg_arrayBuffer_5abbcb61bd48f427: function(arg0) {
+            const ret = arg0.arrayBuffer();
+            return ret;
+        },
         __wbg_assign_6b6bb30388088072: function(arg0, arg1) {
             const ret = Object.assign(arg0, arg1);
+            return ret;
+        },
+        __wbg_buffer_aca05a93c046db1a: function(arg0) {
+            const ret = arg0.buffer;
             return ret;
         },
         __wbg_call_40b008ba32f73991: function() { return handleError(function (arg0, arg1) {
             const ret = arg0.call(arg1);
             return ret;
         }, arguments); },
+        __wbg_call_a410eb4b59ed5965: function() { return handleError(function (arg0, arg1, arg2) {
+            const ret = arg0.call(arg1, arg2);
+            return ret;
+        }, arguments); },
+        __wbg_call_fc92fee6137d452d: function() { return handleError(function (arg0, arg1, arg2, arg3) {
+            const ret = arg0.call(arg1, arg2, arg3);
+            return ret;
+        }, arguments); },
+        __wbg_cancel_8d37db054fa37d22: function(arg0) {
+            const ret = arg0.cancel();
+            return ret;
+        },
         __wbg_deleteProperty_3ad7a085da623822: function() { return handleError(function (arg0, arg1) {
             const ret = Reflect.deleteProperty(arg0, arg1);
             return ret;
@@ -1341,6 +1433,16 @@ function __wbg_get_imports() {
             let result;
             try {
                 result = arg0 instanceof ArrayBuffer;
+            } catch (_) {
+                result = false;
+            }
+            const ret = result;
+            return ret;
+        },
+        __wbg_instanceof_Error_74e3cca0c4a69161: function(arg0) {
+            let result;
+            try {
+                result = arg0 instanceof Error;
             } catch (_) {
                 result = false;
             }
@@ -1395,6 +1497,14 @@ function __wbg_get_imports() {
             const ret = arg0.length;
             return ret;
         },
+        __wbg_message_43d8c8f1d543a349: function(arg0) {
+            const ret = arg0.message;
+            return ret;
+        },
+        __wbg_new_09c9405441bcfcb5: function() { return handleError(function (arg0) {
+            const ret = new ReadableStreamBYOBReader(arg0);
+            return ret;
+        }, arguments); },
         __wbg_new_13de428334042d26: function(arg0) {
             const ret = new Uint8Array(arg0);
             return ret;
@@ -1431,6 +1541,32 @@ function __wbg_get_imports() {
             const ret = new Uint8Array(getArrayU8FromWasm0(arg0, arg1));
             return ret;
         },
+        __wbg_new_typed_e09da9dae6ee5935: function(arg0, arg1) {
+            try {
+                var state0 = {a: arg0, b: arg1};
+                var cb0 = (arg0, arg1) => {
+                    const a = state0.a;
+                    state0.a = 0;
+                    try {
+                        return wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___js_sys_5c960a0bcccc6875___Function_fn_wasm_bindgen_d1d36bc1c0d5b9c3___JsValue_____wasm_bindgen_d1d36bc1c0d5b9c3___sys__Undefined___js_sys_5c960a0bcccc6875___Function_fn_wasm_bindgen_d1d36bc1c0d5b9c3___JsValue_____wasm_bindgen_d1d36bc1c0d5b9c3___sys__Undefined_______true_(a, state0.b, arg0, arg1);
+                    } finally {
+                        state0.a = a;
+                    }
+                };
+                const ret = new Promise(cb0);
+                return ret;
+            } finally {
+                state0.a = 0;
+            }
+        },
+        __wbg_new_with_byte_offset_and_length_3cd32055a417f095: function(arg0, arg1, arg2) {
+            const ret = new Uint8Array(arg0, arg1 >>> 0, arg2 >>> 0);
+            return ret;
+        },
+        __wbg_new_with_length_01b143a7e5dd5a3e: function(arg0) {
+            const ret = new Uint8Array(arg0 >>> 0);
+            return ret;
+        },
         __wbg_new_with_length_07edd8a7019b8c30: function(arg0) {
             const ret = new Float64Array(arg0 >>> 0);
             return ret;
@@ -1453,6 +1589,21 @@ function __wbg_get_imports() {
         __wbg_prototypesetcall_a366c038a3918afa: function(arg0, arg1, arg2) {
             Float64Array.prototype.set.call(getArrayF64FromWasm0(arg0, arg1), arg2);
         },
+        __wbg_queueMicrotask_1e8503a8a690f0a3: function(arg0) {
+            const ret = arg0.queueMicrotask;
+            return ret;
+        },
+        __wbg_queueMicrotask_4a1a4d8dd332373b: function(arg0) {
+            queueMicrotask(arg0);
+        },
+        __wbg_read_47f6c9507b91493f: function(arg0, arg1) {
+            const ret = arg0.read(arg1);
+            return ret;
+        },
+        __wbg_resolve_dbf78ab4942478b0: function(arg0) {
+            const ret = Promise.resolve(arg0);
+            return ret;
+        },
         __wbg_samplestore_new: function(arg0) {
             const ret = SampleStore.__wrap(arg0);
             return ret;
@@ -1474,6 +1625,14 @@ function __wbg_get_imports() {
         __wbg_set_e4b9a833d288759a: function(arg0, arg1, arg2) {
             arg0[arg1] = arg2;
         },
+        __wbg_size_9d1084e29743663c: function(arg0) {
+            const ret = arg0.size;
+            return ret;
+        },
+        __wbg_slice_b94f88ac0a502e53: function() { return handleError(function (arg0, arg1, arg2) {
+            const ret = arg0.slice(arg1, arg2);
+            return ret;
+        }, arguments); },
         __wbg_stack_575c4e0918581b9c: function(arg0, arg1) {
             const ret = arg1.stack;
             const ptr1 = passStringToWasm0(ret, wasm.__wbindgen_malloc, wasm.__wbindgen_realloc);
@@ -1481,12 +1640,40 @@ function __wbg_get_imports() {
             getDataViewMemory0().setInt32((arg0 >>> 0) + 4 * 1, len1, true);
             getDataViewMemory0().setInt32((arg0 >>> 0) + 4 * 0, ptr1, true);
         },
+        __wbg_static_accessor_GLOBAL_THIS_003ee833af9699fc: function() {
+            const ret = typeof globalThis === 'undefined' ? undefined : globalThis;
+            return isLikeNone(ret) ? 0 : addToExternrefTable0(ret);
+        },
+        __wbg_static_accessor_GLOBAL_e4293fb22cbe77da: function() {
+            const ret = typeof global === 'undefined' ? undefined : global;
+            return isLikeNone(ret) ? 0 : addToExternrefTable0(ret);
+        },
+        __wbg_static_accessor_SELF_53bb20457401453d: function() {
+            const ret = typeof self === 'undefined' ? undefined : self;
+            return isLikeNone(ret) ? 0 : addToExternrefTable0(ret);
+        },
+        __wbg_static_accessor_WINDOW_b5e0810bfecb7feb: function() {
+            const ret = typeof window === 'undefined' ? undefined : window;
+            return isLikeNone(ret) ? 0 : addToExternrefTable0(ret);
+        },
+        __wbg_stream_c91a2af6c0617ac2: function(arg0) {
+            const ret = arg0.stream();
+            return ret;
+        },
         __wbg_stringify_b090af1e2fcbfede: function() { return handleError(function (arg0, arg1) {
             const ret = JSON.stringify(arg0, arg1);
             return ret;
         }, arguments); },
         __wbg_subarray_a0209b8cbed46191: function(arg0, arg1, arg2) {
             const ret = arg0.subarray(arg1 >>> 0, arg2 >>> 0);
+            return ret;
+        },
+        __wbg_then_656f253a5dd7d8ea: function(arg0, arg1, arg2) {
+            const ret = arg0.then(arg1, arg2);
+            return ret;
+        },
+        __wbg_then_e3f7f2d365708be8: function(arg0, arg1) {
+            const ret = arg0.then(arg1);
             return ret;
         },
         __wbg_value_e0f328965e184931: function(arg0) {
@@ -1498,22 +1685,27 @@ function __wbg_get_imports() {
             const ret = makeClosure(arg0, arg1, wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__true_);
             return ret;
         },
-        __wbindgen_generic_0000000000000002: function(arg0) {
+        __wbindgen_generic_0000000000000002: function(arg0, arg1) {
+            // Cast intrinsic for `Closure(Closure { owned: true, function: Function { arguments: [Externref], shim_idx: 147, ret: Result(Unit), inner_ret: Some(Result(Unit)) }, mutable: true }) -> Externref`.
+            const ret = makeMutClosure(arg0, arg1, wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__core_c4124321cdeb024c___result__Result_____wasm_bindgen_d1d36bc1c0d5b9c3___JsError___true_);
+            return ret;
+        },
+        __wbindgen_generic_0000000000000003: function(arg0) {
             // Cast intrinsic for `F64 -> Externref`.
             const ret = arg0;
             return ret;
         },
-        __wbindgen_generic_0000000000000003: function(arg0) {
+        __wbindgen_generic_0000000000000004: function(arg0) {
             // Cast intrinsic for `I64 -> Externref`.
             const ret = arg0;
             return ret;
         },
-        __wbindgen_generic_0000000000000004: function(arg0, arg1) {
+        __wbindgen_generic_0000000000000005: function(arg0, arg1) {
             // Cast intrinsic for `Ref(String) -> Externref`.
             const ret = getStringFromWasm0(arg0, arg1);
             return ret;
         },
-        __wbindgen_generic_0000000000000005: function(arg0) {
+        __wbindgen_generic_0000000000000006: function(arg0) {
             // Cast intrinsic for `U64 -> Externref`.
             const ret = BigInt.asUintN(64, arg0);
             return ret;
@@ -1531,6 +1723,17 @@ function __wbg_get_imports() {
         __proto__: null,
         "./fluxcal_bg.js": import0,
     };
+}
+
+function wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__core_c4124321cdeb024c___result__Result_____wasm_bindgen_d1d36bc1c0d5b9c3___JsError___true_(arg0, arg1, arg2) {
+    const ret = wasm.wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__core_c4124321cdeb024c___result__Result_____wasm_bindgen_d1d36bc1c0d5b9c3___JsError___true_(arg0, arg1, arg2);
+    if (ret[1]) {
+        throw takeFromExternrefTable0(ret[0]);
+    }
+}
+
+function wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___js_sys_5c960a0bcccc6875___Function_fn_wasm_bindgen_d1d36bc1c0d5b9c3___JsValue_____wasm_bindgen_d1d36bc1c0d5b9c3___sys__Undefined___js_sys_5c960a0bcccc6875___Function_fn_wasm_bindgen_d1d36bc1c0d5b9c3___JsValue_____wasm_bindgen_d1d36bc1c0d5b9c3___sys__Undefined_______true_(arg0, arg1, arg2, arg3) {
+    wasm.wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___js_sys_5c960a0bcccc6875___Function_fn_wasm_bindgen_d1d36bc1c0d5b9c3___JsValue_____wasm_bindgen_d1d36bc1c0d5b9c3___sys__Undefined___js_sys_5c960a0bcccc6875___Function_fn_wasm_bindgen_d1d36bc1c0d5b9c3___JsValue_____wasm_bindgen_d1d36bc1c0d5b9c3___sys__Undefined_______true_(arg0, arg1, arg2, arg3);
 }
 
 function wasm_bindgen_d1d36bc1c0d5b9c3___convert__closures_____invoke___wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__wasm_bindgen_d1d36bc1c0d5b9c3___JsValue__true_(arg0, arg1, arg2, arg3) {
@@ -1704,6 +1907,34 @@ function makeClosure(arg0, arg1, f) {
         try {
             return f(state.a, state.b, ...args);
         } finally {
+            real._wbg_cb_unref();
+        }
+    };
+    real._wbg_cb_unref = () => {
+        if (--state.cnt === 0) {
+            wasm.__wbindgen_destroy_closure(state.a, state.b);
+            state.a = 0;
+            CLOSURE_DTORS.unregister(state);
+        }
+    };
+    CLOSURE_DTORS.register(real, state, state);
+    return real;
+}
+
+function makeMutClosure(arg0, arg1, f) {
+    const state = { a: arg0, b: arg1, cnt: 1 };
+    const real = (...args) => {
+
+        // First up with a closure we increment the internal reference
+        // count. This ensures that the Rust closure environment won't
+        // be deallocated while we're invoking it.
+        state.cnt++;
+        const a = state.a;
+        state.a = 0;
+        try {
+            return f(a, state.b, ...args);
+        } finally {
+            state.a = a;
             real._wbg_cb_unref();
         }
     };

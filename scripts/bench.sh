@@ -295,6 +295,25 @@ for case, title, key, want in (("ortho_full", "full model", "ortho_full_ms", 50)
     goal(f"whole process ≥ {want}× faster than scipy's fit alone, {title} (CLI reading the CSV and fitting, N = {sizes_n[nl]})",
          None if r is None else r >= want,
          "–" if r is None else f"{r:.1f}× (CLI {w_ms} ms, robust fitting on, the default, best of 3 wall times; scipy {s_ms:.0f} ms{plain})")
+# The goals of "One engine in the worker" (issue 25): the wasm API by the page's route and the
+# page itself against the CLI's whole process, one wasm download a load, the wasm's size.
+for case, title, key in (("route_ortho_full", "full model", "ortho_full_ms"), ("route_tilt", "tilt", "tilt_ms")):
+    w = wasm.get((case, nl), {}).get("seconds")
+    r = ratio(None if w is None else w * 1e3, whole[key])
+    goal(f"wasm API by the page's route ≤ 1.3× the native whole process, {title} (readTableFile of the file's Blob, calibrate on the store, N = {sizes_n[nl]})",
+         None if r is None else r <= 1.3, "–" if r is None else f"{r:.2f}× (wasm {w*1e3:.0f} ms, median; CLI {whole[key]} ms)")
+e2e = wasm.get(("page_e2e", nl))
+r = ratio(None if e2e is None else e2e["seconds"] * 1e3, whole["ortho_full_ms"])
+goal(f"the page, file chosen → result shown, full model, N = {sizes_n[nl]}: ≤ 2× the native CLI",
+     None if r is None else r <= 2,
+     "–" if r is None else f"{r:.2f}× (page {e2e['seconds']*1e3:.0f} ms: reading {e2e['readSeconds']*1e3:.0f} + fit and charts {e2e['fitSeconds']*1e3:.0f}, median of {e2e['runs']} fresh pages; CLI {whole['ortho_full_ms']} ms)")
+goal("the wasm fetched once per page load", None if e2e is None else e2e.get("wasmRequests") == 1,
+     "–" if e2e is None else f"{e2e.get('wasmRequests')} request(s) for a .wasm from the page and its worker")
+import gzip
+with open("pkg/fluxcal_bg.wasm", "rb") as f:
+    wasm_bytes = f.read()
+gz = len(gzip.compress(wasm_bytes, 9))
+goal("wasm ≤ 400 KiB gzip (pkg/fluxcal_bg.wasm, gzip -9)", gz <= 400 * 1024, f"{gz/1024:.0f} KiB gzip ({len(wasm_bytes)/1024:.0f} KiB raw)")
 # Both fits on the same two bases: least squares alone (the work scipy's fit does) and with
 # robust fitting (the default: outliers left out by trimmed refits).
 for g, title, want in (("ortho_full_plain", "full model, least squares alone", 40),

@@ -1,7 +1,7 @@
 // Node smoke test of the committed pkg/: import it as a package, fit Table 1 and Table 2.
 // Run: node tests/node-smoke.mjs   (prints "N passed, N failed")
 import { readFile } from 'node:fs/promises';
-import init, { paperTables, fitOrthogonality, fitTilt, calibrate, serializeCalibration, parseCalibration, version, TableReader, SampleStore, applyCalibration } from '../pkg/fluxcal.js';
+import init, { paperTables, fitOrthogonality, fitTilt, calibrate, serializeCalibration, parseCalibration, version, TableReader, SampleStore, applyCalibration, readTableFile } from '../pkg/fluxcal.js';
 
 const wasm = await readFile(new URL('../pkg/fluxcal_bg.wasm', import.meta.url));
 await init({ module_or_path: wasm });
@@ -39,6 +39,23 @@ for (const [a, b] of [[0, 4], [4, 23], [23, bytes.length]]) reader.push(bytes.su
 const parsed = reader.finish();
 reader.free();
 check('TableReader in slices', parsed.x.length === 2 && parsed.x[1] === 21000 && parsed.lines[1] === 3, JSON.stringify([...parsed.x]));
+// A Blob read by the wasm itself (readTableFile, web-sys): in slices of 7 bytes (cut inside lines
+// and inside the µ), with the progress and the input's record, as the TableReader gives
+{
+  const progress = [];
+  const got = await readTableFile(new Blob([bytes]), { units: 'uT' }, { sliceBytes: 7, name: 'b.csv' }, (f) => progress.push(f));
+  const x = got.store.column('x');
+  check('readTableFile reads a Blob in slices into a store', got.count === 2 && x[1] === 21000 && got.store.column('lines')[1] === 3 && got.head.startsWith('bx [µT]'), JSON.stringify({ count: got.count, head: got.head }));
+  check('readTableFile reports progress from 0 to 1', progress[0] === 0 && progress[progress.length - 1] === 1 && progress.length >= 3, JSON.stringify(progress));
+  check("readTableFile's input record is the bytes' size and SHA-256", got.input.name === 'b.csv' && got.input.bytes === bytes.length && /^[0-9a-f]{64}$/.test(got.input.sha256), JSON.stringify(got.input));
+  got.store.free();
+  try {
+    await readTableFile(new Blob([bytes]), { units: 'uT' }, { maxSamples: 1, tooManyMessage: 'too many for this test' }, null);
+    check('readTableFile refuses more samples than maxSamples', false);
+  } catch (e) {
+    check('readTableFile refuses more samples than maxSamples, in its words', e.message === 'too many for this test' && e.kind === 'too-many-samples', `${e.message} ${e.kind}`);
+  }
+}
 // Samples kept in wasm memory: a TableReader's store and a store of columns give calibrate the
 // same fit as the columns themselves, and nothing is copied out unless asked for.
 const csv = ['x,y,z', ...Array.from(t.table1.x, (x, i) => `${x},${t.table1.y[i]},${t.table1.z[i]}`)].join('\n');

@@ -118,6 +118,27 @@ function timeline(timeS) {
   return { x: at(timeS), clock: false, at };
 }
 
+/**
+ * The same samples fitted with the other method (the search-trace chart's second series), after
+ * the answer is shown: res.orthoOther and res.tiltOther; the notes of a method that could not fit.
+ */
+async function compareMethods(res, { orthoIn, refIn, oo, to, t }) {
+  const notes = [];
+  if (res.ortho) {
+    // the same samples, reference and model (the one chosen, when auto) with the other method
+    const om = otherMethod(oo.method, 'ortho');
+    const other = { ...oo, method: om, model: res.ortho.model, temperature: res.ortho.temperature ? 'auto' : 'off' };
+    try { res.orthoOther = (await page.engine.callSlim('calibrate', { orthogonality: orthoIn, referenceSeries: refIn }, { orthogonality: other, series: false })).orthogonality; } catch (e) { notes.push(`step 1 with ${methodName(om)}: ${message(e)}`); }
+  }
+  if (res.tilt) {
+    const tm = otherMethod(to.method, 'tilt');
+    try {
+      res.tiltOther = (await page.engine.callSlim('calibrate', { tilt: stepInput(t) }, { tilt: { ...to, method: tm, orthogonality: res.ortho ? orthoParams(res.ortho) : null }, series: false })).tilt;
+    } catch (e) { notes.push(`step 2 with ${methodName(tm)}: ${message(e)}`); }
+  }
+  return notes;
+}
+
 async function run() {
   if (busy) return;
   clearError();
@@ -141,21 +162,6 @@ async function run() {
     const certificate = certificateOptions([o, t].filter((s) => s && s.input).map((s) => s.input));
     const r = await page.engine.call('calibrate', { orthogonality: orthoIn, tilt: stepInput(t), referenceSeries: refIn }, { orthogonality: oo, tilt: to, ...site.options, certificate, chartColumns: chartColumns() });
     const res = { doc: r.document, ortho: r.orthogonality, tilt: r.tilt, siteNote: site.note || null, reference: refIn && page.reference };
-    const notes = [];
-    if ($('compare-methods').checked) {
-      if (res.ortho) {
-        // the same samples, reference and model (the one chosen, when auto) with the other method
-        const om = otherMethod(oo.method, 'ortho');
-        const other = { ...oo, method: om, model: res.ortho.model, temperature: res.ortho.temperature ? 'auto' : 'off' };
-        try { res.orthoOther = (await page.engine.callSlim('calibrate', { orthogonality: orthoIn, referenceSeries: refIn }, { orthogonality: other, series: false })).orthogonality; } catch (e) { notes.push(`step 1 with ${methodName(om)}: ${message(e)}`); }
-      }
-      if (res.tilt) {
-        const tm = otherMethod(to.method, 'tilt');
-        try {
-          res.tiltOther = (await page.engine.callSlim('calibrate', { tilt: stepInput(t) }, { tilt: { ...to, method: tm, orthogonality: res.ortho ? orthoParams(res.ortho) : null }, series: false })).tilt;
-        } catch (e) { notes.push(`step 2 with ${methodName(tm)}: ${message(e)}`); }
-      }
-    }
     // the charts' x axes: the samples' times, when they have them (chart.x is then their time)
     res.time = {};
     for (const [key, f] of [['ortho', res.ortho], ['tilt', res.tilt]]) {
@@ -172,12 +178,22 @@ async function run() {
       res.historyNote = `This fit is not kept in the history: ${message(e)}`;
     }
     await nextTask();
-    await renderResults(res, notes, () => page.result);
+    // the answer first; the other method's fit (for the search-trace chart only) after it
+    await renderResults(res, [], () => page.result);
     drawCoverage(STEP.ortho);
     drawCoverage(STEP.tilt);
     if (page.capture) renderSerialUi();
-
-    $('run-status').textContent = `done in ${Math.round(performance.now() - started)} ms (${page.engine.mode === 'worker' ? 'in a Web Worker' : 'inline'})`;
+    const shownMs = Math.round(performance.now() - started);
+    const where = page.engine.mode === 'worker' ? 'in a Web Worker' : 'inline';
+    if ($('compare-methods').checked) {
+      $('run-status').textContent = `result in ${shownMs} ms; the other method is fitted for the search-trace chart…`;
+      const notes = await compareMethods(res, { orthoIn, refIn, oo, to, t });
+      if (page.result !== res) return;
+      renderTrace(res);
+      // a second method that could not fit these samples only means no second trace
+      if (notes.length) $('fit-info').textContent += notes.map((n) => ` · no second trace: ${n}`).join('');
+    }
+    $('run-status').textContent = `done in ${Math.round(performance.now() - started)} ms (${where}; the result in ${shownMs} ms)`;
   } catch (e) {
     page.result = null;
     $('run-status').textContent = '';
@@ -244,8 +260,7 @@ async function applyToFile(file) {
     // IAGA-2002 needs each sample's time: the core says so in its words when the file has none
     let iaga = null, iagaNote = '';
     try {
-      const c = await page.engine.columns(got.source, ['x', 'y', 'z', 'timeS', 'temperatureC']);
-      iaga = wasm.correctedIaga2002(doc, c.x, c.y, c.z, c.timeS ?? undefined, c.temperatureC ?? undefined, `${file.name} corrected with ${loadedDoc ? 'a loaded' : 'the fitted'} calibration`);
+      iaga = await page.engine.iaga(got.source, doc, `${file.name} corrected with ${loadedDoc ? 'a loaded' : 'the fitted'} calibration`);
     } catch (e) {
       iagaNote = ` No IAGA-2002: ${message(e)}`;
     }

@@ -1,7 +1,7 @@
 // The wasm benchmarks, on the page's main thread, over the JS API of pkg/ (what www/ calls).
 // tests/page/bench.mjs serves the datasets under /bench-data/ (a Playwright route) and calls
 // window.fluxcalBench.size(...) and .memory(...); each returns plain data.
-import init, { parseTable, fitOrthogonality, fitTilt, applyCalibration, calibrate, TableReader } from '../pkg/fluxcal.js';
+import init, { parseTable, fitOrthogonality, fitTilt, applyCalibration, calibrate, TableReader, readTableFile } from '../pkg/fluxcal.js';
 
 const wasm = await init();
 const out = document.getElementById('out');
@@ -140,29 +140,13 @@ async function memory({ fa, route = 'store' }) {
     const blob = await r0.blob();
     points.push({ at: 'blob', heap: await heap(), wasm: wasmBytes() });
     t0 = performance.now();
-    const reader = new TableReader();
-    reader.expectBytes(blob.size);
-    // as www/worker.js fileBytes: the stream's BYOB reader into one buffer, refilled
-    const byob = blob.stream().getReader({ mode: 'byob' });
-    let buffer = new ArrayBuffer(SLICE_BYTES), filled = 0, done = false, pos = 0, total = 0;
-    while (!done) {
-      // (the read that ends the stream with a 1-byte view, as the worker's)
-      const atEnd = total >= blob.size;
-      const r = await byob.read(atEnd ? new Uint8Array(1) : new Uint8Array(buffer, filled, SLICE_BYTES - filled));
-      done = r.done;
-      if (atEnd) continue;
-      if (r.value) { buffer = r.value.buffer; filled += r.value.byteLength; total += r.value.byteLength; }
-      if ((done || filled === SLICE_BYTES || total >= blob.size) && filled > 0) {
-        reader.push(new Uint8Array(buffer, 0, filled));
-        pos += filled;
-        filled = 0;
-        if (pos === 12 << 20) points.push({ at: 'reading', heap: await heap(false), wasm: wasmBytes() });
-      }
-    }
-    buffer = null; // (the worker's goes with its generator)
-    byob.releaseLock();
-    const t = reader.finishStore();
-    reader.free();
+    // as www/worker.js: the wasm reads the Blob itself (readTableFile: its stream's BYOB reader
+    // into one buffer, refilled), parsing as it comes
+    let reading = null;
+    const t = await readTableFile(blob, undefined, { sliceBytes: SLICE_BYTES }, (f) => {
+      if (!reading && f * blob.size >= 12 << 20) reading = { at: 'reading', heap: performance.memory?.usedJSHeapSize ?? NaN, wasm: wasmBytes() };
+    });
+    if (reading) points.push(reading);
     t.store.coverageBins(); // what the worker gives the page with a loaded source
     t1 = performance.now();
     n = t.count;
@@ -187,5 +171,43 @@ async function memory({ fa, route = 'store' }) {
   return { n, route, parseSeconds: (t1 - t0) / 1000, fitSeconds: (t2 - tFit) / 1000, iterations: r.iterations, points };
 }
 
-window.fluxcalBench = { size, memory };
+/**
+ * The whole process by the page's route, as the CLI's whole process is timed: the file (a Blob,
+ * fetched before the clock starts) read by the wasm (readTableFile, 4 MiB slices) into a store,
+ * then calibrate on the store with the charts decimated in wasm, full model (`fa`) and the tilt
+ * of a level turn (`ft`, with the full model's parameters). The median of `runs` (after one
+ * warm-up run), seconds.
+ */
+async function pageRoute({ fa, ft, runs }) {
+  const blobOf = async (f) => {
+    const r = await fetch(`/bench-data/${f}`);
+    if (!r.ok) throw new Error(`/bench-data/${f}: HTTP ${r.status}`);
+    return r.blob();
+  };
+  const [ba, bt] = [await blobOf(fa), await blobOf(ft)];
+  let params = null;
+  const once = async (blob, step) => {
+    const s = performance.now();
+    const t = await readTableFile(blob, undefined, { sliceBytes: SLICE_BYTES }, null);
+    const r = step === 'orthogonality'
+      ? calibrate({ orthogonality: t.store }, { orthogonality: { model: 'full' }, chartColumns: PAGE_COLUMNS })
+      : calibrate({ tilt: t.store }, { tilt: { orthogonality: params }, chartColumns: PAGE_COLUMNS });
+    const seconds = (performance.now() - s) / 1000;
+    if (step === 'orthogonality') params = orthoParams(r.orthogonality);
+    const n = t.count;
+    t.store.free();
+    return { seconds, n };
+  };
+  const rows = [];
+  for (const [c, blob, step] of [['route_ortho_full', ba, 'orthogonality'], ['route_tilt', bt, 'tilt']]) {
+    await once(blob, step); // warm-up (and the full model's parameters for the tilt)
+    const per = [];
+    let n = 0;
+    for (let i = 0; i < runs; i++) ({ seconds: per[i], n } = await once(blob, step));
+    rows.push({ case: c, n, seconds: median(per), runs });
+  }
+  return rows;
+}
+
+window.fluxcalBench = { size, memory, pageRoute };
 document.body.dataset.ready = 'true';

@@ -8,6 +8,12 @@ export const MAX_FILE_BYTES = 150 * 1000 * 1000;
 /** Samples above this are refused while reading (short lines can pack more samples into the cap). */
 export const MAX_SAMPLES = 6000000;
 const SLICE_BYTES = 4 << 20;
+/**
+ * From this size on a file's SHA-256 (the certificate's record of it) is made by a second worker,
+ * on another core, while the first parses: in wasm the hash of a file costs about as much as
+ * its parsing, and it is one sequential pass that cannot be split.
+ */
+export const HASH_APART_MIN_BYTES = 1 << 20;
 
 const mb = (n) => `${(n / 1e6).toFixed(n < 1e7 ? 1 : 0)} MB`;
 
@@ -21,6 +27,7 @@ export class Engine {
   constructor(api) {
     this.api = api;          // the page's initialised wasm module (inline fallback)
     this.worker = null;
+    this.hasher = null;     // a second worker for the files' SHA-256 (#startHasher)
     this.mode = 'inline';
     this.pending = new Map();
     this.nextId = 1;
@@ -63,7 +70,41 @@ export class Engine {
     };
     this.worker = worker;
     this.mode = 'worker';
+    this.#startHasher(workerUrl, wasmModule, type);
     return this.mode;
+  }
+
+  /**
+   * The second worker, for the files' SHA-256 (made from the same compiled Module; no samples
+   * live there). Where it cannot start, the first worker hashes as it reads.
+   */
+  #startHasher(workerUrl, wasmModule, type) {
+    let w;
+    try { w = new Worker(workerUrl, { type, name: 'fluxcal-hash' }); } catch { return; }
+    const pending = new Map();
+    let next = 1;
+    const fail = (why) => {
+      for (const { reject } of pending.values()) reject(new Error(why));
+      pending.clear();
+      if (this.hasher && this.hasher.worker === w) this.hasher = null;
+      w.terminate();
+    };
+    w.onmessage = (ev) => {
+      const m = ev.data;
+      if (m && m.type === 'ready') { this.hasher = { worker: w, hash }; return; }
+      if (m && m.type === 'init-failed') { fail('the hash worker did not start'); return; }
+      const p = pending.get(m.id);
+      if (!p) return;
+      pending.delete(m.id);
+      if (m.ok) p.resolve(m.value); else p.reject(new Error(m.message));
+    };
+    w.onerror = (ev) => { ev.preventDefault(); fail('the hash worker stopped'); };
+    const hash = (file, name) => new Promise((resolve, reject) => {
+      const id = next++;
+      pending.set(id, { resolve, reject });
+      w.postMessage({ id, op: 'hash', file, name });
+    });
+    try { w.postMessage({ type: 'init', wasm: wasmModule || null }); } catch { w.postMessage({ type: 'init', wasm: null }); }
   }
 
   #settle(msg) {
@@ -138,26 +179,21 @@ export class Engine {
    */
   load(file, options = {}, onProgress = () => {}, { live = null } = {}) {
     if (file.size > MAX_FILE_BYTES) return Promise.reject(new Error(tooBigMessage(file.size)));
-    const limits = { sliceBytes: SLICE_BYTES, maxBytes: MAX_FILE_BYTES, maxSamples: MAX_SAMPLES, tooBigMessage: tooBigMessage(file.size), tooManyMessage, live };
+    // readTableFile's limits: the wasm reads the File itself, in slices, wherever it runs
+    const limits = { sliceBytes: SLICE_BYTES, maxSamples: MAX_SAMPLES, tooManyMessage, name: file.name || 'file', ...(live ? { live } : {}) };
+    if (this.worker && this.hasher && file.size >= HASH_APART_MIN_BYTES) {
+      // the SHA-256 in the second worker, on another core, while this one parses; if that
+      // worker fails, this one hashes the file after reading it
+      const hashed = this.hasher.hash(file, limits.name).catch(() => this.#post({ op: 'hash', file, name: limits.name }));
+      const loaded = this.#post({ op: 'load', file, options, limits: { ...limits, hash: false } }, [], onProgress);
+      loaded.catch(() => {}); // (its refusal is the one shown)
+      return Promise.all([loaded, hashed]).then(([t, input]) => ({ ...t, input }));
+    }
     if (this.worker) return this.#post({ op: 'load', file, options, limits }, [], onProgress);
-    // inline: the whole file at once (no worker to read it in slices without pausing the page)
-    return file.arrayBuffer().then((buf) => this.#inline(() => {
-      const bytes = new Uint8Array(buf);
-      const reader = new this.api.TableReader(options);
-      reader.expectBytes(bytes.length);
-      let t, input;
-      try {
-        reader.push(bytes);
-        input = reader.input(file.name || 'file'); // the certificate's record, as in the worker
-        t = reader.finishStore();
-      } finally {
-        reader.free();
-      }
+    return this.#inline(() => this.api.readTableFile(file, options, limits, onProgress)).then((t) => {
       const { store, ...table } = t;
-      if (table.count > MAX_SAMPLES) { store.free(); throw new Error(tooManyMessage); }
-      const head = new TextDecoder('utf-8').decode(bytes.subarray(0, 4096));
-      return { ...this.#putLocal(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200), head, input };
-    }));
+      return { ...this.#putLocal(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200) };
+    });
   }
 
   #putLocal(store) {
@@ -193,6 +229,12 @@ export class Engine {
   apply(source, doc, from = null, to = null) {
     if (this.worker) return this.#post({ op: 'apply', source, doc, from, to });
     return this.#inline(() => this.#source(source).store.applyCalibration(doc, from ?? undefined, to ?? undefined));
+  }
+
+  /** A stored source corrected with `doc` as an IAGA-2002 file's text (the core refuses, in its words, samples without times). */
+  iaga(source, doc, comment) {
+    if (this.worker) return this.#post({ op: 'iaga', source, doc, comment });
+    return this.#inline(() => this.#source(source).store.correctedIaga2002(doc, comment));
   }
 
   release(source) {

@@ -3,10 +3,12 @@
 //   {type:'init', wasm?: WebAssembly.Module}         -> {type:'ready'} | {type:'init-failed', message}
 //   {id, fn, args, slim?}                            -> {id, ok, value | message, kind, step}   one wasm API call
 //   {id, op:'load', file, options, limits}           -> {id, progress, live}…, then {id, ok, value}
-//     (limits.live 'full' | 'angles': each progress carries the live estimate of what was read)
+//     (limits: readTableFile's; limits.live 'full' | 'angles': each progress carries the live estimate of what was read)
+//   {id, op:'hash', file, name}                     -> {id, ok, value}   the file's {name, bytes, sha256} (in a second worker, while the first parses)
 //   {id, op:'put', x, y, z, timeS?, temperatureC?, rejectedLines?} -> {id, ok, value}   samples from the page (transferred)
 //   {id, op:'columns', source, fields, from?, to?}   -> {id, ok, value}   copies of a stored source's columns (a range of samples)
 //   {id, op:'apply', source, doc, from?, to?}        -> {id, ok, value}   applyCalibration to a stored source (a range of samples)
+//   {id, op:'iaga', source, doc, comment}            -> {id, ok, value}   a stored source corrected, as IAGA-2002 text (the store's correctedIaga2002)
 //   {op:'release', source}                           (no reply)
 // A source's samples live in wasm memory, in a SampleStore (the file's slices go into the
 // TableReader, whose samples become the store's when it finishes; its x, y, z, lines, rejected
@@ -42,9 +44,11 @@ self.onmessage = async (ev) => {
     await ready;
     let value;
     if (msg.op === 'load') value = await loadFile(id, msg.file, msg.options || {}, msg.limits || {});
+    else if (msg.op === 'hash') value = await hashOf(msg.file, msg.name);
     else if (msg.op === 'put') value = putColumns(msg);
     else if (msg.op === 'columns') value = sourceColumns(msg.source, msg.fields, msg.from, msg.to);
     else if (msg.op === 'apply') value = source(msg.source).store.applyCalibration(msg.doc, msg.from ?? undefined, msg.to ?? undefined);
+    else if (msg.op === 'iaga') value = source(msg.source).store.correctedIaga2002(msg.doc, msg.comment);
     else {
       if (!allowed.has(msg.fn)) throw new Error(`the worker has no function ${msg.fn}`);
       value = api[msg.fn](...resolve(msg.args));
@@ -136,83 +140,39 @@ function sourceColumns(id, fields, from = null, to = null) {
   return out;
 }
 
+// ------------------------------------------------------------------ a file's SHA-256
+
+/**
+ * Files up to this size are hashed by the browser's own SHA-256 (crypto.subtle: native code,
+ * many times faster than the wasm's), which takes the whole file at once, so that it is held in
+ * memory while it is hashed; larger ones (and a browser without crypto.subtle) by the wasm's
+ * streaming hashFile, a slice at a time.
+ */
+const SUBTLE_HASH_MAX_BYTES = 64 << 20;
+
+/** The certificate's record of a file, `{ name, bytes, sha256 }` (as the wasm's InputRecord). */
+async function hashOf(file, name) {
+  if (globalThis.crypto && crypto.subtle && file.size <= SUBTLE_HASH_MAX_BYTES) {
+    try {
+      const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', await file.arrayBuffer()));
+      return { name, bytes: file.size, sha256: Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join('') };
+    } catch { /* the wasm's, then */ }
+  }
+  return api.hashFile(file, name);
+}
+
 // ------------------------------------------------------------------ reading a file in slices
 
 /**
- * A file's bytes in chunks of up to `chunkBytes`: read by the stream's BYOB reader into one
- * buffer, handed back and refilled (no buffer per chunk left for the collector: 31 MB of
- * slices left up to ~13 MB of garbage in the heap), or, where the browser has no BYOB reader
- * for a Blob's stream, as File slices. Each chunk is a view to use before asking for the next.
- */
-async function* fileBytes(file, chunkBytes) {
-  let byob = null;
-  try { byob = typeof file.stream === 'function' ? file.stream().getReader({ mode: 'byob' }) : null; } catch { byob = null; }
-  if (byob) {
-    let buffer = new ArrayBuffer(chunkBytes);
-    let filled = 0, total = 0, done = false;
-    try {
-      while (!done) {
-        // Fill the buffer (a read may give less), then hand it out. Once the file's size is
-        // read, the read that ends the stream gets a 1-byte view: Chromium keeps the view given
-        // to that read (4 MiB a file, measured by the memory bench, if it were the buffer).
-        const atEnd = total >= file.size;
-        const r = await byob.read(atEnd ? new Uint8Array(1) : new Uint8Array(buffer, filled, chunkBytes - filled));
-        done = r.done;
-        const got = r.value ? r.value.byteLength : 0;
-        if (atEnd) {
-          if (got) yield r.value; // bytes past the size (a file that grew): as they come
-          continue;
-        }
-        if (r.value) { buffer = r.value.buffer; filled += got; total += got; } // the same memory, moved back
-        if ((done || filled === chunkBytes || total >= file.size) && filled > 0) {
-          yield new Uint8Array(buffer, 0, filled);
-          filled = 0;
-        }
-      }
-    } finally {
-      if (!done) byob.cancel().catch(() => {});
-    }
-    return;
-  }
-  for (let pos = 0; pos < file.size; pos += chunkBytes) {
-    yield new Uint8Array(await file.slice(pos, Math.min(file.size, pos + chunkBytes)).arrayBuffer());
-  }
-}
-
-/**
- * Read a File in slices into the core's streaming TableReader (which does all the parsing:
- * line ends, a line or a character cut between slices, columns, units, rejected lines), whose
- * samples go into a SampleStore in wasm memory, kept as a source. Only the slicing and the
- * progress are here; no column of the file is ever in JS.
+ * Read a File into a SampleStore, kept as a source: the wasm reads the file itself
+ * (readTableFile: web-sys, the file's stream by a BYOB reader into one buffer, or its slices)
+ * and parses it as it comes in its streaming TableReader (line ends, a line or a character cut
+ * between slices, columns, units, rejected lines). Only the progress messages are here; no
+ * byte or column of the file is ever in JS.
  */
 async function loadFile(id, file, options, limits) {
-  const sliceBytes = limits.sliceBytes || (4 << 20);
-  const maxBytes = limits.maxBytes || Infinity;
-  const maxSamples = limits.maxSamples || Infinity;
-  if (file.size > maxBytes) throw new Error(limits.tooBigMessage || `the file is ${file.size} bytes, more than ${maxBytes}`);
   const progress = (frac, live = null) => self.postMessage({ id, progress: frac, live });
-  const reader = new api.TableReader(options);
-  reader.expectBytes(file.size);
-  let head = '';
-  let t, input;
-  try {
-    progress(0);
-    let pos = 0;
-    for await (const bytes of fileBytes(file, sliceBytes)) {
-      if (pos === 0) head = new TextDecoder('utf-8').decode(bytes.subarray(0, 4096));
-      reader.push(bytes);
-      pos += bytes.length;
-      if (reader.samples > maxSamples) throw new Error(limits.tooManyMessage || `more than ${maxSamples} samples`);
-      // the live estimate of what has been read (the moments of the new samples only)
-      const live = limits.live ? reader.estimate(limits.live === 'full') : null;
-      progress(pos / file.size, live);
-    }
-    // the certificate's record of the file: its name, size and SHA-256, hashed as it was read
-    input = reader.input(file.name || 'file');
-    t = reader.finishStore();
-  } finally {
-    reader.free();
-  }
+  const t = await api.readTableFile(file, options, limits, progress);
   const { store, ...table } = t;
-  return { ...putSource(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200), head, input };
+  return { ...putSource(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200) };
 }

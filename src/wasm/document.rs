@@ -105,13 +105,29 @@ pub fn corrected_iaga2002(
     temperature_c: Option<Vec<f64>>,
     comment: Option<String>,
 ) -> Result<String, JsValue> {
+    iaga2002_of(
+        doc,
+        &samples(x, y, z)?,
+        time_s.as_deref(),
+        temperature_c.as_deref(),
+        comment.as_deref(),
+    )
+}
+
+/// Samples corrected with `doc` (at their temperatures, when given) as an IAGA-2002 file's text.
+pub(super) fn iaga2002_of(
+    doc: JsValue,
+    samples: &[Vector3<f64>],
+    time_s: Option<&[f64]>,
+    temperature_c: Option<&[f64]>,
+    comment: Option<&str>,
+) -> Result<String, JsValue> {
     let doc = document_from_js(doc)?;
     let b = doc
-        .apply_at(&samples(x, y, z)?, temperature_c.as_deref())
+        .apply_at(samples, temperature_c)
         .map_err(|e| js_error(&e.to_string(), e.kind(), None))?;
     let [cx, cy, cz] = crate::columns_from_vectors(&b);
-    let comment = comment.unwrap_or_default();
-    crate::calibration::export::iaga2002(&cx, &cy, &cz, time_s.as_deref(), &comment)
+    crate::calibration::export::iaga2002(&cx, &cy, &cz, time_s, comment.unwrap_or_default())
         .map_err(|e| js_error(&e.to_string(), e.kind(), None))
 }
 

@@ -10,7 +10,8 @@
 //! - Failures throw a JS `Error` whose message is the core's message, with `kind` (a stable
 //!   machine-readable name) and, for the pipeline, `step` ("orthogonality" or "tilt").
 //!
-//! The functions and classes by group: `read` (`parseTable`, `TableReader`, `parseSerial`),
+//! The functions and classes by group: `read` (`parseTable`, `TableReader`, `parseSerial`), `blob`
+//! (`readTableFile`, `hashFile`: a File or Blob read by the wasm itself, web-sys),
 //! `fit` (`fitOrthogonality`, `fitTilt`, `calibrate`, `leaveOneOut`, `parseReferenceSeries`),
 //! `live` (`LiveFit`, `LiveTilt`), `document` (the calibration document's functions and
 //! `directions`), `examples` (`geomagneticField`, `simulate`, `paperTables`), `capture`
@@ -20,6 +21,7 @@
 
 use wasm_bindgen::prelude::*;
 
+mod blob;
 mod capture;
 mod charts;
 mod convert;
@@ -30,6 +32,7 @@ mod live;
 mod read;
 mod step;
 mod store;
+pub use blob::{hash_file, read_table_file};
 pub use document::{
     apply_calibration, calibration_c_header, correction_matrix, directions, parse_calibration,
     serialize_calibration,

@@ -53,6 +53,19 @@ pub struct TableReaderJs {
     hash: crate::calibration::certificate::InputHasher,
 }
 
+impl TableReaderJs {
+    /// The next bytes, into the SHA-256 of the input too when `hash` (`readTableFile` leaves
+    /// the hash to another worker, on another core, when it can).
+    pub(super) fn push_bytes(&mut self, bytes: &[u8], hash: bool) {
+        if let Some(r) = &mut self.inner {
+            r.push(bytes);
+            if hash {
+                self.hash.update(bytes);
+            }
+        }
+    }
+}
+
 #[wasm_bindgen(js_class = TableReader)]
 impl TableReaderJs {
     /// A reader with the table options (`{ columns?, units?, time?, temperature?, heading? }`).
@@ -106,10 +119,7 @@ impl TableReaderJs {
 
     /// Read the next bytes of the file.
     pub fn push(&mut self, bytes: &[u8]) {
-        if let Some(r) = &mut self.inner {
-            r.push(bytes);
-            self.hash.update(bytes);
-        }
+        self.push_bytes(bytes, true);
     }
 
     /// The certificate's record of the bytes pushed so far, named `name`: `{ name, bytes,

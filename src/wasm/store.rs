@@ -17,7 +17,7 @@ use wasm_bindgen::prelude::*;
 
 use super::charts::azimuth_degrees_js;
 use super::convert::{f64_array, js_error, option_error, set, table_error, table_meta, to_js};
-use super::document::{apply_to, directions_object};
+use super::document::{apply_to, directions_object, iaga2002_of};
 use super::step::{step_from_columns, StepData};
 use crate::input::table::Table;
 use crate::Vector3;
@@ -281,6 +281,28 @@ impl SampleStoreJs {
         let start = start.unwrap_or(0).min(end);
         let temperature = d.temperature_c.as_deref().map(|t| &t[start..end]);
         apply_to(doc, &d.samples[start..end], temperature)
+    }
+
+    /// The samples corrected with `doc` (at their temperatures, when they have them) as an
+    /// IAGA-2002 file's text (as `correctedIaga2002`), without copying a column out of wasm.
+    ///
+    /// # Errors
+    /// As `correctedIaga2002`: a bad document, no times (IAGA-2002 needs them), a time that is
+    /// not a date.
+    #[wasm_bindgen(js_name = correctedIaga2002)]
+    pub fn corrected_iaga2002(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "CalibrationDocument | string")] doc: JsValue,
+        comment: Option<String>,
+    ) -> Result<String, JsValue> {
+        let d = self.data()?;
+        iaga2002_of(
+            doc,
+            &d.samples,
+            d.time_s.as_deref(),
+            d.temperature_c.as_deref(),
+            comment.as_deref(),
+        )
     }
 }
 

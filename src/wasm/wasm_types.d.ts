@@ -87,6 +87,22 @@ export interface TableReaderLike {
   finishStore(): StoredTable;
 }
 
+/** The certificate's record of an input file: its name, size and SHA-256 of the bytes read. */
+export interface InputRecord { name: string; bytes: number; sha256: string }
+
+/** readTableFile's limits (all optional). */
+export interface ReadLimits {
+  /** Bytes per slice (default 4 MiB). */
+  sliceBytes?: number;
+  /** Refuse a file with more samples than this, with tooManyMessage's words. */
+  maxSamples?: number;
+  tooManyMessage?: string;
+  /** Each progress report carries the live estimate of what was read (as LiveFit's). */
+  live?: "full" | "angles" | null;
+  /** The file's name in the input record (default the File's name). */
+  name?: string;
+}
+
 /** TableReader.finishStore()'s result: parseTable's fields but the per-sample columns, and the store. */
 export interface StoredTable extends Omit<ParsedTable, "x" | "y" | "z" | "lines" | "timeS" | "temperatureC" | "headingDeg"> {
   /** The samples, in wasm memory: pass it as a step of calibrate(); free() it when done. */

@@ -11,6 +11,9 @@
 // calibrate on it; the columns': parseTable of the text, fitOrthogonality) of the largest attitudes
 // file, read and fitted (full model) in a fresh page: the JS heap (performance.memory, precise), the wasm linear memory (it only
 // grows, so its last size is its peak) and the renderer process's peak RSS (VmHWM) growth.
+// Then, at the largest size, {case: 'route_ortho_full' | 'route_tilt'} (the wasm API by the page's route: readTableFile
+// of the file's Blob, calibrate on the store) and {case: 'page_e2e'} (www/index.html itself: the file chosen, full
+// model, to the result shown; median of 3 fresh pages, with the wasm requests a load made).
 // CHROMIUM=/path/to/chromium overrides /usr/bin/chromium. Exits 1 if anything cannot run.
 import { startServer, launchChromium } from './harness.mjs';
 import { readFile } from 'node:fs/promises';
@@ -125,6 +128,45 @@ try {
     for (const r of rows) console.log(JSON.stringify(r));
     await context.close();
     if (problems.length) throw new Error(`page errors: ${problems.join('; ')}`);
+  }
+  // The largest size by the page's route (issue 25): the wasm API as the worker calls it, and
+  // the page itself, from choosing the file to the result shown.
+  const [label, fa, ft] = sizes[sizes.length - 1];
+  if (label !== 'paper' && existsSync(path.join(dataDir, fa)) && existsSync(path.join(dataDir, ft))) {
+    const runs = fixedRuns || 5;
+    {
+      const { context, page, problems } = await open();
+      page.setDefaultTimeout(T);
+      for (const r of await page.evaluate((a) => window.fluxcalBench.pageRoute(a), { fa, ft, runs })) console.log(JSON.stringify({ ...r, label }));
+      await context.close();
+      if (problems.length) throw new Error(`page errors: ${problems.join('; ')}`);
+    }
+    const e2e = [];
+    let requests = null;
+    for (let i = 0; i < Math.min(runs, 3); i++) {
+      const context = await browser.newContext();
+      const page = await context.newPage();
+      page.setDefaultTimeout(T);
+      const wasmRequests = [];
+      context.on('request', (r) => { if (/\.wasm$/.test(new URL(r.url()).pathname) && !r.serviceWorker()) wasmRequests.push(r.url()); });
+      await page.goto(`${origin}/`);
+      await page.waitForSelector('body[data-ready="true"]', { timeout: 60000 });
+      await page.selectOption('#ortho-model', 'full');
+      const t0 = Date.now();
+      await page.setInputFiles('[data-testid="ortho-file"]', path.join(dataDir, fa));
+      await page.waitForFunction((n) => new RegExp(`${n} samples`).test(document.querySelector('[data-testid="ortho-source"]').textContent), label, { timeout: T, polling: 10 });
+      const readMs = Date.now() - t0;
+      const t1 = Date.now();
+      await page.click('[data-testid="run"]');
+      await page.waitForFunction(() => /\d/.test(document.querySelector('[data-testid="result-alpha"]')?.textContent || ''), null, { timeout: T, polling: 10 });
+      const fitMs = Date.now() - t1;
+      e2e.push({ readMs, fitMs, ms: readMs + fitMs });
+      requests = wasmRequests.length;
+      await context.close();
+    }
+    e2e.sort((a, b) => a.ms - b.ms);
+    const m = e2e[e2e.length >> 1];
+    console.log(JSON.stringify({ case: 'page_e2e', label, n: Number(label), seconds: m.ms / 1000, readSeconds: m.readMs / 1000, fitSeconds: m.fitMs / 1000, runs: e2e.length, wasmRequests: requests }));
   }
 } catch (e) {
   console.error(`bench.mjs: ${e.stack || e}`);

@@ -5,6 +5,8 @@ import { existsSync } from 'node:fs';
 import { writeFile, rm, stat, open as openFile } from 'node:fs/promises';
 import { nodePkg } from './harness.mjs';
 import { execFileSync } from 'node:child_process';
+import { createHash } from 'node:crypto';
+import { readFile } from 'node:fs/promises';
 import path from 'node:path';
 import assert from 'node:assert/strict';
 
@@ -85,6 +87,13 @@ export default async function large({ test, open, root, art, T, text, waitResult
       assert.equal(c.samples, 1000000, `${c.id} stands for ${c.samples} samples`);
       assert.ok(c.points <= 2 * c.width + 2, `${c.id}: uPlot got ${c.points} points for ${c.width} px`);
     }
+    // the certificate's record of the file: its SHA-256 made in the second worker while the
+    // first parsed (a file of 1 MiB or more), the file's true one
+    const doc = JSON.parse((await downloadText(s.page, 'export-json')).text);
+    const want = createHash('sha256').update(await readFile(file)).digest('hex');
+    const records = [];
+    JSON.stringify(doc, (k, v) => { if (v && typeof v === 'object' && typeof v.sha256 === 'string') records.push(v); return v; });
+    assert.ok(records.length > 0 && records.every((r) => r.sha256 === want && r.bytes === size), `the document's input records ${JSON.stringify(records)} are not the file's (${size} bytes, ${want})`);
     const beforeCsv = await s.page.evaluate(() => window.__main.report());
     // the corrected CSV of a million rows, written in parts
     const csv = await downloadText(s.page, 'export-csv-ortho');
