@@ -43,6 +43,8 @@ use crate::solve::solver::ParamKind;
 
 /// The number of quadratic monomials, `φ = (x², y², z², 2xy, 2xz, 2yz, 2x, 2y, 2z, 1)`.
 const MONOMIALS: usize = 10;
+/// The upper triangle of the 10 × 10 scatter, diagonal included.
+const TRIANGLE: usize = MONOMIALS * (MONOMIALS + 1) / 2;
 
 /// The fewest samples an ellipsoid with a free centre is fitted to: 9 (its coefficients are
 /// 10, up to a scale).
@@ -140,11 +142,7 @@ impl QuadraticMoments {
     pub fn of_kept(samples: &[Vector3<f64>], left_out: Option<&[bool]>) -> Self {
         let each = |part: &[Vector3<f64>], offset: usize| {
             let mut m = Self::new();
-            for (i, s) in part.iter().enumerate() {
-                if left_out.is_none_or(|l| !l[offset + i]) {
-                    m.push(s);
-                }
-            }
+            m.push_kept(part, left_out.map(|l| &l[offset..offset + part.len()]));
             m
         };
         match crate::parallel::in_halves(samples, each) {
@@ -155,6 +153,54 @@ impl QuadraticMoments {
             }
             None => each(samples, 0),
         }
+    }
+
+    /// Add the readings `left_out` (one flag per reading) does not mark, all for `None`: the
+    /// same sums as [`push`](Self::push) of each in turn, to the bit (each of the 55 sums adds
+    /// the same products in the same order), with the upper triangle held in a flat array
+    /// while they are added (3× as fast in wasm as the matrix's checked indexing).
+    pub fn push_kept(&mut self, samples: &[Vector3<f64>], left_out: Option<&[bool]>) {
+        let Some(first) = samples
+            .iter()
+            .enumerate()
+            .find(|&(i, _)| left_out.is_none_or(|l| !l[i]))
+            .map(|(_, s)| *s)
+        else {
+            return;
+        };
+        let shift = *self.shift_nt.get_or_insert(first);
+        let mut acc = [0.0f64; TRIANGLE];
+        let mut k = 0;
+        for a in 0..MONOMIALS {
+            for b in a..MONOMIALS {
+                acc[k] = self.scatter[(a, b)];
+                k += 1;
+            }
+        }
+        let mut added = 0;
+        for (i, s) in samples.iter().enumerate() {
+            if left_out.is_some_and(|l| l[i]) {
+                continue;
+            }
+            let phi = monomials(&(s - shift));
+            let mut k = 0;
+            for a in 0..MONOMIALS {
+                let pa = phi[a];
+                for &pb in &phi[a..] {
+                    acc[k] += pa * pb;
+                    k += 1;
+                }
+            }
+            added += 1;
+        }
+        let mut k = 0;
+        for a in 0..MONOMIALS {
+            for b in a..MONOMIALS {
+                self.scatter[(a, b)] = acc[k];
+                k += 1;
+            }
+        }
+        self.count += added;
     }
 
     /// Add one reading (nT): O(1), 55 multiply-adds.

@@ -162,7 +162,14 @@ fn copy_in<'a>(chunk: &'a mut Vec<u8>, view: &Uint8Array) -> &'a [u8] {
 /// The bytes of `file` in order into `sink`: by its stream's BYOB reader, or by its slices where
 /// the browser has no BYOB reader for a Blob's stream.
 async fn read_blob(file: &Blob, slice: u32, sink: &mut impl Sink) -> Result<(), JsValue> {
-    match ReadableStreamByobReader::new(&file.stream()) {
+    // (a browser whose Blob has no stream(), or whose stream has no BYOB reader: the slices)
+    let has_stream = Reflect::get(file, &"stream".into()).is_ok_and(|f| f.is_function());
+    let byob = if has_stream {
+        ReadableStreamByobReader::new(&file.stream())
+    } else {
+        Err(JsValue::NULL)
+    };
+    match byob {
         Ok(byob) => {
             let read = read_by_byob(&byob, file.size(), slice, sink).await;
             if read.is_err() {

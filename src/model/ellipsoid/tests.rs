@@ -288,3 +288,26 @@ fn live_standard_errors_are_the_full_fits_and_shrink_as_readings_arrive() {
         .unwrap();
     assert!(few.standard_errors(&e.model, e.field_nt).is_none());
 }
+
+#[test]
+fn moments_of_many_readings_at_once_are_those_pushed_one_by_one_to_the_bit() {
+    let samples = readings(full_truth(), 3000, 2.0);
+    let left_out: Vec<bool> = (0..samples.len()).map(|i| i % 7 == 3 || i < 2).collect();
+    let mut one_by_one = QuadraticMoments::new();
+    for (s, &out) in samples.iter().zip(&left_out) {
+        if !out {
+            one_by_one.push(s);
+        }
+    }
+    let mut at_once = QuadraticMoments::new();
+    at_once.push_kept(&samples[..1000], Some(&left_out[..1000]));
+    at_once.push_kept(&samples[1000..], Some(&left_out[1000..]));
+    assert_eq!(at_once.count(), one_by_one.count());
+    assert_eq!(at_once.shift_nt, one_by_one.shift_nt);
+    let bits = |m: &QuadraticMoments| m.scatter.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&at_once), bits(&one_by_one));
+    // every reading left out: nothing added, no shift point taken
+    let mut none = QuadraticMoments::new();
+    none.push_kept(&samples[..5], Some(&[true; 5]));
+    assert_eq!((none.count(), none.shift_nt), (0, None));
+}
