@@ -35,10 +35,11 @@ for (let i = 0; i < argv.length; i++) {
 const modules = [
   ['fluxcal', path.join(root, 'pkg', 'fluxcal.js'), {}],
   ['uplot', www('vendor/uplot/uPlot.esm.js'), {}],
-  ['engine', www('engine.js'), {}],
-  ['sources', www('sources.js'), {}],
+  ['capturecore', www('capture-core.js'), {}],
+  ['engine', www('engine.js'), { './capture-core.js': 'capturecore' }],
+  ['sources', www('sources.js'), { './capture-core.js': 'capturecore' }],
   ['exports', www('exports.js'), {}],
-  ['charts', www('charts.js'), { './vendor/uplot/uPlot.esm.js': 'uplot' }],
+  ['charts', www('charts.js'), { './vendor/uplot/uPlot.esm.js': 'uplot', './capture-core.js': 'capturecore' }],
   ['dom', www('dom.js'), {}],
   ['guided', www('guided.js'), { './dom.js': 'dom' }],
   ['history', www('history.js'), {
@@ -51,7 +52,7 @@ const modules = [
   }],
   ['results', www('results.js'), { '../pkg/fluxcal.js': 'fluxcal', './charts.js': 'charts', './dom.js': 'dom' }],
   ['capture', www('capture.js'), {
-    '../pkg/fluxcal.js': 'fluxcal', './charts.js': 'charts', './sources.js': 'sources', './exports.js': 'exports',
+    './charts.js': 'charts', './sources.js': 'sources', './exports.js': 'exports',
     './guided.js': 'guided', './dom.js': 'dom', './state.js': 'state', './steps.js': 'steps',
   }],
   ['session', www('session.js'), {
@@ -92,7 +93,8 @@ for (const [name, file, deps] of modules) {
 
 // The worker: Chromium will not start a *module* worker from a blob: URL of a file:// page, so
 // the single file's worker is a classic script: pkg/fluxcal.js without its `export`s, then
-// www/worker.js with its import replaced by the same names.
+// www/capture-core.js without its `export`s, then www/worker.js with its imports replaced by the
+// same names.
 {
   const glue = await readFile(path.join(root, 'pkg', 'fluxcal.js'), 'utf8');
   const names = [...glue.matchAll(/^export (?:function|class) (\w+)[ (]/gm)].map((m) => m[1]);
@@ -105,8 +107,12 @@ for (const [name, file, deps] of modules) {
   const worker = await readFile(www('worker.js'), 'utf8');
   const importLine = "import init, * as api from '../pkg/fluxcal.js';";
   if (!worker.includes(importLine)) fail(`www/worker.js does not start with ${importLine}`);
-  const body = worker.replace(importLine, `const init = __wbg_init;\nconst api = { ${names.join(', ')} };`);
-  const src = `${classic}\n// ---- www/worker.js\n${body}`;
+  const coreImport = "import { CaptureCore } from './capture-core.js';";
+  if (!worker.includes(coreImport)) fail(`www/worker.js does not import ${coreImport}`);
+  const core = (await readFile(www('capture-core.js'), 'utf8')).replace(/^export (async function|function|class|const) /gm, '$1 ');
+  if (/^\s*(export|import)\s/m.test(core)) fail('www/capture-core.js has an import/export the build cannot make classic');
+  const body = worker.replace(importLine, `const init = __wbg_init;\nconst api = { ${names.join(', ')} };`).replace(coreImport, '');
+  const src = `${classic}\n// ---- www/capture-core.js\n${core}\n// ---- www/worker.js\n${body}`;
   blocks.push(`<script type="text/plain" data-module="worker">${escapeCheck('worker', src)}</script>`);
 }
 

@@ -1,10 +1,12 @@
-// The serial capture's view (sources.js SerialCapture does the port and the store): the live
+// The serial capture's view (sources.js SerialCapture does the port; the samples, the live
+// estimates, the coverage bins and the store are in the worker, capture-core.js): the live
 // chart, the coverage map of what has arrived, the live estimate and its convergence charts (or
 // a level turn's sectors and live tilt), the readiness gate and "stop when ready", the rejected
-// lines, the port's controls, and handing the capture to step 1 or step 2.
-import * as wasm from '../pkg/fluxcal.js';
+// lines, the port's controls, and handing the capture to step 1 or step 2 (a source made in the
+// worker from the capture's samples). If the worker stops, the capture comes back (sources.js)
+// and the page says so.
 import * as charts from './charts.js';
-import { CaptureStore, SerialCapture, serialSupported } from './sources.js';
+import { SerialCapture, serialSupported } from './sources.js';
 import { download, samplesCsvBlob } from './exports.js';
 import * as guided from './guided.js';
 import { $, el, message, sig, showError, clearError } from './dom.js';
@@ -13,8 +15,6 @@ import { setSource, coverage, showCoverage, showGateHint } from './steps.js';
 
 let capture = null; // the SerialCapture, made once by setupSerial (also page.capture)
 let liveChart = null;
-let liveGrid = new charts.DirectionGrid();
-let gridCount = 0;
 let uiQueued = false;
 let lastUi = 0;
 /** Redraw the capture's view at most every 100 ms, however fast the lines come. */
@@ -24,34 +24,26 @@ function queueSerialUi() {
   setTimeout(() => { uiQueued = false; lastUi = performance.now(); renderSerialUi(); }, Math.max(0, 100 - (performance.now() - lastUi)));
 }
 
-/** Bin the directions of the samples not binned yet (at most 50 000 per redraw); true if more wait. */
-let liveSectors = new Uint32Array(guided.TURN_SECTORS); // samples per 30° of raw azimuth, for a level turn
-const filledSectors = () => liveSectors.filter((k) => k > 0).length;
-function advanceGrid() {
-  const n = capture.count;
-  if (n < gridCount) { liveGrid = new charts.DirectionGrid(); gridCount = 0; liveSectors = new Uint32Array(guided.TURN_SECTORS); }
-  const to = Math.min(n, gridCount + 50000);
-  if (to > gridCount) {
-    const d = capture.directions(gridCount, to);
-    liveGrid.add(d);
-    for (const az of d.azimuthDeg) liveSectors[Math.min(guided.TURN_SECTORS - 1, Math.floor(az / (360 / guided.TURN_SECTORS)))]++;
-    gridCount = to;
-  }
-  return to < n;
+/** Samples per 30° sector of raw azimuth (for a level turn), from the coverage bins (2° of azimuth each). */
+function sectorsOf(grid) {
+  const out = new Uint32Array(guided.TURN_SECTORS);
+  const per = charts.AZ_BINS / guided.TURN_SECTORS;
+  const g = grid.counts;
+  for (let k = 0; k < g.length; k++) if (g[k]) out[Math.floor((k % charts.AZ_BINS) / per)] += g[k];
+  return out;
 }
+let liveSectors = new Uint32Array(guided.TURN_SECTORS);
+const filledSectors = () => liveSectors.filter((k) => k > 0).length;
 
-// The live estimate: every new sample is pushed once into the wasm LiveFit (its moments, O(1)
-// per sample, no copy kept), read where the capture keeps it in wasm memory; the algebraic estimate and its σ (from the same moments) are
-// refreshed at most every LIVE_REFRESH_MS, and kept for the convergence charts (at most
-// LIVE_HISTORY_MAX rows: beyond that every other row is dropped).
-const LIVE_REFRESH_MS = 500;
+// The live estimate: in the worker, every new sample is pushed once into the wasm LiveFit and
+// LiveTilt (their moments, O(1) per sample, no copy kept), read where the capture keeps it; the
+// algebraic estimates and their σ (from the same moments) come at most every 0.5 s
+// (capture.live: the full model's, the angles', the tilt), and each is kept here for the
+// convergence charts (at most LIVE_HISTORY_MAX rows: beyond that every other row is dropped).
 const LIVE_HISTORY_MAX = 1000;
-let liveFit = null;
-let livePushed = 0;
-let liveAt = 0;
+let liveSeen = -1;  // capture.liveSeq of the estimate last shown
 let liveHistory = [];
 let liveEstimate = null;
-let liveTilt = null;
 let liveTiltEstimate = null;
 const capturePurpose = () => $('serial-purpose').value; // 'ortho' or 'tilt'
 const LIVE_GROUPS = [
@@ -68,10 +60,7 @@ function liveSection(e) {
 
 /** A new capture: the live estimates start again, and their numbers and charts are cleared. */
 function resetLive() {
-  if (liveFit) liveFit.free();
-  if (liveTilt) liveTilt.free();
-  liveFit = new wasm.LiveFit(); liveTilt = new wasm.LiveTilt();
-  livePushed = 0; liveHistory = []; liveEstimate = null; liveTiltEstimate = null; liveAt = 0;
+  liveHistory = []; liveEstimate = null; liveTiltEstimate = null; liveSeen = -1;
   for (const id of ['live-alpha', 'live-beta', 'live-gamma', 'live-alpha-sd', 'live-beta-sd', 'live-gamma-sd', 'live-residual',
     'live-theta', 'live-theta-sd', 'live-phi', 'live-phi-sd', 'live-bz-std']) $(id).textContent = '—';
   $('live-samples').textContent = '0';
@@ -81,16 +70,10 @@ function resetLive() {
 }
 
 function updateLiveFit() {
-  const n = capture.count;
-  if (!liveFit || n < livePushed) resetLive();
-  if (n > livePushed) {
-    liveFit.pushCapture(capture.samples, livePushed);
-    liveTilt.pushCapture(capture.samples, livePushed);
-    livePushed = n;
-  }
-  const now = performance.now();
-  if (capture.connected && now - liveAt < LIVE_REFRESH_MS) return;
-  liveAt = now;
+  const live = capture.live;
+  if (!live) return;
+  const fresh = capture.liveSeq !== liveSeen;
+  liveSeen = capture.liveSeq;
   const turn = capturePurpose() === 'tilt';
   $('live-fit').hidden = turn;
   $('live-tilt').hidden = !turn;
@@ -99,10 +82,10 @@ function updateLiveFit() {
   const full = $('ortho-model').value !== 'angles';
   // shown: the chosen model's estimate, or the angles' while the full one is not determined;
   // the gate judges only the chosen model's
-  const chosen = liveFit.estimate(full);
-  const e = chosen || (full ? liveFit.estimate(false) : null);
+  const chosen = full ? live.full : live.angles;
+  const e = chosen || (full ? live.angles : null);
   liveEstimate = chosen;
-  $('live-samples').textContent = String(liveFit.samples);
+  $('live-samples').textContent = String(live.samples);
   const se = e && e.stdErr;
   for (const [id, key] of [['live-alpha', 'alphaDeg'], ['live-beta', 'betaDeg'], ['live-gamma', 'gammaDeg']]) {
     $(id).textContent = e ? e[key].toFixed(4) : '—';
@@ -113,7 +96,7 @@ function updateLiveFit() {
   $('live-more').textContent = sec && e.parameters.includes('kx')
     ? `; kx ${e.gains[0].toFixed(5)} ± ${sig(se.gains[0], 2)}, ky ${e.gains[1].toFixed(5)} ± ${sig(se.gains[1], 2)}, offsets ${e.offsetsNt.map((o, i) => `${o.toFixed(1)} ± ${sig(se.offsetsNt[i], 2)}`).join(', ')} nT`
     : '';
-  if (sec && (!liveHistory.length || liveHistory[liveHistory.length - 1].n !== e.samples)) {
+  if (fresh && sec && (!liveHistory.length || liveHistory[liveHistory.length - 1].n !== e.samples)) {
     const values = {}, sd = {};
     for (const name of e.parameters) { values[name] = guided.PARAMS[name].value(sec); sd[name] = guided.PARAMS[name].sd(sec); }
     liveHistory.push({ n: e.samples, values, sd });
@@ -124,8 +107,7 @@ function updateLiveFit() {
 
 /** The live tilt of a level turn, through step 1's correction when a fit gave one. */
 function updateLiveTilt() {
-  const doc = page.result && page.result.doc && page.result.doc.orthogonality ? page.result.doc : null;
-  try { liveTiltEstimate = liveTilt.estimate(doc); } catch { liveTiltEstimate = null; }
+  liveTiltEstimate = capture.live.tilt;
   const e = liveTiltEstimate;
   $('live-theta').textContent = e ? e.thetaDeg.toFixed(4) : '—';
   $('live-theta-sd').textContent = e ? sig(e.thetaStdErrDeg, 2) : '—';
@@ -145,8 +127,20 @@ function drawConvergence(parameters) {
   }
 }
 
+/** What the worker needs from the page for the live view: step 1's document (the live tilt), the live chart's width. */
+let sentDoc, sentColumns;
+function configureCapture() {
+  const doc = page.result && page.result.doc && page.result.doc.orthogonality ? page.result.doc : null;
+  const cfg = {};
+  if (doc !== sentDoc) { cfg.doc = doc; sentDoc = doc; }
+  const columns = liveChart.columns;
+  if (columns !== sentColumns) { cfg.chartColumns = columns; cfg.chartKeep = liveChart.keep; sentColumns = columns; }
+  if (Object.keys(cfg).length) capture.configure(cfg);
+}
+
 let stoppingWhenReady = false;
 export function renderSerialUi() {
+  configureCapture();
   $('serial-count').textContent = String(capture.count);
   if (capture.count) updateLiveFit();
   $('serial-rate').textContent = capture.rate().toFixed(1);
@@ -154,12 +148,10 @@ export function renderSerialUi() {
   $('chart-live-empty').hidden = capture.count > 0;
   $('serial-coverage-box').hidden = capture.count === 0;
   if (capture.count) {
-    // (copies of the last samples the chart shows)
-    const from = Math.max(0, capture.count - liveChart.keep);
-    const w = capture.samples.components(from, capture.count);
-    liveChart.update(w.x, w.y, w.z, from);
-    if (advanceGrid()) queueSerialUi();
-    const c = charts.sphereCoverage($('serial-coverage'), liveGrid);
+    // (the last samples, decimated in the worker to the chart's width)
+    if (capture.chart) liveChart.show(capture.chart.data, capture.chart.shown);
+    liveSectors = sectorsOf(capture.grid);
+    const c = charts.sphereCoverage($('serial-coverage'), capture.grid);
     showCoverage('serial', c);
     $('serial-coverage-text').textContent = `${c.filled} of ${c.cells} equal-area direction cells hold a sample${c.target ? '; the ring marks the emptiest region' : ''}.`;
     // the gate: this capture's coverage and the fit of step 1, if step 1 holds this capture
@@ -219,41 +211,53 @@ function serialSettings() {
   };
 }
 
+/**
+ * The capture as step 1's or step 2's samples: a source made in the worker from the capture's
+ * samples (they do not come to the page and back), with their arrival times (for the drift
+ * check, the time axis and a reference series) and the sensor's temperature when every sample
+ * has one.
+ */
 async function useCapture(step) {
   clearError();
-  const cols = capture.columns();
-  const rejectedLines = capture.rejected.slice();
-  const detected = capture.meta && capture.meta.format;
-  // the samples' times are their arrival on this computer's clock (for the drift check, the time
-  // axis and a reference series); a capture restored from before they were kept has none
-  const timeS = cols.arrivalS.length && cols.arrivalS.every(Number.isFinite) ? cols.arrivalS : null;
-  // the sensor's temperature (a temp key in its records) when every sample has one; else said
-  const withTemperature = cols.temperatureC.filter(Number.isFinite).length;
-  const temperatureC = cols.temperatureC.length && withTemperature === cols.temperatureC.length ? cols.temperatureC : null;
-  const temperatureNote = temperatureC ? 'the sensor\'s temperature key'
-    : withTemperature ? `none (only ${withTemperature} of ${cols.temperatureC.length} samples had one: temperature terms need every sample's)` : null;
-  const firstTimeS = timeS ? [timeS[0]] : null; // put() moves the arrays to the worker
-  const p = page.engine.put({ x: cols.x, y: cols.y, z: cols.z, timeS, temperatureC, rejectedLines });
+  const p = capture.source();
   step.loading = p;
   step.token = (step.token || 0) + 1;
   const token = step.token;
   try {
     const got = await p;
     if (step.token !== token) { page.engine.release(got.source); return; }
+    const temperatureNote = got.hasTemperature ? 'the sensor\'s temperature key'
+      : got.withTemperature ? `none (only ${got.withTemperature} of ${got.samples} samples had one: temperature terms need every sample's)` : null;
     setSource(step, {
       kind: 'serial', name: `serial capture (${got.count} samples)`, source: got.source, count: got.count,
-      captureId: capture.meta ? capture.meta.id : null,
-      rejectedLines, rejectedCount: rejectedLines.length, detected,
-      hasTime: !!timeS, timeColumn: timeS ? 'arrival time (this computer\'s clock)' : null,
-      hasTemperature: !!temperatureC, temperatureColumn: temperatureNote,
+      captureId: got.captureId,
+      rejectedLines: got.rejectedLines, rejectedCount: got.rejectedLines.length, detected: got.detected,
+      hasTime: got.hasTime, timeColumn: got.hasTime ? 'arrival time (this computer\'s clock)' : null,
+      hasTemperature: got.hasTemperature, temperatureColumn: temperatureNote,
       ...coverage(got),
     });
-    if (step.key === 'ortho') hooks.dateFromSamples(firstTimeS);
+    if (step.key === 'ortho') hooks.dateFromSamples(got.hasTime ? [got.firstTimeS] : null);
   } catch (e) {
     showError(`Serial capture: ${message(e)}`);
   } finally {
     if (step.loading === p) step.loading = null;
   }
+}
+
+/**
+ * The worker stopped and the capture came back in a new one: the steps' samples were in the
+ * stopped worker (their sources are gone), and the page says what happened.
+ */
+function recovered(text) {
+  for (const step of [STEP.ortho, STEP.tilt]) {
+    if (step.source && step.source.source != null) {
+      step.source = { ...step.source, source: null }; // (gone with the worker: nothing to release)
+      setSource(step, null);
+    }
+  }
+  showError(text);
+  $('serial-status').textContent = capture.connected ? 'capturing (the capture continues in a new worker)' : `${capture.count} samples kept (restored in a new worker); connect to continue the capture`;
+  renderSerialUi();
 }
 
 function showNotice(kind, text) {
@@ -263,14 +267,14 @@ function showNotice(kind, text) {
 }
 
 export async function setupSerial() {
-  let store = null;
-  try { store = await CaptureStore.open(); } catch { store = null; }
+  const store = typeof indexedDB !== 'undefined';
   capture = new SerialCapture({
-    Samples: wasm.SerialCapture,
-    store,
+    engine: page.engine,
+    newGrid: () => new charts.DirectionGrid(),
     onUpdate: queueSerialUi,
     onStatus: (state, text) => { $('serial-status').textContent = text; $('serial-status').dataset.state = state; renderSerialUi(); },
     onNotice: showNotice,
+    onRecovered: recovered,
   });
   page.capture = capture; // for the buttons and the redraws in app.js and session.js
   liveChart = new charts.LiveChart($('chart-live'));
@@ -305,23 +309,21 @@ export async function setupSerial() {
   });
   $('serial-pause').addEventListener('click', () => { capture.setPaused(!capture.paused); renderSerialUi(); });
   $('serial-stop').addEventListener('click', async () => { await capture.stop(); renderSerialUi(); });
-  $('serial-purpose').addEventListener('change', () => { liveAt = 0; renderSerialUi(); });
+  $('serial-purpose').addEventListener('change', () => renderSerialUi());
   $('serial-discard').addEventListener('click', async () => {
     await capture.discard();
     $('serial-status').textContent = 'not connected; the next connection starts a new capture';
     liveChart.update(new Float64Array(0), new Float64Array(0), new Float64Array(0));
-    liveGrid = new charts.DirectionGrid();
-    gridCount = 0;
     liveSectors = new Uint32Array(guided.TURN_SECTORS);
     resetLive();
-    showCoverage('serial', charts.sphereCoverage($('serial-coverage'), liveGrid));
+    showCoverage('serial', charts.sphereCoverage($('serial-coverage'), capture.grid));
     $('serial-coverage-text').textContent = '';
     renderSerialUi();
   });
   $('serial-use-ortho').addEventListener('click', async () => { await useCapture(STEP.ortho); renderSerialUi(); });
   $('serial-use-tilt').addEventListener('click', () => useCapture(STEP.tilt));
   $('serial-download').addEventListener('click', async () => {
-    const c = capture.columns();
+    const c = await capture.columns();
     const hasT = c.t.some((v) => Number.isFinite(v));
     const hasArrival = c.arrivalS.some((v) => Number.isFinite(v));
     const hasTemperature = c.temperatureC.some((v) => Number.isFinite(v));

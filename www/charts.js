@@ -1,8 +1,10 @@
 // Charts (uPlot, vendored), the history chart and the two coverage views (canvas). Every value plotted comes from
 // the wasm API or from the raw samples; the only arithmetic here is chart geometry (axis
 // ordering, histogram bins, pixel positions) and decimation for display: a long series is cut to
-// its minimum and maximum per pixel column, so uPlot never gets more than 2 points per column.
+// its minimum and maximum per pixel column, so uPlot never gets more than 2 points per column
+// (capture-core.js decimate, which the worker also uses for the live serial chart).
 import uPlot from './vendor/uplot/uPlot.esm.js';
+import { decimate, gapsAsNull, seq } from './capture-core.js';
 
 const C = {
   x: '#c0392b', y: '#1e8449', z: '#1f5fbf',
@@ -39,49 +41,6 @@ function render(el, opts, data, samples = data[0].length) {
 /** Pixel columns of a chart in el (its width; the plot area is narrower). */
 const columnsOf = (el) => Math.max(100, Math.floor(el.clientWidth || 480));
 
-/**
- * Min–max decimation of series over the sample number: for n > 2·cols samples, each of cols
- * buckets gives its first and last sample number as x and, per series, its minimum and maximum in
- * the order they occur. Non-finite values are skipped (a bucket with none is a gap). Fewer
- * samples pass unchanged. `xAt`: each sample's x (its time, say) in place of its number (from x0).
- */
-export function decimate(ys, cols, x0 = 1, xAt = null) {
-  const n = ys.length ? ys[0].length : 0;
-  if (n <= 2 * cols) return [xAt ? xAt : seq(n, x0), ...ys.map(gapsAsNull)];
-  const xs = new Float64Array(2 * cols);
-  const outs = ys.map(() => new Array(2 * cols).fill(null));
-  for (let b = 0; b < cols; b++) {
-    const lo = Math.floor((b * n) / cols), hi = Math.floor(((b + 1) * n) / cols);
-    xs[2 * b] = xAt ? xAt[lo] : lo + x0;
-    xs[2 * b + 1] = xAt ? xAt[hi - 1] : hi - 1 + x0;
-    for (let s = 0; s < ys.length; s++) {
-      const a = ys[s];
-      let mn = Infinity, mx = -Infinity, imn = -1, imx = -1;
-      for (let i = lo; i < hi; i++) {
-        const v = a[i];
-        if (v < mn) { mn = v; imn = i; }
-        if (v > mx) { mx = v; imx = i; }
-      }
-      if (imn < 0) continue;
-      const o = outs[s];
-      if (imn <= imx) { o[2 * b] = mn; o[2 * b + 1] = mx; } else { o[2 * b] = mx; o[2 * b + 1] = mn; }
-    }
-  }
-  return [xs, ...outs];
-}
-
-/** uPlot's gaps are nulls: a series with NaN in it is passed with null there. */
-function gapsAsNull(a) {
-  for (let i = 0; i < a.length; i++) if (Number.isNaN(a[i])) return Array.from(a, (v) => (Number.isNaN(v) ? null : v));
-  return a;
-}
-
-function seq(n, start = 1) {
-  const a = new Float64Array(n);
-  for (let i = 0; i < n; i++) a[i] = i + start;
-  return a;
-}
-
 const sampleScale = { x: { time: false } };
 // whole-number ticks for sample and iteration axes
 const countIncrs = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 1e4, 2e4, 5e4, 1e5, 2e5, 5e5, 1e6];
@@ -96,12 +55,17 @@ export class LiveChart {
   constructor(el, keep = 5000) {
     this.el = el; this.keep = keep; this.u = null;
   }
+  /** The pixel columns the chart's data are decimated to (its width). */
+  get columns() { return columnsOf(this.el); }
   /** Show the capture's samples x, y, z from its sample `first` (0-based) on: its last ones. */
   update(x, y, z, first = 0) {
     const from = Math.max(0, x.length - this.keep);
     const shown = x.length - from;
     const cut = (a) => (from ? a.subarray(from) : a);
-    const data = decimate([cut(x), cut(y), cut(z)], columnsOf(this.el), first + from + 1);
+    this.show(decimate([cut(x), cut(y), cut(z)], this.columns, first + from + 1), shown);
+  }
+  /** Show data decimated elsewhere (the worker): [sample numbers, Bx, By, Bz], standing for `shown` samples. */
+  show(data, shown) {
     if (!this.u || !this.el.isConnected || charts.get(this.el) !== this.u) {
       this.u = render(this.el, {
         height: 210,

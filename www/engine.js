@@ -2,6 +2,11 @@
 // falls back to the page's own wasm instance (run inline, after yielding to the UI) where a worker
 // cannot start. Samples stay in the worker as "sources" (SampleStores, in wasm memory); a call
 // names a source's samples with engine.step(id), a copy of one of its columns with engine.ref(id, 'x').
+// The serial capture's samples are there too (capture-core.js CaptureCore, behind capture() and
+// captureSend(); its updates come to onCapture). If the worker stops (an error it did not catch,
+// no answer to the watchdog's ping while a capture runs), a new one is started and onRestart
+// called, so that the capture is read back from IndexedDB and its unstored chunks fed again.
+import { CaptureCore } from './capture-core.js';
 
 /** Files above this are refused before reading: see LIMITS in www/README.md. */
 export const MAX_FILE_BYTES = 150 * 1000 * 1000;
@@ -33,6 +38,12 @@ export class Engine {
     this.nextId = 1;
     this.local = new Map();  // inline mode: the sources
     this.nextLocal = 1;
+    this.onCapture = null;   // (update) => …: the capture's updates (worker.js protocol, type 'capture')
+    this.onRestart = null;   // (reason) => …: the worker stopped and a new one (or the inline engine) took over
+    this.core = null;        // inline mode: the capture's CaptureCore
+    this.restarting = null;  // a promise while a new worker starts
+    this.watchTimer = null;
+    this.restarts = 0;
   }
 
   /**
@@ -40,6 +51,7 @@ export class Engine {
    * compile for both); resolves to 'worker' or 'inline'.
    */
   async start(workerUrl, wasmModule, type = 'module') {
+    this.started = { workerUrl, wasmModule, type };
     if (typeof Worker === 'undefined' || !workerUrl) return this.mode;
     let worker;
     try {
@@ -65,8 +77,7 @@ export class Engine {
     worker.onmessage = (ev) => this.#settle(ev.data);
     worker.onerror = (ev) => {
       ev.preventDefault();
-      for (const { reject } of this.pending.values()) reject(new Error('the fit worker stopped unexpectedly'));
-      this.pending.clear();
+      this.#died(`an error it did not catch: ${ev.message || 'unknown'}`);
     };
     this.worker = worker;
     this.mode = 'worker';
@@ -79,19 +90,22 @@ export class Engine {
    * live there). Where it cannot start, the first worker hashes as it reads.
    */
   #startHasher(workerUrl, wasmModule, type) {
+    if (this.hasher || this.hasherStarting) return; // (a restarted first worker keeps this one)
+    this.hasherStarting = true;
     let w;
-    try { w = new Worker(workerUrl, { type, name: 'fluxcal-hash' }); } catch { return; }
+    try { w = new Worker(workerUrl, { type, name: 'fluxcal-hash' }); } catch { this.hasherStarting = false; return; }
     const pending = new Map();
     let next = 1;
     const fail = (why) => {
       for (const { reject } of pending.values()) reject(new Error(why));
       pending.clear();
       if (this.hasher && this.hasher.worker === w) this.hasher = null;
+      this.hasherStarting = false;
       w.terminate();
     };
     w.onmessage = (ev) => {
       const m = ev.data;
-      if (m && m.type === 'ready') { this.hasher = { worker: w, hash }; return; }
+      if (m && m.type === 'ready') { this.hasher = { worker: w, hash }; this.hasherStarting = false; return; }
       if (m && m.type === 'init-failed') { fail('the hash worker did not start'); return; }
       const p = pending.get(m.id);
       if (!p) return;
@@ -107,7 +121,57 @@ export class Engine {
     try { w.postMessage({ type: 'init', wasm: wasmModule || null }); } catch { w.postMessage({ type: 'init', wasm: null }); }
   }
 
+  /**
+   * The worker stopped or cannot go on: every pending call fails with the reason, a new worker is
+   * started (the inline engine if none starts) and onRestart(reason) is called.
+   */
+  #died(reason) {
+    if (this.restarting || !this.worker) return;
+    const old = this.worker;
+    this.worker = null;
+    this.restarts++;
+    try { old.terminate(); } catch { /* gone */ }
+    const err = new Error(`the background worker stopped (${reason}); a new one was started`);
+    for (const { reject } of this.pending.values()) reject(err);
+    this.pending.clear();
+    this.ping = null;
+    this.restarting = (async () => {
+      this.mode = 'inline';
+      const { workerUrl, wasmModule, type } = this.started;
+      await this.start(workerUrl, wasmModule, type);
+    })();
+    this.restarting.catch(() => {}).then(() => {
+      this.restarting = null;
+      if (this.onRestart) this.onRestart(reason);
+    });
+  }
+
+  /**
+   * While a capture runs: ping the worker every second; no answer within 5 s (60 s while other
+   * calls are pending: a long fit keeps it busy) means it stopped.
+   */
+  watch(on) {
+    clearInterval(this.watchTimer);
+    this.watchTimer = null;
+    this.ping = null;
+    if (!on) return;
+    this.watchTimer = setInterval(() => {
+      if (!this.worker || this.restarting) return;
+      const now = performance.now();
+      if (this.ping) {
+        const busy = this.pending.size > 1;
+        if (now - this.ping.at > (busy ? 60000 : 5000)) this.#died(`it did not answer for ${busy ? 60 : 5} s`);
+        return;
+      }
+      const ping = { at: now };
+      this.ping = ping;
+      this.#post({ op: 'ping' }).then(() => { if (this.ping === ping) this.ping = null; }, () => {});
+    }, 1000);
+  }
+
   #settle(msg) {
+    if (msg.type === 'capture') { if (this.onCapture) this.onCapture(msg); return; }
+    if (msg.type === 'capture-error') { this.#died(`the capture failed there: ${msg.message}`); return; }
     const p = this.pending.get(msg.id);
     if (!p) return;
     if ('progress' in msg) { if (p.onProgress) p.onProgress(msg.progress, msg.live || null); return; }
@@ -122,6 +186,36 @@ export class Engine {
       this.pending.set(id, { resolve, reject, onProgress });
       this.worker.postMessage({ id, ...msg }, transfer);
     });
+  }
+
+  // ---------------------------------------------------------------- the serial capture
+
+  /** Wait for a worker being restarted (its calls go to the new one). */
+  async settled() { while (this.restarting) await this.restarting.catch(() => {}); }
+
+  #core() {
+    if (!this.core) {
+      this.core = new CaptureCore({
+        api: this.api, putSource: (store) => this.#putLocal(store),
+        emit: (u) => { if (this.onCapture) this.onCapture(u); },
+      });
+    }
+    return this.core;
+  }
+
+  /** A capture op with a reply (worker.js protocol: capture-restore, -start, -end, -flush, -discard, -source, -columns). */
+  async capture(op, payload = {}) {
+    await this.settled();
+    if (this.worker) return this.#post({ op, ...payload });
+    return this.#core().handle({ op, ...payload });
+  }
+
+  /** A capture op without a reply (capture-bytes, capture-config); `transfer`: the chunk's ArrayBuffer. */
+  captureSend(op, payload = {}, transfer = []) {
+    if (this.restarting) return false;
+    if (this.worker) { this.worker.postMessage({ op, ...payload }, transfer); return true; }
+    this.#core().handle({ op, ...payload }).catch((e) => { setTimeout(() => { throw e; }); });
+    return true;
   }
 
   #inline(fn) {
@@ -160,6 +254,7 @@ export class Engine {
 
   /** Call a wasm API function by name; resolves with its result or rejects with its Error. */
   call(fn, ...args) {
+    if (this.restarting) return this.settled().then(() => this.call(fn, ...args));
     if (this.worker) return this.#post({ fn, args });
     return this.#inline(() => this.api[fn](...this.#resolve(args)));
   }

@@ -1,7 +1,9 @@
-// Where samples come from: files (picker, drag-and-drop, paste), Web Serial, and the
-// IndexedDB stores: the serial capture (kept through a reload, a crash or an unplugged cable) and
-// the history of calibrations.
+// Where samples come from: files (picker, drag-and-drop, paste), Web Serial (the port: its
+// bytes go to the capture in the worker, capture-core.js), and the IndexedDB history of
+// calibrations (the database and the capture's store are in capture-core.js, where the
+// capture's samples are).
 // No parsing here: text and bytes go to the wasm API (parseTable, SerialCapture) unchanged.
+import { openDb, req, done, short } from './capture-core.js';
 
 /** Read a File as text, reporting progress (0..1) for big files. */
 export function readFileText(file, onProgress = () => {}) {
@@ -45,42 +47,7 @@ export function wireDropZone(zone, input, { onFile, onText }) {
   });
 }
 
-// ------------------------------------------------------------------ IndexedDB capture store
-
-const DB_NAME = 'fluxcal';
-// 1: captures, batches (the serial capture); 2: + calibrations (the history of fits).
-const DB_VERSION = 2;
-
-function req(r) {
-  return new Promise((resolve, reject) => { r.onsuccess = () => resolve(r.result); r.onerror = () => reject(r.error); });
-}
-function done(tx) {
-  return new Promise((resolve, reject) => {
-    tx.oncomplete = () => resolve();
-    tx.onerror = () => reject(tx.error);
-    tx.onabort = () => reject(tx.error || new Error('IndexedDB transaction aborted'));
-  });
-}
-
-/** The page's database, created or upgraded to DB_VERSION (each store made once, none dropped). */
-async function openDb() {
-  if (typeof indexedDB === 'undefined') return null;
-  const open = indexedDB.open(DB_NAME, DB_VERSION);
-  open.onupgradeneeded = () => {
-    const db = open.result;
-    const names = db.objectStoreNames;
-    if (!names.contains('captures')) db.createObjectStore('captures', { keyPath: 'id' });
-    if (!names.contains('batches')) {
-      const batches = db.createObjectStore('batches', { autoIncrement: true });
-      batches.createIndex('capture', 'capture');
-    }
-    if (!names.contains('calibrations')) db.createObjectStore('calibrations', { keyPath: 'id' });
-  };
-  const db = await req(open);
-  // another tab with a newer page upgrades the database: let it
-  db.onversionchange = () => db.close();
-  return db;
-}
+// ------------------------------------------------------------------ IndexedDB history store
 
 /**
  * The history of calibrations: { id, savedAt (ms since 1970), sensor, site, version, doc } per
@@ -129,86 +96,47 @@ export class HistoryStore {
   }
 }
 
-export class CaptureStore {
-  static async open() {
-    const db = await openDb();
-    return db ? new CaptureStore(db) : null;
-  }
-  constructor(db) { this.db = db; }
-
-  /** The most recent capture with its samples, or null. */
-  async latest() {
-    const tx = this.db.transaction(['captures', 'batches'], 'readonly');
-    const metas = await req(tx.objectStore('captures').getAll());
-    if (!metas.length) return null;
-    metas.sort((a, b) => b.startedAt - a.startedAt);
-    const meta = metas[0];
-    const batches = await req(tx.objectStore('batches').index('capture').getAll(IDBKeyRange.only(meta.id)));
-    return { meta, batches };
-  }
-
-  async create(meta) {
-    const tx = this.db.transaction('captures', 'readwrite');
-    tx.objectStore('captures').put(meta);
-    await done(tx);
-  }
-
-  /** One transaction: the batch of new samples and the capture's updated meta. */
-  async append(meta, batch) {
-    const tx = this.db.transaction(['captures', 'batches'], 'readwrite');
-    if (batch) tx.objectStore('batches').add({ capture: meta.id, ...batch });
-    tx.objectStore('captures').put(meta);
-    await done(tx);
-  }
-
-  async remove(id) {
-    const tx = this.db.transaction(['captures', 'batches'], 'readwrite');
-    tx.objectStore('captures').delete(id);
-    const idx = tx.objectStore('batches').index('capture');
-    const keys = await req(idx.getAllKeys(IDBKeyRange.only(id)));
-    for (const k of keys) tx.objectStore('batches').delete(k);
-    await done(tx);
-  }
-}
-
 // ------------------------------------------------------------------ Web Serial capture
 
 export const serialSupported = () => typeof navigator !== 'undefined' && 'serial' in navigator && !!navigator.serial;
 
-
-// eslint-disable-next-line no-control-regex
-const printable = (t) => t.replace(/[\u0000-\u001f\u007f]/g, '\ufffd');
-const short = (t, n = 60) => printable(t.length > n ? `${t.slice(0, n)}…` : t);
 /**
- * A serial capture: reads the port and hands its bytes, as they come, to the wasm
- * SerialCapture, which reads the lines and keeps the samples in wasm memory (the page's one copy
- * of them: x, y, z in nT; t, the time the sensor sent; arrivalS, when the sample's chunk arrived,
- * Unix seconds on this computer's clock, the samples' times for the fits; temperatureC, the
- * sensor's temperature key, °C). Stores them in IndexedDB in batches (one write at a time: every
- * 250 ms, or sooner once 2000 samples wait). Reconnecting continues the same capture. Watches the
- * line: no valid line yet (a wrong baud rate), no data for a while, a connection lost in the
- * middle of a line.
+ * A serial capture, seen from the page: the port (asked for, opened, read and closed here, on
+ * the user's gesture) and what the capture says of itself. Each chunk's bytes go, as they come,
+ * to the capture where its samples are kept (capture-core.js CaptureCore in the worker: the
+ * wasm SerialCapture there reads the lines and keeps the samples — x, y, z in nT; t, the time the
+ * sensor sent; arrivalS, when the sample's chunk arrived, Unix seconds on this computer's clock,
+ * the samples' times for the fits; temperatureC, the sensor's temperature key, °C — and stores
+ * them in IndexedDB in batches); its ArrayBuffer is transferred, and a copy is kept here until
+ * the worker says the chunk's samples are stored, so that a worker that stops loses nothing: a
+ * new one reads the capture back from IndexedDB and is given the chunks again. Here are the
+ * counts, the coverage bins, the live estimate, the live chart's points and the rejected lines
+ * the capture's updates bring. Reconnecting continues the same capture. Watches the line: no
+ * valid line yet (a wrong baud rate), no data for a while, a connection lost in the middle of a
+ * line.
  */
 export class SerialCapture {
   /**
    * @param {object} o
-   * @param {Function} o.Samples      the wasm API's SerialCapture class
-   * @param {CaptureStore|null} o.store
-   * @param {Function} o.onUpdate     called (throttled by the caller) after new samples
+   * @param {Engine} o.engine       engine.js Engine (the worker, or the page's wasm inline)
+   * @param {Function} o.newGrid    () => an empty charts.DirectionGrid
+   * @param {Function} o.onUpdate     called (throttled by the caller) after an update
    * @param {Function} o.onStatus     called with (state, text)
    * @param {Function} [o.onNotice]   called with (kind, text) to warn, (kind, null) to clear
+   * @param {Function} [o.onRecovered] called with (text) once a stopped worker's capture is restored
    */
-  constructor({ Samples, store, onUpdate, onStatus, onNotice = () => {} }) {
-    Object.assign(this, { Samples, store, onUpdate, onStatus, onNotice });
+  constructor({ engine, newGrid, onUpdate, onStatus, onNotice = () => {}, onRecovered = () => {} }) {
+    Object.assign(this, { engine, newGrid, onUpdate, onStatus, onNotice, onRecovered });
     this.meta = null;
-    /** The samples, in wasm memory. */
-    this.samples = new Samples(undefined, 1);
-    /** How many of them are in IndexedDB (or being written). */
+    this.count = 0;
+    /** How many of them are in IndexedDB. */
     this.stored = 0;
     this.rejected = [];
-    this.flushTimer = null;
-    this.flushing = null;
-    this.again = false;
+    this.grid = newGrid();
+    this.live = null;       // { samples, full, angles, tilt }: the latest live estimates
+    this.liveSeq = 0;       // counts the live estimates received
+    this.chart = null;      // { data, shown }: the live chart's last samples, decimated
+    this.settings = null;
     this.port = null;
     this.reader = null;
     this.paused = false;
@@ -216,9 +144,15 @@ export class SerialCapture {
     this.arrivals = []; // [ms, samples] for the rate display
     this.watch = null;
     this.notices = new Set();
+    this.seq = 0;           // chunks read from the port
+    this.kept = [];         // { seq, bytes, arrivalMs, keep }: chunks whose samples are not stored yet
+    this.acked = { seq: 0, unfinished: '' };
+    this.recovering = null; // a promise while a new worker gets the capture back
+    this.session = { bytes: 0, samples: 0, rejected: 0 };
+    engine.onCapture = (u) => this.#take(u);
+    engine.onRestart = (reason) => { this.recovering = this.#recover(reason); };
   }
 
-  get count() { return this.samples.count; }
   get connected() { return !!this.port; }
 
   #notice(kind, text) {
@@ -226,42 +160,83 @@ export class SerialCapture {
     this.onNotice(kind, text);
   }
 
-  /** Load the latest stored capture (after a reload or a crash). */
-  async restore() {
-    if (!this.store) return false;
-    const got = await this.store.latest();
-    if (!got) return false;
-    // a capture stored before arrival times or temperatures were kept has none (NaN): it is
-    // fitted without them. Read whole or not at all (a capture half read back and continued
-    // would store its first samples again).
-    const samples = new this.Samples(undefined, 1);
-    try {
-      for (const b of got.batches) samples.appendStored(b);
-    } catch (e) {
-      samples.free();
-      throw e;
+  /** An update from the capture (worker.js protocol, type 'capture'). */
+  #take(u, whole = false) {
+    if (whole) {
+      this.grid = this.newGrid();
+      this.rejected = [];
     }
-    this.samples.free();
-    this.samples = samples;
-    this.meta = got.meta;
-    this.stored = this.count;
-    this.rejected = got.meta.rejected || [];
-    return true;
+    if (u.count > this.count && this.connected) this.arrivals.push([performance.now(), u.count - this.count]);
+    this.count = u.count;
+    this.stored = u.stored;
+    if (u.meta) this.meta = { ...this.meta, ...u.meta, settings: this.settings || (this.meta && this.meta.settings) };
+    else this.meta = null;
+    const b = u.bins, g = this.grid.counts;
+    for (let i = 0; i + 1 < b.length; i += 2) g[b[i]] += b[i + 1];
+    this.grid.samples = u.binned;
+    if (u.rejected.length) {
+      for (const r of u.rejected) this.rejected.push(r);
+      if (this.rejected.length > 200) this.rejected.splice(0, this.rejected.length - 200);
+    }
+    if (u.live) { this.live = u.live; this.liveSeq++; }
+    if (u.chart) this.chart = u.chart;
+    if (u.ack && u.ack.seq > this.acked.seq) {
+      this.acked = u.ack;
+      let drop = 0;
+      while (drop < this.kept.length && this.kept[drop].seq <= u.ack.seq) drop++;
+      if (drop) this.kept.splice(0, drop);
+    }
+    if (u.storeError) this.onStatus('store-error', u.storeError);
+    const s = u.session;
+    if (this.connected) {
+      this.session = s;
+      if (s.samples === 0 && (s.rejected >= 3 || s.bytes >= 2048)) {
+        this.#notice('no-valid', `no valid line has arrived yet (${s.rejected} lines rejected, ${s.bytes} bytes received). Text like this usually means the wrong baud rate: check that the sensor sends at ${this.settings.baudRate} baud, and the data bits, parity and stop bits.`);
+      } else if (s.samples > 0) this.#notice('no-valid', null);
+    }
+    this.onUpdate();
   }
 
-  async #ensureCapture(settings) {
-    if (this.meta) {
-      this.meta.settings = settings;
-    } else {
-      this.meta = {
-        id: `capture-${Date.now()}-${Math.floor(Math.random() * 1e6)}`,
-        startedAt: Date.now(), updatedAt: Date.now(),
-        count: 0, format: settings.format, nextLine: 1, settings, rejected: [],
-      };
-      if (this.store) await this.store.create(this.meta);
+  /** Load the latest stored capture (after a reload or a crash). */
+  async restore() {
+    const got = await this.engine.capture('capture-restore');
+    this.#take(got, true);
+    for (const r of got.allRejected) this.rejected.push(r);
+    return got.restored;
+  }
+
+  /**
+   * The worker stopped: a new one reads the capture back from IndexedDB, continues the
+   * connection where the stored samples end and is given the chunks not stored yet.
+   */
+  async #recover(reason) {
+    const pending = this.kept.filter((c) => c.seq > this.acked.seq);
+    let bytes = 0;
+    for (const c of pending) bytes += c.bytes.length;
+    let text;
+    try {
+      await this.restore();
+      if (this.connected) {
+        await this.engine.capture('capture-start', { settings: this.settings });
+        if (this.acked.unfinished) this.engine.captureSend('capture-bytes', { seq: 0, bytes: new TextEncoder().encode(this.acked.unfinished), arrivalMs: pending.length ? pending[0].arrivalMs : Date.now(), keep: !this.paused });
+        // (the chunks read while the new worker started are in `kept` too)
+        for (const c of this.kept) if (c.seq > this.acked.seq) this.#send(c);
+      }
+      await this.engine.capture('capture-flush');
+      text = `The background worker stopped (${reason}) and a new one was started. The serial capture was read back from this browser's storage and the ${pending.length} chunks (${bytes} bytes) received since its last stored batch were read again: no sample was lost (${this.count} samples so far). Samples loaded into step 1 or step 2 were in the stopped worker: load them again (or use the capture again).`;
+    } catch (e) {
+      text = `The background worker stopped (${reason}) and the serial capture could not be read back: ${e && e.message}. Samples received since the last stored batch may be missing; connect again to continue the stored capture.`;
+    } finally {
+      this.recovering = null;
     }
-    // (a line cut by the disconnect is not joined to new data; the format detected sticks)
-    this.samples.restart({ format: this.meta.format, units: settings.units, scaleNtPerCount: settings.scaleNtPerCount || null }, this.meta.nextLine);
+    this.onRecovered(text);
+    this.onUpdate();
+  }
+
+  #send(c) {
+    // the worker gets the bytes (moved); the copy kept here goes once they are stored
+    const out = this.engine.mode === 'worker' ? c.bytes.slice() : c.bytes;
+    this.engine.captureSend('capture-bytes', { seq: c.seq, bytes: out, arrivalMs: c.arrivalMs, keep: c.keep }, this.engine.mode === 'worker' ? [out.buffer] : []);
   }
 
   /** Ask for a port, open it and start reading. */
@@ -273,7 +248,10 @@ export class SerialCapture {
       baudRate: settings.baudRate, dataBits: settings.dataBits, parity: settings.parity,
       stopBits: settings.stopBits, flowControl: 'none', bufferSize: 65536,
     });
-    await this.#ensureCapture(settings);
+    if (this.recovering) await this.recovering;
+    this.settings = settings;
+    const { meta } = await this.engine.capture('capture-start', { settings });
+    this.meta = { ...meta };
     this.port = port;
     this.stopping = false;
     this.paused = false;
@@ -290,6 +268,7 @@ export class SerialCapture {
         this.#notice('silence', `no data for ${Math.floor(quiet / 1000)} s — the port is still open. Check that the sensor is powered, connected and sending; the capture goes on when data comes.`);
       }
     }, 250);
+    this.engine.watch(true);
     this.#readLoop(port);
   }
 
@@ -322,16 +301,19 @@ export class SerialCapture {
     this.watch = null;
     this.#notice('silence', null);
     // a last line ended by a lone CR is read; an unfinished line is never half-read as a
-    // sample: it is reported and dropped (new data starts a new line)
+    // sample: it is reported and dropped (new data starts a new line). Everything is stored then.
     let cut = '';
-    const end = this.samples.endOfStream(!this.paused);
-    this.#took(end);
-    const rest = end.unfinished;
-    if (rest) {
-      this.rejected.push({ line: rest.line, reason: `cut off when the ${this.stopping ? 'capture stopped' : 'connection was lost'}, not used: "${short(rest.text)}"` });
-      cut = `; the unfinished line ${rest.line} ("${short(rest.text, 30)}") was dropped`;
+    let end = null;
+    for (let tries = 0; !end && tries < 3; tries++) {
+      if (this.recovering) await this.recovering;
+      try { end = await this.engine.capture('capture-end', { keep: !this.paused, stopping: this.stopping }); } catch (e) {
+        if (!this.recovering && this.engine.mode !== 'worker') throw e;
+        if (!this.recovering) await this.engine.settled();
+      }
     }
-    await this.flush();
+    this.engine.watch(false);
+    const rest = end && end.unfinished;
+    if (rest) cut = `; the unfinished line ${rest.line} ("${short(rest.text, 30)}") was dropped`;
     try { await port.close(); } catch { /* already closed or lost */ }
     this.port = null;
     const none = this.session && this.session.samples === 0 && this.session.rejected > 0
@@ -343,64 +325,11 @@ export class SerialCapture {
   }
 
   #handleBytes(bytes) {
-    const m = this.meta;
     this.lastDataAt = performance.now();
     this.#notice('silence', null);
-    const out = this.samples.push(bytes, performance.timeOrigin + performance.now(), !this.paused);
-    this.session.bytes += bytes.length;
-    this.#took(out);
-    const s = this.session;
-    if (s.samples === 0 && (s.rejected >= 3 || s.bytes >= 2048)) {
-      this.#notice('no-valid', `no valid line has arrived yet (${s.rejected} lines rejected, ${s.bytes} bytes received). Text like this usually means the wrong baud rate: check that the sensor sends at ${m.settings.baudRate} baud, and the data bits, parity and stop bits.`);
-    } else if (s.samples > 0) this.#notice('no-valid', null);
-    this.onUpdate();
-  }
-
-  /** What the wasm capture read from a chunk or the stream's end: counted, and stored soon. */
-  #took(out) {
-    const m = this.meta;
-    m.nextLine = out.nextLineNumber;
-    if (m.format === 'auto' && out.detected && out.detected !== 'auto') m.format = out.detected;
-    const s = this.session;
-    s.rejected += out.rejectedLines.length;
-    s.samples += out.read;
-    if (out.rejectedLines.length) {
-      for (const r of out.rejectedLines) this.rejected.push(r);
-      if (this.rejected.length > 200) this.rejected.splice(0, this.rejected.length - 200);
-    }
-    if (out.added === 0) return;
-    this.arrivals.push([performance.now(), out.added]);
-    if (this.count - this.stored >= 2000) this.flush();
-    else if (!this.flushTimer) this.flushTimer = setTimeout(() => this.flush(), 250);
-  }
-
-  /** Write the samples not yet stored (one write at a time; a call during a write waits for the next). */
-  async flush() {
-    clearTimeout(this.flushTimer);
-    this.flushTimer = null;
-    if (this.flushing) { this.again = true; return this.flushing; }
-    this.flushing = (async () => {
-      do { this.again = false; await this.#write(); } while (this.again);
-    })();
-    try { await this.flushing; } finally { this.flushing = null; }
-  }
-
-  async #write() {
-    if (!this.meta) return;
-    const [from, to] = [this.stored, this.count];
-    this.stored = to;
-    this.meta.count = to;
-    this.meta.updatedAt = Date.now();
-    this.meta.rejected = this.rejected.slice(-200);
-    if (!this.store) return;
-    const batch = to > from ? this.samples.columns(from, to) : null;
-    try {
-      await this.store.append(this.meta, batch);
-    } catch (e) {
-      // (an IndexedDB transaction stores all or nothing: the next write tries these again)
-      this.stored = Math.min(this.stored, from);
-      this.onStatus('store-error', `could not store samples in this browser: ${e && e.message}`);
-    }
+    const c = { seq: ++this.seq, bytes, arrivalMs: performance.timeOrigin + performance.now(), keep: !this.paused };
+    if (this.engine.mode === 'worker' || this.engine.restarting) this.kept.push(c);
+    if (!this.recovering && !this.engine.restarting) this.#send(c);
   }
 
   /** Samples per second over the last few seconds. */
@@ -418,6 +347,12 @@ export class SerialCapture {
 
   setPaused(p) { this.paused = p; this.onStatus(p ? 'paused' : 'connected', p ? 'paused: incoming samples are dropped' : 'capturing'); }
 
+  /** Store what waits now (the page is being left). */
+  flush() { return this.engine.capture('capture-flush').catch(() => {}); }
+
+  /** Step 1's document, for the live tilt; the live chart's width. */
+  configure(cfg) { this.engine.captureSend('capture-config', cfg); }
+
   async stop() {
     if (!this.port) return;
     this.stopping = true;
@@ -426,17 +361,17 @@ export class SerialCapture {
 
   async discard() {
     await this.stop();
-    if (this.meta && this.store) await this.store.remove(this.meta.id);
-    this.meta = null;
-    this.samples.free();
-    this.samples = new this.Samples(undefined, 1);
-    this.stored = 0;
-    this.rejected = [];
+    while (this.port) await new Promise((r) => setTimeout(r, 20)); // (the read loop stores what came and closes)
+    const u = await this.engine.capture('capture-discard');
+    this.live = null;
+    this.chart = null;
+    this.kept = [];
+    this.#take(u, true);
   }
 
-  /** Copies of the samples `from..to` (default all): { x, y, z, t, arrivalS, temperatureC }. */
-  columns(from = 0, to = this.count) { return this.samples.columns(from, to); }
+  /** The capture as a source of the engine (made where the samples are): engine.js putSource's reply and what is known of the samples. */
+  source() { return this.engine.capture('capture-source'); }
 
-  /** { azimuthDeg, elevationDeg } of the samples `from..to`, read where they are kept. */
-  directions(from, to) { return this.samples.directions(from, to); }
+  /** Copies of the samples (the raw download): { x, y, z, t, arrivalS, temperatureC }. */
+  columns() { return this.engine.capture('capture-columns'); }
 }

@@ -10,6 +10,20 @@
 //   {id, op:'apply', source, doc, from?, to?}        -> {id, ok, value}   applyCalibration to a stored source (a range of samples)
 //   {id, op:'iaga', source, doc, comment}            -> {id, ok, value}   a stored source corrected, as IAGA-2002 text (the store's correctedIaga2002)
 //   {op:'release', source}                           (no reply)
+//   {id, op:'ping'}                                  -> {id, ok}   the page's watchdog while a capture runs
+// The serial capture (capture-core.js CaptureCore; its samples, live estimates and coverage are here):
+//   {id, op:'capture-restore'}                       -> {id, ok, value: {restored, allRejected, …an update with all the bins}}
+//   {id, op:'capture-start', settings}               -> {id, ok, value: {meta}}   a connection (a new capture or the same one continued)
+//   {op:'capture-bytes', seq, bytes, arrivalMs, keep} (no reply; bytes: the port's chunk, its ArrayBuffer transferred)
+//   {id, op:'capture-end', keep, stopping}           -> {id, ok, value: {unfinished}}   the stream ended; everything stored
+//   {op:'capture-config', doc?, chartColumns?, chartKeep?} (no reply) step 1's document for the live tilt, the live chart's width
+//   {id, op:'capture-flush'} | {id, op:'capture-discard'} -> {id, ok}
+//   {id, op:'capture-source'}                        -> {id, ok, value: {source, count, grid, azimuthDegrees, hasTime, …}}   the capture as a source
+//   {id, op:'capture-columns'}                       -> {id, ok, value: {x, y, z, t, arrivalS, temperatureC}}   copies (the raw download)
+// and sends, at most every 100 ms while bytes come, {type:'capture', count, stored, meta, session, rejected (new),
+// bins ([bin, samples added]… since the last), live? ({samples, full, angles, tilt}, every 0.5 s), chart? ({data, shown}:
+// the last samples decimated), ack ({seq, unfinished}: the last chunk whose samples are in IndexedDB and the line it left
+// unfinished), storeError}; {type:'capture-error', message} when the capture cannot go on here (the page starts a new worker).
 // A source's samples live in wasm memory, in a SampleStore (the file's slices go into the
 // TableReader, whose samples become the store's when it finishes; its x, y, z, lines, rejected
 // lines, timeS, temperatureC and heading stay there), so that a million samples are held once and fits do not ship them back
@@ -18,12 +32,21 @@
 // transferred (moved, not copied). No number about the data is computed here and nothing is
 // parsed here: parsing, fits and directions are the wasm API's.
 import init, * as api from '../pkg/fluxcal.js';
+import { CaptureCore } from './capture-core.js';
 
 const allowed = new Set(['parseTable', 'parseReferenceSeries', 'fitOrthogonality', 'fitTilt', 'calibrate', 'leaveOneOut', 'applyCalibration', 'directions', 'simulate', 'version']);
 let ready = null;
 let wasmMemory = null;
 const sources = new Map();
 let nextSource = 1;
+let capture = null; // the serial capture's CaptureCore, made at its first op
+
+function captureCore() {
+  if (!capture) {
+    capture = new CaptureCore({ api, putSource, emit: (u, transfer) => self.postMessage(u, transfer) });
+  }
+  return capture;
+}
 
 self.onmessage = async (ev) => {
   const msg = ev.data;
@@ -39,6 +62,11 @@ self.onmessage = async (ev) => {
     return;
   }
   if (msg.op === 'release') { release(msg.source); return; }
+  if (msg.op === 'capture-bytes' || msg.op === 'capture-config') {
+    // (no reply: a chunk the capture cannot read means it cannot go on here)
+    try { await ready; await captureCore().handle(msg); } catch (e) { self.postMessage({ type: 'capture-error', message: String(e && e.message || e) }); }
+    return;
+  }
   const { id } = msg;
   try {
     await ready;
@@ -47,6 +75,8 @@ self.onmessage = async (ev) => {
     else if (msg.op === 'hash') value = await hashOf(msg.file, msg.name);
     else if (msg.op === 'put') value = putColumns(msg);
     else if (msg.op === 'columns') value = sourceColumns(msg.source, msg.fields, msg.from, msg.to);
+    else if (msg.op === 'ping') value = true;
+    else if (msg.op && msg.op.startsWith('capture-')) value = await captureCore().handle(msg);
     else if (msg.op === 'apply') value = source(msg.source).store.applyCalibration(msg.doc, msg.from ?? undefined, msg.to ?? undefined);
     else if (msg.op === 'iaga') value = source(msg.source).store.correctedIaga2002(msg.doc, msg.comment);
     else {
