@@ -202,7 +202,7 @@ export class CaptureCore {
   async handle(m) {
     switch (m.op) {
       case 'capture-restore': return this.#restore();
-      case 'capture-start': return this.#start(m.settings);
+      case 'capture-start': return this.#start(m.settings, m.tab);
       case 'capture-bytes': this.#push(m); return undefined;
       case 'capture-end': return this.#end(m.keep, m.stopping);
       case 'capture-config':
@@ -247,10 +247,12 @@ export class CaptureCore {
     this.newBins.clear();
     const bins = [];
     for (let k = 0; k < GRID_BINS; k++) if (this.grid[k]) bins.push(k, this.grid[k]);
-    return { ...this.#update(true), restored, allRejected: this.rejected.slice(), bins: Uint32Array.from(bins) };
+    // chunk: the last chunk of the page's tab `tab` whose samples the store holds (its seq, the line it left unfinished)
+    return { ...this.#update(true), restored, allRejected: this.rejected.slice(), chunk: (this.meta && this.meta.chunk) || null, bins: Uint32Array.from(bins) };
   }
 
-  async #start(settings) {
+  async #start(settings, tab) {
+    this.tab = tab || null;
     const store = await this.#openStore();
     if (this.meta) {
       this.meta.settings = settings;
@@ -328,6 +330,8 @@ export class CaptureCore {
     const [from, to] = [this.stored, this.samples.count];
     // what this write makes safe: the chunks read so far, and the line they left unfinished
     const ack = { seq: this.lastSeq, unfinished: this.samples.unfinished };
+    // (kept with the batch, in the same transaction: a new worker learns from the store itself which chunks it holds)
+    this.meta.chunk = { tab: this.tab, ...ack };
     this.stored = to;
     this.meta.count = to;
     this.meta.updatedAt = Date.now();

@@ -286,7 +286,7 @@ export async function setupSerial() {
   }
   if (!store) $('serial-status').textContent = 'not connected (this browser cannot store captures: a reload will lose them)';
   try {
-    if (await capture.restore()) {
+    if ((await capture.restore()).restored) {
       const when = new Date(capture.meta.updatedAt).toLocaleString();
       $('serial-status').textContent = `restored the capture of ${when}: ${capture.count} samples; connect to continue it`;
     }

@@ -147,8 +147,8 @@ export class Engine {
   }
 
   /**
-   * While a capture runs: ping the worker every second; no answer within 5 s (60 s while other
-   * calls are pending: a long fit keeps it busy) means it stopped.
+   * While a capture runs: ping the worker every second; no answer within 5 s (60 s while a fit
+   * or a file's reading is pending: it keeps the worker busy) means it stopped.
    */
   watch(on) {
     clearInterval(this.watchTimer);
@@ -159,7 +159,8 @@ export class Engine {
       if (!this.worker || this.restarting) return;
       const now = performance.now();
       if (this.ping) {
-        const busy = this.pending.size > 1;
+        let busy = false; // (a fit or a file being read; the capture's own ops do not count)
+        for (const p of this.pending.values()) if (p.op && p.op !== 'ping' && !p.op.startsWith('capture-')) busy = true;
         if (now - this.ping.at > (busy ? 60000 : 5000)) this.#died(`it did not answer for ${busy ? 60 : 5} s`);
         return;
       }
@@ -183,7 +184,7 @@ export class Engine {
   #post(msg, transfer = [], onProgress = null) {
     const id = this.nextId++;
     return new Promise((resolve, reject) => {
-      this.pending.set(id, { resolve, reject, onProgress });
+      this.pending.set(id, { resolve, reject, onProgress, op: msg.op || msg.fn });
       this.worker.postMessage({ id, ...msg }, transfer);
     });
   }

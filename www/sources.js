@@ -147,6 +147,7 @@ export class SerialCapture {
     this.seq = 0;           // chunks read from the port
     this.kept = [];         // { seq, bytes, arrivalMs, keep }: chunks whose samples are not stored yet
     this.acked = { seq: 0, unfinished: '' };
+    this.tab = `${Date.now()}-${Math.floor(Math.random() * 1e9)}`; // names this page's chunks in the store
     this.recovering = null; // a promise while a new worker gets the capture back
     this.session = { bytes: 0, samples: 0, rejected: 0 };
     engine.onCapture = (u) => this.#take(u);
@@ -202,7 +203,7 @@ export class SerialCapture {
     const got = await this.engine.capture('capture-restore');
     this.#take(got, true);
     for (const r of got.allRejected) this.rejected.push(r);
-    return got.restored;
+    return got;
   }
 
   /**
@@ -210,20 +211,26 @@ export class SerialCapture {
    * connection where the stored samples end and is given the chunks not stored yet.
    */
   async #recover(reason) {
-    const pending = this.kept.filter((c) => c.seq > this.acked.seq);
-    let bytes = 0;
-    for (const c of pending) bytes += c.bytes.length;
     let text;
     try {
-      await this.restore();
+      const got = await this.restore();
+      // what the store holds of this tab's chunks (written with the samples, in one transaction):
+      // the chunks after it are given again, after the line the last stored one left unfinished
+      const mark = got.chunk && got.chunk.tab === this.tab ? got.chunk : { seq: 0, unfinished: '' };
+      this.acked = { seq: mark.seq, unfinished: mark.unfinished };
+      this.kept = this.kept.filter((c) => c.seq > mark.seq);
+      let bytes = 0;
+      for (const c of this.kept) bytes += c.bytes.length;
+      const chunks = this.kept.length;
       if (this.connected) {
-        await this.engine.capture('capture-start', { settings: this.settings });
-        if (this.acked.unfinished) this.engine.captureSend('capture-bytes', { seq: 0, bytes: new TextEncoder().encode(this.acked.unfinished), arrivalMs: pending.length ? pending[0].arrivalMs : Date.now(), keep: !this.paused });
-        // (the chunks read while the new worker started are in `kept` too)
-        for (const c of this.kept) if (c.seq > this.acked.seq) this.#send(c);
+        await this.engine.capture('capture-start', { settings: this.settings, tab: this.tab });
+        if (mark.unfinished) this.engine.captureSend('capture-bytes', { seq: 0, bytes: new TextEncoder().encode(mark.unfinished), arrivalMs: this.kept.length ? this.kept[0].arrivalMs : Date.now(), keep: !this.paused });
+        // (the chunks read while the new worker started are in `kept` too; from here on they go as they come)
+        for (const c of this.kept) this.#send(c);
       }
+      this.recovering = null;
       await this.engine.capture('capture-flush');
-      text = `The background worker stopped (${reason}) and a new one was started. The serial capture was read back from this browser's storage and the ${pending.length} chunks (${bytes} bytes) received since its last stored batch were read again: no sample was lost (${this.count} samples so far). Samples loaded into step 1 or step 2 were in the stopped worker: load them again (or use the capture again).`;
+      text = `The background worker stopped (${reason}) and a new one was started. The serial capture was read back from this browser's storage and the ${chunks} chunks (${bytes} bytes) received since its last stored batch were read again: no sample was lost (${this.count} samples so far). Samples loaded into step 1 or step 2 were in the stopped worker: load them again (or use the capture again).`;
     } catch (e) {
       text = `The background worker stopped (${reason}) and the serial capture could not be read back: ${e && e.message}. Samples received since the last stored batch may be missing; connect again to continue the stored capture.`;
     } finally {
@@ -250,7 +257,7 @@ export class SerialCapture {
     });
     if (this.recovering) await this.recovering;
     this.settings = settings;
-    const { meta } = await this.engine.capture('capture-start', { settings });
+    const { meta } = await this.engine.capture('capture-start', { settings, tab: this.tab });
     this.meta = { ...meta };
     this.port = port;
     this.stopping = false;

@@ -12,8 +12,9 @@
 //   {op:'release', source}                           (no reply)
 //   {id, op:'ping'}                                  -> {id, ok}   the page's watchdog while a capture runs
 // The serial capture (capture-core.js CaptureCore; its samples, live estimates and coverage are here):
-//   {id, op:'capture-restore'}                       -> {id, ok, value: {restored, allRejected, …an update with all the bins}}
-//   {id, op:'capture-start', settings}               -> {id, ok, value: {meta}}   a connection (a new capture or the same one continued)
+//   {id, op:'capture-restore'}                       -> {id, ok, value: {restored, allRejected, chunk, …an update with all the bins}}
+//     (chunk: {tab, seq, unfinished}, written with each batch: the last chunk of tab whose samples the store holds)
+//   {id, op:'capture-start', settings, tab}          -> {id, ok, value: {meta}}   a connection (a new capture or the same one continued)
 //   {op:'capture-bytes', seq, bytes, arrivalMs, keep} (no reply; bytes: the port's chunk, its ArrayBuffer transferred)
 //   {id, op:'capture-end', keep, stopping}           -> {id, ok, value: {unfinished}}   the stream ended; everything stored
 //   {op:'capture-config', doc?, chartColumns?, chartKeep?} (no reply) step 1's document for the live tilt, the live chart's width

@@ -4,6 +4,7 @@
 // happened, and loses no sample received before the fault (count shown, count in IndexedDB, and
 // after a reload). Run by tests/page/run.mjs, which passes its helpers.
 import assert from 'node:assert/strict';
+import { nodePkg } from './harness.mjs';
 
 // The 50 ms goal for main-thread tasks is a speed goal: the tests print the longest task
 // (it was 0–53 ms on a shared 2-core machine) and fail only on a freeze, a task of 250 ms or more.
@@ -11,11 +12,42 @@ const FREEZE_MS = 250;
 
 /**
  * Init script: navigator.serial with one port whose readable plays `steps` on every open:
- * {text}, {bytes: [...]}, {wait: ms}, {burst: {lines, rate}} (lines "x,y,z\n" at `rate` per
- * second, in 10 ms chunks), {error: name, message} (the stream errors, readable becomes null),
- * {hang: true} (stays open, silent). After the last step the stream closes.
+ * {text}, {bytes: [...]}, {wait: ms}, {burst: {lines, rate, cut}} (lines "x,y,z\n" at `rate` per
+ * second, in 10 ms chunks; `cut`: each chunk ends 7 bytes into a line, the rest comes with the
+ * next), {error: name, message} (the stream errors, readable becomes null), {hang: true} (stays
+ * open, silent). After the last step the stream closes. `steps` may be { steps, noWorker: true }:
+ * the page then has no Worker (its inline engine). window.__workers: every Worker the page made;
+ * window.__posts: the page's messages to them by op (or fn, or type); window.__updates: the
+ * capture's updates the page got ({ at, bytes }: when, and their size in bytes).
  */
-function scriptedSerial(steps) {
+function scriptedSerial(arg) {
+  const steps = Array.isArray(arg) ? arg : arg.steps;
+  window.__workers = [];
+  window.__posts = {};
+  window.__updates = [];
+  const size = (v) => {
+    if (ArrayBuffer.isView(v)) return v.byteLength;
+    if (Array.isArray(v)) return v.reduce((n, x) => n + size(x), 0);
+    if (v && typeof v === 'object') return Object.values(v).reduce((n, x) => n + size(x), 0);
+    return typeof v === 'string' ? v.length : 8;
+  };
+  if (!Array.isArray(arg) && arg.noWorker) {
+    window.Worker = undefined;
+  } else {
+    const W = window.Worker;
+    window.Worker = class extends W {
+      constructor(...a) {
+        super(...a);
+        window.__workers.push(this);
+        this.addEventListener('message', (ev) => { if (ev.data && ev.data.type === 'capture') window.__updates.push({ at: performance.now(), bytes: size(ev.data) }); });
+      }
+      postMessage(m, t) {
+        const k = (m && (m.op || m.fn || m.type)) || '?';
+        window.__posts[k] = (window.__posts[k] || 0) + 1;
+        return super.postMessage(m, t);
+      }
+    };
+  }
   const enc = new TextEncoder();
   const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
   const line = (k) => `${20000 + (k % 997)},${-15000 + (k % 991) * 3},${-30000 + (k % 983) * 2}\n`;
@@ -45,17 +77,26 @@ function scriptedSerial(steps) {
           if (s.bytes) { ctrl.enqueue(new Uint8Array(s.bytes)); i++; return; }
           if (s.error) { i++; lost(); ctrl.error(new DOMException(s.message, s.error)); return; }
           if (s.burst) {
-            if (!burst) burst = { t0: performance.now(), sent: 0 };
+            if (!burst) burst = { t0: performance.now(), sent: 0, carry: '' };
             if (burst.sent >= s.burst.lines) {
               window.__fake.burst = { lines: burst.sent, ms: performance.now() - burst.t0 };
-              burst = null; i++; continue;
+              const rest = burst.carry;
+              burst = null; i++;
+              if (rest) { ctrl.enqueue(enc.encode(rest)); return; }
+              continue;
             }
             await sleep(10);
             const due = Math.min(s.burst.lines, Math.ceil(((performance.now() - burst.t0) / 1000) * s.burst.rate));
-            let chunk = '';
+            let chunk = burst.carry;
             const before = burst.sent;
             for (; burst.sent < due; burst.sent++) chunk += line(burst.sent);
-            if (chunk) { window.__fake.sent += burst.sent - before; ctrl.enqueue(enc.encode(chunk)); return; }
+            if (burst.sent > before) {
+              window.__fake.sent += burst.sent - before;
+              // (a cut chunk ends inside the next line: its first 7 bytes come now, the rest with the next chunk)
+              if (s.burst.cut && burst.sent < s.burst.lines) { chunk += line(burst.sent).slice(0, 7); burst.carry = line(burst.sent).slice(7); burst.sent++; window.__fake.sent++; } else burst.carry = '';
+              ctrl.enqueue(enc.encode(chunk));
+              return;
+            }
             continue;
           }
           i++;
@@ -95,9 +136,23 @@ function junk(n, seed, { newlines = true } = {}) {
   return out;
 }
 
+/** The burst's line k, as scriptedSerial sends it (without its newline). */
+const burstLine = (k) => `${20000 + (k % 997)},${-15000 + (k % 991) * 3},${-30000 + (k % 983) * 2}`;
+
+/** A known sensor (α 0.6°, β −0.8°, γ −0.1°, 20 nT noise) simulated by the committed pkg, as text chunks of `chunk` bytes. */
+async function simulated(samples, chunk) {
+  const pkg = await nodePkg();
+  const truth = { alphaDeg: 0.6, betaDeg: -0.8, gammaDeg: -0.1 };
+  const sim = pkg.simulate({ samples, orthogonality: truth, noiseNt: 20, seed: 5 });
+  const text = Array.from(sim.x, (x, i) => `${x.toFixed(3)},${sim.y[i].toFixed(3)},${sim.z[i].toFixed(3)}\n`).join('');
+  const steps = [];
+  for (let i = 0; i < text.length; i += chunk) steps.push({ text: text.slice(i, i + chunk) });
+  return { truth, steps };
+}
+
 const good = (n, from = 0) => Array.from({ length: n }, (_, k) => `${21000 + k + from},${-13000 - 7 * (k + from)},${-38000 + 11 * (k + from)}\n`).join('');
 
-export default async function serial({ test, open, server, T, text, shot }) {
+export default async function serial({ test, open, server, T, text, shot, waitResults, downloadText }) {
   const state = (page) => page.locator('[data-testid="serial-status"]').getAttribute('data-state');
   const count = async (page) => Number(await text(page, 'serial-count'));
   const waitState = (page, st, timeout = T) => page.waitForFunction((want) => document.querySelector('[data-testid="serial-status"]').dataset.state === want, st, { timeout });
@@ -204,6 +259,115 @@ export default async function serial({ test, open, server, T, text, shot }) {
     await s.page.click('[data-testid="serial-stop"]');
     await waitState(s.page, 'disconnected');
     await survivesReload(s.page, 20);
+    await s.close();
+  });
+
+  await test('serial in the worker: the page\'s own wasm reads no serial byte, the updates are small and throttled, and step 1 fits a source made in the worker (no columns put)', async () => {
+    const { truth, steps } = await simulated(1500, 500);
+    const s = await open(server.url, { init: scriptedSerial, initArg: [...steps, { wait: 300 }, { burst: { lines: 6000, rate: 3000, cut: true } }] });
+    // any use of a SerialCapture, a LiveFit or a LiveTilt of the page's own wasm instance is counted
+    await s.page.evaluate(async () => {
+      const m = await import(new URL('/pkg/fluxcal.js', location.href).href);
+      window.__mainWasm = 0;
+      for (const [cls, names] of [[m.SerialCapture, ['push', 'restart', 'appendStored', 'endOfStream', 'columns', 'components', 'directions']], [m.LiveFit, ['push', 'pushCapture', 'estimate']], [m.LiveTilt, ['push', 'pushCapture', 'estimate']]]) {
+        for (const n of names) { const f = cls.prototype[n]; cls.prototype[n] = function counted(...a) { window.__mainWasm++; return f.apply(this, a); }; }
+      }
+    });
+    await s.page.selectOption('[data-testid="ortho-model"]', 'angles');
+    await s.page.click('[data-testid="serial-connect"]');
+    await waitState(s.page, 'disconnected', 30000);
+    assert.equal(await count(s.page), 7500);
+    assert.equal(await text(s.page, 'live-samples'), '7500');
+    const u = await s.page.evaluate(() => ({ updates: window.__updates, posts: window.__posts, mainWasm: window.__mainWasm, burst: window.__fake.burst }));
+    assert.equal(u.mainWasm, 0, 'the page\'s own wasm read serial bytes or fed a live estimate');
+    assert.ok(u.posts['capture-bytes'] >= steps.length, `${u.posts['capture-bytes']} chunks posted`);
+    // throttled: at most one update per 100 ms but for the end's (a burst of 2 s gives ~20, not one per chunk)
+    const gaps = u.updates.slice(1).map((x, i) => x.at - u.updates[i].at);
+    const quick = gaps.filter((g) => g < 90).length;
+    const maxBytes = Math.max(...u.updates.map((x) => x.bytes));
+    console.log(`     ${u.posts['capture-bytes']} chunks posted to the worker; ${u.updates.length} updates back (${quick} within 90 ms of the last), the largest ${(maxBytes / 1024).toFixed(1)} KiB`);
+    const span = u.updates[u.updates.length - 1].at - u.updates[0].at;
+    assert.ok(u.updates.length <= span / 100 + 5, `${u.updates.length} updates in ${span.toFixed(0)} ms`);
+    assert.ok(u.updates.length < u.posts['capture-bytes'] / 3, 'about an update per chunk');
+    assert.ok(maxBytes < 128 * 1024, `an update of ${maxBytes} bytes`);
+    // the first 1500 samples are the simulated sensor: a new capture of them alone for step 1
+    await s.page.click('[data-testid="serial-discard"]');
+    await waitCount(s.page, 0);
+    const s2 = await open(server.url, { init: scriptedSerial, initArg: steps });
+    await s.close();
+    await s2.page.evaluate(async () => {
+      const m = await import(new URL('/pkg/fluxcal.js', location.href).href);
+      window.__mainWasm = 0;
+      for (const [cls, names] of [[m.SerialCapture, ['push', 'columns']], [m.SampleStore, ['coverageBins']]]) {
+        for (const n of names) { const f = cls.prototype[n]; cls.prototype[n] = function counted(...a) { window.__mainWasm++; return f.apply(this, a); }; }
+      }
+    });
+    await s2.page.selectOption('[data-testid="ortho-model"]', 'angles');
+    await s2.page.click('[data-testid="serial-connect"]');
+    await waitState(s2.page, 'disconnected');
+    await waitCount(s2.page, 1500);
+    await s2.page.click('[data-testid="serial-use-ortho"]');
+    await s2.page.waitForFunction(() => /serial capture \(1500 samples\)/.test(document.querySelector('[data-testid="ortho-source"]').textContent), null, { timeout: T });
+    await s2.page.click('[data-testid="run"]');
+    await waitResults(s2.page);
+    const p = await s2.page.evaluate(() => ({ posts: window.__posts, mainWasm: window.__mainWasm }));
+    assert.equal(p.posts.put, undefined, 'the capture\'s columns were put into the worker');
+    assert.equal(p.posts['capture-source'], 1);
+    assert.ok(p.posts.calibrate >= 1);
+    assert.equal(p.mainWasm, 0, 'the page\'s own wasm held the capture');
+    for (const [id, key] of [['result-alpha', 'alphaDeg'], ['result-beta', 'betaDeg'], ['result-gamma', 'gammaDeg']]) {
+      const got = Number(await text(s2.page, id));
+      assert.ok(Math.abs(got - truth[key]) < 0.01, `${id} ${got}, truth ${truth[key]}`);
+    }
+    await s2.close();
+  });
+
+  await test('serial: the worker stops in the middle of a capture — a new one gets the capture back, no sample is lost, and the page says so', async () => {
+    const lines = 12000;
+    const s = await open(server.url, { init: scriptedSerial, initArg: [{ burst: { lines, rate: 1000, cut: true } }] });
+    await s.page.click('[data-testid="serial-connect"]');
+    await waitState(s.page, 'connected');
+    await s.page.waitForFunction(() => Number(document.querySelector('[data-testid="serial-count"]').textContent) > 1500, null, { timeout: T });
+    // the worker goes (as if it had crashed): the page's watchdog finds it silent and starts another
+    await s.page.evaluate(() => window.__workers[window.__workers.length - 1].terminate());
+    await s.page.waitForFunction(() => window.__workers.length === 2, null, { timeout: 15000 });
+    await s.page.waitForSelector('[data-testid="error"]:not([hidden])', { timeout: 15000 });
+    const said = await text(s.page, 'error');
+    const m = /^The background worker stopped \(it did not answer for 5 s\) and a new one was started\. The serial capture was read back from this browser's storage and the (\d+) chunks \((\d+) bytes\) received since its last stored batch were read again: no sample was lost \(\d+ samples so far\)\./.exec(said);
+    assert.ok(m, `the message: "${said}"`);
+    assert.ok(Number(m[1]) > 0, 'no chunk was read again');
+    console.log(`     worker stopped: ${m[1]} chunks (${m[2]} bytes) read again by the new worker`);
+    await waitState(s.page, 'disconnected', 30000);
+    assert.equal(await count(s.page), lines);
+    // every line once, in order, as sent (the line cut by each chunk's end joined again)
+    const raw = await downloadText(s.page, 'serial-download');
+    const rows = raw.text.split('\n').filter((l) => /^\d/.test(l));
+    assert.equal(rows.length, lines);
+    for (let k = 0; k < lines; k++) {
+      const got = rows[k].split(',').slice(2).join(',');
+      if (got !== burstLine(k)) assert.fail(`sample ${k + 1}: ${got}, sent ${burstLine(k)}`);
+    }
+    assert.equal(await s.page.locator('#serial-rejected li').count(), 0, 'a line was rejected');
+    await survivesReload(s.page, lines);
+    await s.close();
+  });
+
+  await test('serial without a worker (inline engine): captured, stored, used for step 1 and fitted in the page', async () => {
+    const { truth, steps } = await simulated(600, 300);
+    const s = await open(server.url, { init: scriptedSerial, initArg: { steps, noWorker: true } });
+    assert.equal(await s.page.locator('[data-testid="engine"]').getAttribute('data-mode'), 'inline');
+    await s.page.selectOption('[data-testid="ortho-model"]', 'angles');
+    await s.page.click('[data-testid="serial-connect"]');
+    await waitState(s.page, 'disconnected');
+    await waitCount(s.page, 600);
+    assert.equal(await text(s.page, 'live-samples'), '600');
+    await s.page.click('[data-testid="serial-use-ortho"]');
+    await s.page.waitForFunction(() => /serial capture \(600 samples\)/.test(document.querySelector('[data-testid="ortho-source"]').textContent), null, { timeout: T });
+    await s.page.click('[data-testid="run"]');
+    await waitResults(s.page);
+    const got = Number(await text(s.page, 'result-alpha'));
+    assert.ok(Math.abs(got - truth.alphaDeg) < 0.02, `α ${got}, truth ${truth.alphaDeg}`);
+    await survivesReload(s.page, 600);
     await s.close();
   });
 }
