@@ -230,7 +230,8 @@ export class SerialCapture {
       }
       this.recovering = null;
       await this.engine.capture('capture-flush');
-      text = `The background worker stopped (${reason}) and a new one was started. The serial capture was read back from this browser's storage and the ${chunks} chunks (${bytes} bytes) received since its last stored batch were read again: no sample was lost (${this.count} samples so far). Samples loaded into step 1 or step 2 were in the stopped worker: load them again (or use the capture again).`;
+      text = !this.count && !this.connected ? `The background worker stopped (${reason}) and a new one was started. Samples loaded into step 1 or step 2 were in the stopped worker: load them again.`
+        : `The background worker stopped (${reason}) and a new one was started. The serial capture was read back from this browser's storage and the ${chunks} chunks (${bytes} bytes) received since its last stored batch were read again: no sample was lost (${this.count} samples so far). Samples loaded into step 1 or step 2 were in the stopped worker: load them again (or use the capture again).`;
     } catch (e) {
       text = `The background worker stopped (${reason}) and the serial capture could not be read back: ${e && e.message}. Samples received since the last stored batch may be missing; connect again to continue the stored capture.`;
     } finally {
