@@ -150,6 +150,7 @@ export class SerialCapture {
     this.tab = `${Date.now()}-${Math.floor(Math.random() * 1e9)}`; // names this page's chunks in the store
     this.recovering = null; // a promise while a new worker gets the capture back
     this.session = { bytes: 0, samples: 0, rejected: 0 };
+    this.config = {};       // what configure() said, for a new worker
     engine.onCapture = (u) => this.#take(u);
     engine.onRestart = (reason) => { this.recovering = this.#recover(reason); };
   }
@@ -213,6 +214,7 @@ export class SerialCapture {
   async #recover(reason) {
     let text;
     try {
+      this.engine.captureSend('capture-config', this.config);
       const got = await this.restore();
       // what the store holds of this tab's chunks (written with the samples, in one transaction):
       // the chunks after it are given again, after the line the last stored one left unfinished
@@ -358,8 +360,11 @@ export class SerialCapture {
   /** Store what waits now (the page is being left). */
   flush() { return this.engine.capture('capture-flush').catch(() => {}); }
 
-  /** Step 1's document, for the live tilt; the live chart's width. */
-  configure(cfg) { this.engine.captureSend('capture-config', cfg); }
+  /** Step 1's document, for the live tilt; the live chart's width (kept, for a new worker). */
+  configure(cfg) {
+    Object.assign(this.config, cfg);
+    this.engine.captureSend('capture-config', cfg);
+  }
 
   async stop() {
     if (!this.port) return;

@@ -339,6 +339,11 @@ export default async function serial({ test, open, server, T, text, shot, waitRe
     console.log(`     worker stopped: ${m[1]} chunks (${m[2]} bytes) read again by the new worker`);
     await waitState(s.page, 'disconnected', 30000);
     assert.equal(await count(s.page), lines);
+    // the new worker's live estimate has every sample, its chart the page's width
+    await s.page.waitForFunction((n) => document.querySelector('[data-testid="live-samples"]').textContent === String(n), lines, { timeout: T });
+    const live = await s.page.locator('[data-testid="chart-live"]').evaluate((e) => ({ points: Number(e.dataset.points), width: e.clientWidth, samples: Number(e.dataset.samples) }));
+    assert.ok(live.points <= 2 * live.width + 2 && live.points > live.width, `the live chart got ${live.points} points for ${live.width} px`);
+    assert.equal(live.samples, 5000);
     // every line once, in order, as sent (the line cut by each chunk's end joined again)
     const raw = await downloadText(s.page, 'serial-download');
     const rows = raw.text.split('\n').filter((l) => /^\d/.test(l));
