@@ -314,14 +314,18 @@ export class SerialCapture {
     // sample: it is reported and dropped (new data starts a new line). Everything is stored then.
     let cut = '';
     let end = null;
-    for (let tries = 0; !end && tries < 3; tries++) {
+    let failed = null;
+    for (let tries = 0; !end && !failed; tries++) {
+      // (a worker that stops now is replaced, given the capture back, and asked again)
+      await this.engine.settled();
       if (this.recovering) await this.recovering;
+      const restarts = this.engine.restarts;
       try { end = await this.engine.capture('capture-end', { keep: !this.paused, stopping: this.stopping }); } catch (e) {
-        if (!this.recovering && this.engine.mode !== 'worker') throw e;
-        if (!this.recovering) await this.engine.settled();
+        if (tries >= 2 || this.engine.restarts === restarts) failed = e;
       }
     }
     this.engine.watch(false);
+    const lost = failed ? ` (the end of the capture could not be stored: ${failed.message})` : '';
     const rest = end && end.unfinished;
     if (rest) cut = `; the unfinished line ${rest.line} ("${short(rest.text, 30)}") was dropped`;
     try { await port.close(); } catch { /* already closed or lost */ }
@@ -329,8 +333,8 @@ export class SerialCapture {
     const none = this.session && this.session.samples === 0 && this.session.rejected > 0
       ? ` No valid line arrived (${this.session.rejected} rejected): check the baud rate.` : '';
     this.onStatus('disconnected', this.stopping
-      ? `stopped${cut}; ${this.count} samples kept`
-      : `${reason}${cut}; ${this.count} samples kept — connect again to continue this capture.${none}`);
+      ? `stopped${cut}; ${this.count} samples kept${lost}`
+      : `${reason}${cut}; ${this.count} samples kept${lost} — connect again to continue this capture.${none}`);
     this.onUpdate();
   }
 

@@ -357,6 +357,20 @@ export default async function serial({ test, open, server, T, text, shot, waitRe
     await s.close();
   });
 
+  await test('serial: the worker stops as the stream ends — the end is asked of the new worker, the capture kept whole', async () => {
+    const s = await open(server.url, { init: scriptedSerial, initArg: [{ text: good(50) }, { text: '21555.5,-13' }, { wait: 1500 }] });
+    await s.page.click('[data-testid="serial-connect"]');
+    await waitCount(s.page, 50);
+    await s.page.evaluate(() => window.__workers[window.__workers.length - 1].terminate());
+    await waitState(s.page, 'disconnected', 20000);
+    assert.equal(await count(s.page), 50);
+    assert.match(await text(s.page, 'error'), /^The background worker stopped \(it did not answer for 5 s\) and a new one was started\. .*no sample was lost \(50 samples so far\)/);
+    // the line the stream's end cut is dropped and said so, as without the stop
+    assert.match(await text(s.page, 'serial-status'), /^the port closed; the unfinished line 51 \("21555\.5,-13"\) was dropped; 50 samples kept — connect again/);
+    await survivesReload(s.page, 50);
+    await s.close();
+  });
+
   await test('serial without a worker (inline engine): captured, stored, used for step 1 and fitted in the page', async () => {
     const { truth, steps } = await simulated(600, 300);
     const s = await open(server.url, { init: scriptedSerial, initArg: { steps, noWorker: true } });
