@@ -4,7 +4,7 @@
 // names a source's samples with engine.step(id), a copy of one of its columns with engine.ref(id, 'x').
 // The serial capture's samples are there too (capture-core.js CaptureCore, behind capture() and
 // captureSend(); its updates come to onCapture). If the worker stops (an error it did not catch,
-// no answer to the watchdog's ping while a capture runs), a new one is started and onRestart
+// no answer to the watchdog's ping while a capture runs or a call is pending), a new one is started and onRestart
 // called, so that the capture is read back from IndexedDB and its unstored chunks fed again.
 import { CaptureCore } from './capture-core.js';
 
@@ -40,6 +40,11 @@ export class Engine {
     this.nextLocal = 1;
     this.onCapture = null;   // (update) => …: the capture's updates (worker.js protocol, type 'capture')
     this.onRestart = null;   // (reason) => …: the worker stopped and a new one (or the inline engine) took over
+    /** The worker is taken as stopped when it does not answer a ping for this long, ms… */
+    this.silentMs = 5000;
+    /** …or for this long while a fit or a file's reading keeps it busy (a ping waits behind them). */
+    this.busySilentMs = 60000;
+    this.captureWatch = false;
     this.core = null;        // inline mode: the capture's CaptureCore
     this.restarting = null;  // a promise while a new worker starts
     this.watchTimer = null;
@@ -135,6 +140,7 @@ export class Engine {
     for (const { reject } of this.pending.values()) reject(err);
     this.pending.clear();
     this.ping = null;
+    this.#rewatch();
     this.restarting = (async () => {
       this.mode = 'inline';
       const { workerUrl, wasmModule, type } = this.started;
@@ -147,21 +153,34 @@ export class Engine {
   }
 
   /**
-   * While a capture runs: ping the worker every second; no answer within 5 s (60 s while a fit
-   * or a file's reading is pending: it keeps the worker busy) means it stopped.
+   * While a capture runs (`watch(true)`), and while any call is pending (a fit, a file being read):
+   * ping the worker every second; no answer within `silentMs` (`busySilentMs` while a fit or a
+   * file's reading keeps it busy: the ping waits behind it) means it stopped.
    */
   watch(on) {
-    clearInterval(this.watchTimer);
-    this.watchTimer = null;
-    this.ping = null;
-    if (!on) return;
+    this.captureWatch = on;
+    this.#rewatch();
+  }
+
+  #rewatch() {
+    let calls = false;
+    for (const p of this.pending.values()) if (p.op !== 'ping') calls = true;
+    const on = this.captureWatch || calls;
+    if (!on) {
+      clearInterval(this.watchTimer);
+      this.watchTimer = null;
+      this.ping = null;
+      return;
+    }
+    if (this.watchTimer) return;
     this.watchTimer = setInterval(() => {
       if (!this.worker || this.restarting) return;
       const now = performance.now();
       if (this.ping) {
         let busy = false; // (a fit or a file being read; the capture's own ops do not count)
         for (const p of this.pending.values()) if (p.op && p.op !== 'ping' && !p.op.startsWith('capture-')) busy = true;
-        if (now - this.ping.at > (busy ? 60000 : 5000)) this.#died(`it did not answer for ${busy ? 60 : 5} s`);
+        const limit = busy ? this.busySilentMs : this.silentMs;
+        if (now - this.ping.at > limit) this.#died(`it did not answer for ${Math.round(limit / 1000)} s`);
         return;
       }
       const ping = { at: now };
@@ -177,6 +196,7 @@ export class Engine {
     if (!p) return;
     if ('progress' in msg) { if (p.onProgress) p.onProgress(msg.progress, msg.live || null); return; }
     this.pending.delete(msg.id);
+    this.#rewatch();
     if (msg.ok) p.resolve(msg.value);
     else p.reject(Object.assign(new Error(msg.message), { kind: msg.kind, step: msg.step }));
   }
@@ -186,6 +206,7 @@ export class Engine {
     return new Promise((resolve, reject) => {
       this.pending.set(id, { resolve, reject, onProgress, op: msg.op || msg.fn });
       this.worker.postMessage({ id, ...msg }, transfer);
+      this.#rewatch();
     });
   }
 

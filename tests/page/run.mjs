@@ -192,6 +192,41 @@ await test("example: one click shows the paper's figures (fits in a worker)", as
   await s.close();
 });
 
+/** An init script: window.__fitWorkers, the fit workers the page made (not the hash worker). */
+function trackWorkers() {
+  window.__fitWorkers = [];
+  const W = window.Worker;
+  window.Worker = class extends W {
+    constructor(...a) {
+      super(...a);
+      if (!(a[1] && a[1].name === 'fluxcal-hash')) window.__fitWorkers.push(this);
+    }
+  };
+}
+
+await test('a fit worker that stops: the fit fails in words, a new worker takes over, the next fit works', async () => {
+  const s = await open(undefined, { init: trackWorkers });
+  await s.page.click('[data-testid="load-example"]');
+  await waitResults(s.page);
+  // the watchdog's patience while a fit is pending, shortened for the test (60 s by default)
+  await s.page.evaluate(async () => { (await import('./state.js')).page.engine.busySilentMs = 3000; });
+  // the worker goes (as if it had crashed), then a fit is asked of it
+  await s.page.evaluate(() => window.__fitWorkers[window.__fitWorkers.length - 1].terminate());
+  await s.page.click('[data-testid="run"]');
+  await s.page.waitForSelector('[data-testid="error"]:not([hidden])', { timeout: 20000 });
+  await s.page.waitForFunction(() => window.__fitWorkers.length === 2, null, { timeout: 20000 });
+  await s.page.waitForFunction(() => /load them again/.test(document.querySelector('[data-testid="error"]').textContent), null, { timeout: 20000 });
+  const said = await text(s.page, 'error');
+  console.log(`     ${said}`);
+  assert.match(said, /^The background worker stopped \(it did not answer for 3 s\) and a new one was started\. Samples loaded into step 1 or step 2 were in the stopped worker: load them again\./);
+  // the new worker fits the example again
+  await s.page.click('#error-close');
+  await s.page.click('[data-testid="load-example"]');
+  await waitResults(s.page);
+  assertPaper(await readFigures(s.page));
+  await s.close();
+});
+
 await test('tablet (820×1180): one column, nothing wider than the screen', async () => {
   const s = await open(server.url, { viewport: { width: 820, height: 1180 } });
   await s.page.click('[data-testid="load-example"]');

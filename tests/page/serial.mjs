@@ -16,7 +16,7 @@ const FREEZE_MS = 250;
  * second, in 10 ms chunks; `cut`: each chunk ends 7 bytes into a line, the rest comes with the
  * next), {error: name, message} (the stream errors, readable becomes null), {hang: true} (stays
  * open, silent). After the last step the stream closes. `steps` may be { steps, noWorker: true }:
- * the page then has no Worker (its inline engine). window.__workers: every Worker the page made;
+ * the page then has no Worker (its inline engine). window.__workers: every fit Worker the page made (not the hash worker);
  * window.__posts: the page's messages to them by op (or fn, or type); window.__updates: the
  * capture's updates the page got ({ at, bytes }: when, and their size in bytes).
  */
@@ -38,7 +38,8 @@ function scriptedSerial(arg) {
     window.Worker = class extends W {
       constructor(...a) {
         super(...a);
-        window.__workers.push(this);
+        // (the engine's second worker, named fluxcal-hash, only hashes files: not counted)
+        if (!(a[1] && a[1].name === 'fluxcal-hash')) window.__workers.push(this);
         this.addEventListener('message', (ev) => { if (ev.data && ev.data.type === 'capture') window.__updates.push({ at: performance.now(), bytes: size(ev.data) }); });
       }
       postMessage(m, t) {
