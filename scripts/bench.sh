@@ -306,7 +306,7 @@ e2e = wasm.get(("page_e2e", nl))
 r = ratio(None if e2e is None else e2e["seconds"] * 1e3, whole["ortho_full_ms"])
 goal(f"the page, file chosen → result shown, full model, N = {sizes_n[nl]}: ≤ 2× the native CLI",
      None if r is None else r <= 2,
-     "–" if r is None else f"{r:.2f}× (page {e2e['seconds']*1e3:.0f} ms: reading {e2e['readSeconds']*1e3:.0f} + fit and charts {e2e['fitSeconds']*1e3:.0f}, median of {e2e['runs']} fresh pages; CLI {whole['ortho_full_ms']} ms)")
+     "–" if r is None else f"{r:.2f}× (page {e2e['seconds']*1e3:.0f} ms: reading {e2e['readSeconds']*1e3:.0f} + the fit to its result shown {e2e['fitSeconds']*1e3:.0f}, of which the worker's calibrate {e2e.get('calibrateMs')} and the history's record {e2e.get('historyMs')}; median of {e2e['runs']} fresh pages; CLI {whole['ortho_full_ms']} ms)")
 goal("the wasm fetched once per page load", None if e2e is None else e2e.get("wasmRequests") == 1,
      "–" if e2e is None else f"{e2e.get('wasmRequests')} request(s) for a .wasm from the page and its worker")
 import gzip

@@ -151,6 +151,8 @@ async function run() {
   updateButtons();
   $('run-status').textContent = page.engine.mode === 'worker' ? 'fitting in the background worker…' : 'fitting…';
   const started = performance.now();
+  // (the phases of a fit, for the benchmark's account of where the page's time goes)
+  performance.mark('fluxcal:fit-start');
   try {
     const oo = orthoOptions(), to = tiltOptions();
     const site = siteOptions();
@@ -161,6 +163,7 @@ async function run() {
     // the certificate's identification, the time of issue and the input files' records
     const certificate = certificateOptions([o, t].filter((s) => s && s.input).map((s) => s.input));
     const r = await page.engine.call('calibrate', { orthogonality: orthoIn, tilt: stepInput(t), referenceSeries: refIn }, { orthogonality: oo, tilt: to, ...site.options, certificate, chartColumns: chartColumns() });
+    performance.mark('fluxcal:fit-calibrated');
     const res = { doc: r.document, ortho: r.orthogonality, tilt: r.tilt, siteNote: site.note || null, reference: refIn && page.reference };
     // the charts' x axes: the samples' times, when they have them (chart.x is then their time)
     res.time = {};
@@ -177,12 +180,14 @@ async function run() {
     } catch (e) {
       res.historyNote = `This fit is not kept in the history: ${message(e)}`;
     }
+    performance.mark('fluxcal:fit-kept');
     await nextTask();
     // the answer first; the other method's fit (for the search-trace chart only) after it
     await renderResults(res, [], () => page.result);
     drawCoverage(STEP.ortho);
     drawCoverage(STEP.tilt);
     if (page.capture) renderSerialUi();
+    performance.mark('fluxcal:fit-shown');
     const shownMs = Math.round(performance.now() - started);
     const where = page.engine.mode === 'worker' ? 'in a Web Worker' : 'inline';
     if ($('compare-methods').checked) {

@@ -1,6 +1,6 @@
 // The wasm benchmarks in headless Chromium (playwright-core, no bundled browser).
 //
-//   node tests/page/bench.mjs DATA_DIR [--max-n N] [--runs K]      (scripts/bench.sh runs it)
+//   node tests/page/bench.mjs DATA_DIR [--max-n N] [--runs K] [--page-only]   (scripts/bench.sh runs it)
 //
 // Starts scripts/serve.mjs on a free port and opens www/bench.html, which times the JS API of
 // pkg/ on the page's MAIN THREAD (parseTable, fitOrthogonality, fitTilt, applyCalibration,
@@ -30,6 +30,8 @@ const opt = (name, dflt) => {
 const dataDir = path.resolve(argv.find((a, i) => !a.startsWith('--') && !(i > 0 && argv[i - 1].startsWith('--'))) ?? path.join(root, 'target', 'bench', 'data'));
 const maxN = Number(opt('--max-n', 1e6));
 const fixedRuns = Number(opt('--runs', 0));
+// --page-only: only the page-route and page cases (what issue 25's goals read), at the largest size
+const pageOnly = argv.includes('--page-only');
 const T = 600000;
 
 
@@ -93,7 +95,7 @@ try {
 
   // Memory first, each route in a fresh page: the largest attitudes file, read + full fit.
   const largest = [...sizes].reverse().find(([label, fa]) => label !== 'paper' && existsSync(path.join(dataDir, fa)));
-  for (const route of largest ? ['store', 'columns'] : []) {
+  for (const route of largest && !pageOnly ? ['store', 'columns'] : []) {
     const before = renderers(browserPid);
     const { context, page, problems } = await open();
     const base = renderers(browserPid);
@@ -115,7 +117,7 @@ try {
     if (problems.length) throw new Error(`page errors: ${problems.join('; ')}`);
   }
 
-  for (const [label, fa, ft] of sizes) {
+  for (const [label, fa, ft] of pageOnly ? [] : sizes) {
     if (!existsSync(path.join(dataDir, fa)) || !existsSync(path.join(dataDir, ft))) {
       console.error(`bench.mjs: skipping ${label}: ${fa} or ${ft} missing in ${dataDir}`);
       continue;
@@ -160,13 +162,20 @@ try {
       await page.click('[data-testid="run"]');
       await page.waitForFunction(() => /\d/.test(document.querySelector('[data-testid="result-alpha"]')?.textContent || ''), null, { timeout: T, polling: 10 });
       const fitMs = Date.now() - t1;
-      e2e.push({ readMs, fitMs, ms: readMs + fitMs });
+      // the page's own marks of a fit's phases (app.js run): the worker's calibrate and the
+      // result's transfer, keeping it in the history, the results drawn (until the charts' tasks)
+      const marks = await page.evaluate(() => {
+        const at = (n) => performance.getEntriesByName(`fluxcal:${n}`).at(-1)?.startTime;
+        const d = (a, b) => (at(a) != null && at(b) != null ? Math.round(at(b) - at(a)) : null);
+        return { calibrateMs: d('fit-start', 'fit-calibrated'), historyMs: d('fit-calibrated', 'fit-kept'), renderMs: d('fit-kept', 'fit-shown') };
+      });
+      e2e.push({ readMs, fitMs, ms: readMs + fitMs, ...marks });
       requests = wasmRequests.length;
       await context.close();
     }
     e2e.sort((a, b) => a.ms - b.ms);
     const m = e2e[e2e.length >> 1];
-    console.log(JSON.stringify({ case: 'page_e2e', label, n: Number(label), seconds: m.ms / 1000, readSeconds: m.readMs / 1000, fitSeconds: m.fitMs / 1000, runs: e2e.length, wasmRequests: requests }));
+    console.log(JSON.stringify({ case: 'page_e2e', label, n: Number(label), seconds: m.ms / 1000, readSeconds: m.readMs / 1000, fitSeconds: m.fitMs / 1000, calibrateMs: m.calibrateMs, historyMs: m.historyMs, renderMs: m.renderMs, runs: e2e.length, wasmRequests: requests }));
   }
 } catch (e) {
   console.error(`bench.mjs: ${e.stack || e}`);
