@@ -43,8 +43,6 @@ use crate::solve::solver::ParamKind;
 
 /// The number of quadratic monomials, `φ = (x², y², z², 2xy, 2xz, 2yz, 2x, 2y, 2z, 1)`.
 const MONOMIALS: usize = 10;
-/// The upper triangle of the 10 × 10 scatter, diagonal included.
-const TRIANGLE: usize = MONOMIALS * (MONOMIALS + 1) / 2;
 
 /// The fewest samples an ellipsoid with a free centre is fitted to: 9 (its coefficients are
 /// 10, up to a scale).
@@ -55,7 +53,9 @@ pub const MIN_SAMPLES_CENTRED: usize = 6;
 
 type Scatter = SMatrix<f64, MONOMIALS, MONOMIALS>;
 
-/// The quadratic monomials of `u`.
+/// The quadratic monomials of `u` (the moments are summed as [`products`]; this is their
+/// definition, which [`MONOMIAL_POWERS`] is checked against).
+#[cfg(test)]
 fn monomials(u: &Vector3<f64>) -> [f64; MONOMIALS] {
     let (x, y, z) = (u.x, u.y, u.z);
     [
@@ -69,6 +69,79 @@ fn monomials(u: &Vector3<f64>) -> [f64; MONOMIALS] {
         2.0 * y,
         2.0 * z,
         1.0,
+    ]
+}
+
+/// Each quadratic monomial `φ = (x², y², z², 2xy, 2xz, 2yz, 2x, 2y, 2z, 1)` as `c·x^i·y^j·z^k`:
+/// `([i, j, k], c)`.
+const MONOMIAL_POWERS: [([usize; 3], f64); MONOMIALS] = [
+    ([2, 0, 0], 1.0),
+    ([0, 2, 0], 1.0),
+    ([0, 0, 2], 1.0),
+    ([1, 1, 0], 2.0),
+    ([1, 0, 1], 2.0),
+    ([0, 1, 1], 2.0),
+    ([1, 0, 0], 2.0),
+    ([0, 1, 0], 2.0),
+    ([0, 0, 1], 2.0),
+    ([0, 0, 0], 1.0),
+];
+
+/// The products `x^i·y^j·z^k` with `i + j + k ≤ 4`.
+const PRODUCTS: usize = 35;
+
+/// Where [`products`] puts `x^i·y^j·z^k`: degree by degree (0 to 4), and within a degree by
+/// falling `i`, then falling `j`.
+fn product_index([i, j, k]: [usize; 3]) -> usize {
+    let d = i + j + k;
+    // (the products of lower degree: C(d + 2, 3))
+    let before = d * (d + 1) * (d + 2) / 6;
+    // within degree d: i = d first (one), then i = d − 1 (two: j = 1, 0), …
+    let r = d - i;
+    before + r * (r + 1) / 2 + (r - j)
+}
+
+/// The 35 products `x^i·y^j·z^k`, `i + j + k ≤ 4`, of `u`, in [`product_index`]'s order.
+#[inline]
+fn products(u: &Vector3<f64>) -> [f64; PRODUCTS] {
+    let (x, y, z) = (u.x, u.y, u.z);
+    let (xx, yy, zz, xy, xz, yz) = (x * x, y * y, z * z, x * y, x * z, y * z);
+    [
+        1.0,
+        x,
+        y,
+        z,
+        xx,
+        xy,
+        xz,
+        yy,
+        yz,
+        zz,
+        xx * x,
+        xx * y,
+        xx * z,
+        xy * y,
+        xy * z,
+        xz * z,
+        yy * y,
+        yy * z,
+        yz * z,
+        zz * z,
+        xx * xx,
+        xx * xy,
+        xx * xz,
+        xx * yy,
+        xx * yz,
+        xx * zz,
+        xy * yy,
+        xy * yz,
+        xy * zz,
+        xz * zz,
+        yy * yy,
+        yy * yz,
+        yy * zz,
+        yz * zz,
+        zz * zz,
     ]
 }
 
@@ -156,9 +229,10 @@ impl QuadraticMoments {
     }
 
     /// Add the readings `left_out` (one flag per reading) does not mark, all for `None`: the
-    /// same sums as [`push`](Self::push) of each in turn, to the bit (each of the 55 sums adds
-    /// the same products in the same order), with the upper triangle held in a flat array
-    /// while they are added (3× as fast in wasm as the matrix's checked indexing).
+    /// sums of [`push`](Self::push) of each in turn, to rounding, about half the work. Every
+    /// product of two of the 10 monomials is a power-of-two multiple of one of the 35 products
+    /// `x^i·y^j·z^k`, `i + j + k ≤ 4`: those 35 are summed (30 multiplications and 35 additions
+    /// a reading, against 55 and 55), and the scatter is made from their sums at the end.
     pub fn push_kept(&mut self, samples: &[Vector3<f64>], left_out: Option<&[bool]>) {
         let Some(first) = samples
             .iter()
@@ -169,51 +243,33 @@ impl QuadraticMoments {
             return;
         };
         let shift = *self.shift_nt.get_or_insert(first);
-        let mut acc = [0.0f64; TRIANGLE];
-        let mut k = 0;
-        for a in 0..MONOMIALS {
-            for b in a..MONOMIALS {
-                acc[k] = self.scatter[(a, b)];
-                k += 1;
-            }
-        }
+        let mut sums = [0.0f64; PRODUCTS];
         let mut added = 0;
         for (i, s) in samples.iter().enumerate() {
             if left_out.is_some_and(|l| l[i]) {
                 continue;
             }
-            let phi = monomials(&(s - shift));
-            let mut k = 0;
-            for a in 0..MONOMIALS {
-                let pa = phi[a];
-                for &pb in &phi[a..] {
-                    acc[k] += pa * pb;
-                    k += 1;
-                }
+            let p = products(&(s - shift));
+            for (sum, v) in sums.iter_mut().zip(p) {
+                *sum += v;
             }
             added += 1;
         }
-        let mut k = 0;
-        for a in 0..MONOMIALS {
-            for b in a..MONOMIALS {
-                self.scatter[(a, b)] = acc[k];
-                k += 1;
+        for (a, &(ea, ca)) in MONOMIAL_POWERS.iter().enumerate() {
+            for (b, &(eb, cb)) in MONOMIAL_POWERS.iter().enumerate().skip(a) {
+                let e = [ea[0] + eb[0], ea[1] + eb[1], ea[2] + eb[2]];
+                self.scatter[(a, b)] += ca * cb * sums[product_index(e)];
             }
         }
         self.count += added;
     }
 
-    /// Add one reading (nT): O(1), 55 multiply-adds.
+    /// Add one reading (nT): O(1). Readings pushed one by one into new moments give the same
+    /// bits as [`push_kept`](Self::push_kept) of them all at once (each product's factor is a
+    /// power of two, so it moves no rounding).
     #[inline]
     pub fn push(&mut self, sample: &Vector3<f64>) {
-        let shift = *self.shift_nt.get_or_insert(*sample);
-        let phi = monomials(&(sample - shift));
-        for (a, &pa) in phi.iter().enumerate() {
-            for (b, &pb) in phi.iter().enumerate().skip(a) {
-                self.scatter[(a, b)] += pa * pb;
-            }
-        }
-        self.count += 1;
+        self.push_kept(std::slice::from_ref(sample), None);
     }
 
     /// Add the readings of `other` (taken about any shift point) to these.
@@ -646,6 +702,19 @@ impl LiveOrthogonality {
             self.moments.push(&Vector3::new(x_nt, y_nt, z_nt));
         } else {
             self.rejected += 1;
+        }
+    }
+
+    /// [`push`](Self::push) of each reading, at once (a file's new samples as it streams in):
+    /// the same sums to rounding (into new moments, the same bits), about half the work.
+    pub fn push_samples(&mut self, samples: &[Vector3<f64>]) {
+        let bad = |s: &Vector3<f64>| !(s.x.is_finite() && s.y.is_finite() && s.z.is_finite());
+        if samples.iter().any(bad) {
+            let left_out: Vec<bool> = samples.iter().map(bad).collect();
+            self.rejected += left_out.iter().filter(|&&b| b).count();
+            self.moments.push_kept(samples, Some(&left_out));
+        } else {
+            self.moments.push_kept(samples, None);
         }
     }
 

@@ -95,9 +95,7 @@ impl TableReaderJs {
     pub fn estimate(&mut self, full: bool) -> Result<JsValue, JsValue> {
         if let Some(r) = &self.inner {
             let new = r.samples_nt_from(self.live_fed);
-            for s in new {
-                self.live.push(s.x, s.y, s.z);
-            }
+            self.live.push_samples(new);
             self.live_fed += new.len();
         }
         live_estimate(&self.live, full)

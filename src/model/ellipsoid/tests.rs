@@ -290,7 +290,7 @@ fn live_standard_errors_are_the_full_fits_and_shrink_as_readings_arrive() {
 }
 
 #[test]
-fn moments_of_many_readings_at_once_are_those_pushed_one_by_one_to_the_bit() {
+fn moments_of_many_readings_at_once_are_those_pushed_one_by_one() {
     let samples = readings(full_truth(), 3000, 2.0);
     let left_out: Vec<bool> = (0..samples.len()).map(|i| i % 7 == 3 || i < 2).collect();
     let mut one_by_one = QuadraticMoments::new();
@@ -304,10 +304,66 @@ fn moments_of_many_readings_at_once_are_those_pushed_one_by_one_to_the_bit() {
     at_once.push_kept(&samples[1000..], Some(&left_out[1000..]));
     assert_eq!(at_once.count(), one_by_one.count());
     assert_eq!(at_once.shift_nt, one_by_one.shift_nt);
-    let bits = |m: &QuadraticMoments| m.scatter.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-    assert_eq!(bits(&at_once), bits(&one_by_one));
+    // the 35 products' sums give every one of the 55 sums, to rounding
+    for a in 0..MONOMIALS {
+        for b in a..MONOMIALS {
+            let (p, q) = (at_once.scatter[(a, b)], one_by_one.scatter[(a, b)]);
+            assert!(
+                (p - q).abs() <= 1e-12 * q.abs().max(1.0),
+                "({a}, {b}): {p} vs {q}"
+            );
+        }
+    }
     // every reading left out: nothing added, no shift point taken
     let mut none = QuadraticMoments::new();
     none.push_kept(&samples[..5], Some(&[true; 5]));
     assert_eq!((none.count(), none.shift_nt), (0, None));
+}
+
+#[test]
+fn the_35_products_are_each_at_their_own_place() {
+    let u = Vector3::new(1.3, -0.7, 2.1);
+    let p = products(&u);
+    let mut seen = [false; PRODUCTS];
+    for d in 0..=4usize {
+        for i in (0..=d).rev() {
+            for j in (0..=d - i).rev() {
+                let k = d - i - j;
+                let at = product_index([i, j, k]);
+                assert!(!seen[at], "two products at {at}");
+                seen[at] = true;
+                let want = u.x.powi(i as i32) * u.y.powi(j as i32) * u.z.powi(k as i32);
+                assert!(
+                    (p[at] - want).abs() <= 1e-12 * want.abs().max(1.0),
+                    "x^{i} y^{j} z^{k}: {} vs {want}",
+                    p[at]
+                );
+            }
+        }
+    }
+    assert!(seen.iter().all(|&s| s));
+    // the monomials' powers and factors are the monomials'
+    let phi = monomials(&u);
+    for (a, &([i, j, k], c)) in MONOMIAL_POWERS.iter().enumerate() {
+        let want = c * p[product_index([i, j, k])];
+        assert!(
+            (phi[a] - want).abs() <= 1e-12 * want.abs().max(1.0),
+            "φ{a}: {} vs {want}",
+            phi[a]
+        );
+    }
+}
+
+#[test]
+fn live_readings_pushed_at_once_are_those_pushed_one_by_one() {
+    let mut samples = readings(full_truth(), 500, 1.0);
+    samples[17] = Vector3::new(f64::NAN, 1.0, 2.0);
+    let (mut one, mut all) = (LiveOrthogonality::new(), LiveOrthogonality::new());
+    for s in &samples {
+        one.push(s.x, s.y, s.z);
+    }
+    all.push_samples(&samples);
+    // into new moments: the same bits, the bad reading counted, not added
+    assert_eq!(all.moments(), one.moments());
+    assert_eq!((all.rejected(), all.count()), (1, 499));
 }
