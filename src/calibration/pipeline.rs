@@ -410,6 +410,9 @@ pub fn calibrate(
     })
 }
 
+/// The samples corrected at a time for the certificate's range of the corrected |B|.
+const RANGE_BLOCK_SAMPLES: usize = 1 << 16;
+
 /// What the certificate needs of the session: the fits' own standard errors, the reference,
 /// the samples' times, temperatures and corrected fields, the options as used.
 fn session_facts<'a>(
@@ -420,10 +423,25 @@ fn session_facts<'a>(
     tilt: Option<&TiltFit>,
 ) -> Result<SessionFacts<'a>, FitError> {
     let steps = || input.orthogonality.iter().chain(input.tilt.iter());
-    let mut magnitudes = Vec::new();
+    // The corrected |B|'s range, a block of samples at a time: no corrected copy of a whole run
+    // (24 MB for 10⁶ samples, which wasm memory would keep).
+    let mut field_range: Option<(f64, f64)> = None;
     for step in steps() {
-        let b = document.apply_at(step.samples, step.temperature_c)?;
-        magnitudes.extend(b.iter().map(|v| v.norm()));
+        if step
+            .temperature_c
+            .is_some_and(|t| t.len() != step.samples.len())
+        {
+            // (the document's own refusal, in its words)
+            document.apply_at(step.samples, step.temperature_c)?;
+        }
+        for (k, block) in step.samples.chunks(RANGE_BLOCK_SAMPLES).enumerate() {
+            let from = k * RANGE_BLOCK_SAMPLES;
+            let temperatures = step.temperature_c.map(|t| &t[from..from + block.len()]);
+            let b = document.apply_at(block, temperatures)?;
+            if let Some((lo, hi)) = range_of(b.iter().map(|v| v.norm())) {
+                field_range = Some(field_range.map_or((lo, hi), |(l, h)| (l.min(lo), h.max(hi))));
+            }
+        }
     }
     let reference = if input.reference_series.is_some() && ortho.is_some() {
         Some((ReferenceKind::Series, None, None))
@@ -481,7 +499,7 @@ fn session_facts<'a>(
         times: steps().filter_map(|s| s.time_s).collect(),
         orthogonality_temperatures: input.orthogonality.and_then(|s| s.temperature_c),
         tilt_temperatures: input.tilt.and_then(|s| s.temperature_c),
-        field_range_nt: range_of(magnitudes),
+        field_range_nt: field_range,
         level_u_deg: options.tilt.level_u_deg,
         coverage_probability: options.coverage_probability,
         site: options
