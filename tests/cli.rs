@@ -581,3 +581,39 @@ fn apply_writes_iaga2002_that_reads_back_and_refuses_it_without_times() {
         )
     );
 }
+
+/// The certificate's record of a table file is made from the bytes as the reader reads them
+/// (once; in order from a pipe, which cannot be read a second time): its size and SHA-256 are
+/// the file's, as `sha256sum` gives them. (A file read in two halves: `io.rs`'s unit test.)
+#[test]
+fn the_certificate_records_the_sha256_of_the_file_as_read() {
+    let input = |o: &Output| {
+        assert!(o.status.success(), "{}", stderr(o));
+        let doc: serde_json::Value = serde_json::from_str(&stdout(o)).unwrap();
+        let i = &doc["provenance"]["inputs"][0];
+        (
+            i["bytes"].as_u64().unwrap(),
+            i["sha256"].as_str().unwrap().to_string(),
+        )
+    };
+    let want = (
+        723,
+        "4817a248580c359f8e3142342457fb9912b571283b323a47d60b13e1776b9596".to_string(),
+    );
+    let o = fluxcal(&["fit-ortho", &data("paper_table1.csv"), "--json"]);
+    assert_eq!(input(&o), want);
+    #[cfg(unix)]
+    {
+        use std::io::Write;
+        let mut child = Command::new(env!("CARGO_BIN_EXE_fluxcal"))
+            .args(["fit-ortho", "/dev/stdin", "--json"])
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let text = std::fs::read(data("paper_table1.csv")).unwrap();
+        child.stdin.take().unwrap().write_all(&text).unwrap();
+        assert_eq!(input(&child.wait_with_output().unwrap()), want);
+    }
+}

@@ -1,8 +1,9 @@
 //! The option groups several commands share (clap), and the core's options built from them.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::Args;
+use fluxcal::certificate::InputFile;
 use fluxcal::geomag::Site;
 use fluxcal::orthogonality::{ReferenceMode, TemperatureMode};
 use fluxcal::table::Units;
@@ -116,8 +117,8 @@ pub struct CertArgs {
 }
 
 impl CertArgs {
-    /// Into the options, with the files' records and the time now as the issued time.
-    pub fn apply(&self, o: &mut CalibrateOptions, files: &[&Path]) -> Result<(), Failure> {
+    /// Into the options, with the input files' records and the time now as the issued time.
+    pub fn apply(&self, o: &mut CalibrateOptions, inputs: Vec<InputFile>) {
         let c = &mut o.certificate;
         c.sensor.make.clone_from(&self.sensor_make);
         c.sensor.model.clone_from(&self.sensor_model);
@@ -133,14 +134,10 @@ impl CertArgs {
         c.reference_certificate_id
             .clone_from(&self.reference_certificate);
         c.issued_utc = Some(crate::io::now_utc());
-        c.inputs = files
-            .iter()
-            .map(|f| crate::io::input_file(f))
-            .collect::<Result<_, _>>()?;
+        c.inputs = inputs;
         if self.level_u_deg.is_some() {
             o.tilt.level_u_deg = self.level_u_deg;
         }
-        Ok(())
     }
 }
 

@@ -8,7 +8,7 @@ use fluxcal::{
 };
 
 use crate::args::{apply_settings, ortho_options, CertArgs, InputArgs, OrthoArgs, SiteArgs};
-use crate::io::{in_file, read_reference, read_table, step_of, write_output};
+use crate::io::{in_file, read_reference, read_table_recorded, step_of, write_output};
 use crate::output::{print_compass, print_ortho, print_rejected, print_site_check, print_tilt};
 use crate::Failure;
 
@@ -58,8 +58,8 @@ pub fn run(args: CalibrateArgs) -> Result<(), Failure> {
         settings,
         output,
     } = args;
-    let (ortho_table, ortho_samples) = read_table(&ortho, &input)?;
-    let (tilt_table, tilt_samples) = read_table(&tilt, &input)?;
+    let (ortho_table, ortho_samples, ortho_record) = read_table_recorded(&ortho, &input)?;
+    let (tilt_table, tilt_samples, tilt_record) = read_table_recorded(&tilt, &input)?;
     let ortho_rejected = ortho_table.rejected_lines.clone();
     let tilt_rejected = tilt_table.rejected_lines.clone();
     let mut options = CalibrateOptions {
@@ -73,7 +73,7 @@ pub fn run(args: CalibrateArgs) -> Result<(), Failure> {
         ..CalibrateOptions::default()
     };
     site.apply(&mut options, ortho_args.reference_field.as_deref());
-    cert.apply(&mut options, &[&ortho, &tilt])?;
+    cert.apply(&mut options, vec![ortho_record, tilt_record]);
     let options = apply_settings(options, &settings)?;
     let reference = read_reference(ortho_args.reference_series.as_deref())?;
     let cal = calibrate(

@@ -6,7 +6,7 @@ use clap::Args;
 use fluxcal::{calibrate, CalibrateOptions, CalibrationInput};
 
 use crate::args::{apply_settings, ortho_options, CertArgs, InputArgs, OrthoArgs, SiteArgs};
-use crate::io::{in_file, read_reference, read_table, step_of};
+use crate::io::{in_file, read_reference, read_table_recorded, step_of};
 use crate::output::{print_ortho, print_rejected, print_site_check};
 use crate::Failure;
 
@@ -45,7 +45,7 @@ pub fn run(args: FitOrthoArgs) -> Result<(), Failure> {
         settings,
         json,
     } = args;
-    let (table, samples) = read_table(&file, &input)?;
+    let (table, samples, record) = read_table_recorded(&file, &input)?;
     let rejected = table.rejected_lines.clone();
     let mut options = CalibrateOptions {
         orthogonality: apply_settings(ortho_options(&ortho)?, &settings)?,
@@ -53,7 +53,7 @@ pub fn run(args: FitOrthoArgs) -> Result<(), Failure> {
         ..CalibrateOptions::default()
     };
     site.apply(&mut options, ortho.reference_field.as_deref());
-    cert.apply(&mut options, &[&file])?;
+    cert.apply(&mut options, vec![record]);
     let reference = read_reference(ortho.reference_series.as_deref())?;
     let step = step_of(&table, &samples);
     let cal = calibrate(

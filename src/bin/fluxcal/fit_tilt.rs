@@ -6,7 +6,7 @@ use clap::Args;
 use fluxcal::{calibrate, CalibrateOptions, CalibrationInput, Method, PaperCgOptions, TiltOptions};
 
 use crate::args::{apply_settings, CertArgs, CgArgs, InputArgs, RobustArgs, SiteArgs};
-use crate::io::{in_file, read_document, read_table, step_of};
+use crate::io::{in_file, input_file, read_document, read_table_recorded, step_of};
 use crate::output::{print_compass, print_rejected, print_site_check, print_tilt};
 use crate::Failure;
 
@@ -57,7 +57,7 @@ pub fn run(args: FitTiltArgs) -> Result<(), Failure> {
         Some(p) => read_document(p)?.orthogonality,
         None => None,
     };
-    let (table, samples) = read_table(&file, &input)?;
+    let (table, samples, record) = read_table_recorded(&file, &input)?;
     let rejected = table.rejected_lines.clone();
     let defaults = TiltOptions::default();
     let tilt = TiltOptions {
@@ -71,9 +71,11 @@ pub fn run(args: FitTiltArgs) -> Result<(), Failure> {
         ..CalibrateOptions::default()
     };
     site.apply(&mut options, None);
-    let mut files = vec![file.as_path()];
-    files.extend(calibration.as_deref());
-    cert.apply(&mut options, &files)?;
+    let mut inputs = vec![record];
+    if let Some(c) = &calibration {
+        inputs.push(input_file(c)?);
+    }
+    cert.apply(&mut options, inputs);
     let cal = calibrate(
         &CalibrationInput {
             tilt: Some(step_of(&table, &samples)),

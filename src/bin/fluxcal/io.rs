@@ -2,8 +2,9 @@
 
 use std::path::Path;
 
+use fluxcal::certificate::{InputFile, InputHasher};
 use fluxcal::reference::ReferenceSeries;
-use fluxcal::table::{ColumnSelector, Table, TableOptions, TableReader};
+use fluxcal::table::{ColumnSelector, InOrder, Table, TableOptions, TableReader};
 use fluxcal::{CalibrationDocument, StepInput, Vector3};
 
 use crate::args::InputArgs;
@@ -82,6 +83,32 @@ fn read_at(file: &std::fs::File, buf: &mut [u8], offset: u64) -> std::io::Result
 /// threads (`fluxcal::table::read_in_halves`), each at its own offset of one handle.
 /// The table and its samples (nT) as vectors (the table's three columns are left empty).
 pub fn read_table(path: &Path, input: &InputArgs) -> Result<(Table, Vec<Vector3<f64>>), Failure> {
+    read_table_hashing(path, input, None)
+}
+
+/// [`read_table`], and the file's record for the certificate (its size and SHA-256), made from
+/// the bytes as they are read: the file is read once, and the record is of the bytes the
+/// table was read from.
+pub fn read_table_recorded(
+    path: &Path,
+    input: &InputArgs,
+) -> Result<(Table, Vec<Vector3<f64>>, InputFile), Failure> {
+    let mut hasher = InputHasher::default();
+    let (table, samples) = read_table_hashing(path, input, Some(&mut hasher))?;
+    Ok((table, samples, hasher.record(&path.display().to_string())))
+}
+
+/// SHA-256's time per byte against the table reader's ([`fluxcal::table::InOrder::cost`]):
+/// 30.8 MB hashed in 34–38 ms (the `sha2` crate with the SHA extensions) against read into a
+/// table by one reader in 62–120 ms on this 2-core machine; `benches/parse.rs`' file routes
+/// (`FLUXCAL_BENCH_FILE`) time 0, 0.25, 0.4 and 0.55.
+const HASH_COST: f64 = 0.4;
+
+fn read_table_hashing(
+    path: &Path,
+    input: &InputArgs,
+    mut hasher: Option<&mut InputHasher>,
+) -> Result<(Table, Vec<Vector3<f64>>), Failure> {
     use std::io::Read;
     /// Bytes read at a time.
     const SLICE_BYTES: usize = 1 << 20;
@@ -133,11 +160,14 @@ pub fn read_table(path: &Path, input: &InputArgs) -> Result<(Table, Vec<Vector3<
                 Err(e) => return Err(cannot(e)),
             };
             reader.push(&buf[..n]);
+            if let Some(h) = hasher.as_mut() {
+                h.update(&buf[..n]);
+            }
         }
         return reader.finish_vectors().map_err(|e| in_file(path, e));
     }
-    // Bytes `from..to` pushed slice by slice (a file cut shorter meanwhile ends the part).
-    let read = |reader: &mut TableReader, from: u64, to: u64| -> Result<(), Failure> {
+    // Bytes `from..to` given slice by slice (a file cut shorter meanwhile ends the part).
+    let read = |from: u64, to: u64, take: &mut dyn FnMut(&[u8])| -> Result<(), Failure> {
         let mut buf = vec![0u8; SLICE_BYTES];
         let mut at = from;
         while at < to {
@@ -146,7 +176,7 @@ pub fn read_table(path: &Path, input: &InputArgs) -> Result<(Table, Vec<Vector3<
             if n == 0 {
                 break;
             }
-            reader.push(&buf[..n]);
+            take(&buf[..n]);
             at += n as u64;
         }
         Ok(())
@@ -159,8 +189,19 @@ pub fn read_table(path: &Path, input: &InputArgs) -> Result<(Table, Vec<Vector3<
             .position(|&b| b == b'\n')
             .map(|i| at + i as u64 + 1))
     };
+    let hashing = hasher.is_some();
+    let mut hash = |bytes: &[u8]| {
+        if let Some(h) = hasher.as_mut() {
+            h.update(bytes);
+        }
+    };
+    let in_order = hashing.then_some(InOrder {
+        bytes: &mut hash,
+        cost: HASH_COST,
+    });
     // A file that grows while it is read (a logger still writing) is read to its size now.
-    let reader = fluxcal::table::read_in_halves(options, meta.len(), read, line_start_from)?;
+    let reader =
+        fluxcal::table::read_in_halves(options, meta.len(), read, line_start_from, in_order)?;
     reader.finish_vectors().map_err(|e| in_file(path, e))
 }
 
@@ -181,10 +222,10 @@ pub fn write_output(path: Option<&Path>, text: &str) -> Result<(), Failure> {
 }
 
 /// The record of an input file for the certificate: its name as given, size and SHA-256.
-pub fn input_file(path: &Path) -> Result<fluxcal::certificate::InputFile, Failure> {
+pub fn input_file(path: &Path) -> Result<InputFile, Failure> {
     use std::io::Read;
     let mut file = std::fs::File::open(path).map_err(|e| in_file(path, e))?;
-    let mut hasher = fluxcal::certificate::InputHasher::default();
+    let mut hasher = InputHasher::default();
     let mut buf = vec![0u8; 1 << 16];
     loop {
         let n = file.read(&mut buf).map_err(|e| in_file(path, e))?;
@@ -202,4 +243,45 @@ pub fn now_utc() -> String {
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
     fluxcal::certificate::rfc3339_utc(s as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The record made as the file is read in two halves on two threads is the file's size and
+    /// SHA-256, as `sha256sum` gives them: the paper's table 1 12 000 times, 4 440 009 bytes.
+    #[test]
+    fn a_file_read_in_two_halves_is_recorded_with_its_sha256() {
+        let table = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("data/paper_table1.csv"),
+        )
+        .unwrap();
+        let rows: String = table
+            .lines()
+            .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+            .map(|l| format!("{}\n", l.split_once(',').unwrap().1))
+            .collect();
+        let big = format!("bx,by,bz\n{}", rows.repeat(12_000));
+        assert!(big.len() as u64 > fluxcal::table::PARALLEL_MIN_BYTES);
+        let path =
+            std::env::temp_dir().join(format!("fluxcal-io-sha256-{}.csv", std::process::id()));
+        std::fs::write(&path, &big).unwrap();
+        let input = InputArgs {
+            units: None,
+            columns: None,
+            scale_nt_per_count: None,
+        };
+        let got = read_table_recorded(&path, &input);
+        let _ = std::fs::remove_file(&path);
+        let (table, samples, record) = got.unwrap_or_else(|e| panic!("{}", e.0));
+        assert_eq!(samples.len(), 240_000);
+        assert_eq!(table.lines.last(), Some(&240_001));
+        assert_eq!(record.bytes, 4_440_009);
+        assert_eq!(
+            record.sha256,
+            "18017816ecf18b610a24bbd09d63ef0acf210c8f03cb4158d45da403fee187f4"
+        );
+        assert_eq!(record.name, path.display().to_string());
+    }
 }

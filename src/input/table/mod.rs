@@ -36,7 +36,7 @@ mod tests;
 use std::fmt;
 use std::str::FromStr;
 
-pub use halves::{read_in_halves, HEAD_BYTES, PARALLEL_MIN_BYTES};
+pub use halves::{read_in_halves, InOrder, HEAD_BYTES, PARALLEL_MIN_BYTES};
 pub use reader::TableReader;
 
 use crate::error::quote_limited;

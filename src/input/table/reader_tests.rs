@@ -386,17 +386,24 @@ fn finish_vectors_gives_the_samples_as_finish_gives_the_columns() {
 }
 
 /// [`halves::read_in_halves_cut`] over `bytes` cut at `split` (a line start), read in slices of
-/// `slice` bytes: the reader and whether the parts were joined.
+/// `slice` bytes: the reader and whether the parts were joined. Every byte also goes to an
+/// [`halves::InOrder`], which must see the input whole and in order.
 fn read_cut_at(bytes: &[u8], split: usize, slice: usize) -> (Result<Table, String>, bool) {
     let cut = halves::Cut {
         head_bytes: 40,
         min_bytes: 0,
     };
-    let read = |r: &mut TableReader, from: u64, to: u64| -> Result<(), ()> {
+    let read = |from: u64, to: u64, take: &mut dyn FnMut(&[u8])| -> Result<(), ()> {
         for part in bytes[from as usize..to as usize].chunks(slice) {
-            r.push(part);
+            take(part);
         }
         Ok(())
+    };
+    let mut seen = Vec::new();
+    let mut keep = |b: &[u8]| seen.extend_from_slice(b);
+    let in_order = halves::InOrder {
+        bytes: &mut keep,
+        cost: 0.4,
     };
     let (reader, joined) = halves::read_in_halves_cut(
         TableOptions::default(),
@@ -404,8 +411,10 @@ fn read_cut_at(bytes: &[u8], split: usize, slice: usize) -> (Result<Table, Strin
         cut,
         read,
         |_| Ok(Some(split as u64)),
+        Some(in_order),
     )
     .unwrap();
+    assert!(seen == bytes, "split at {split}, slices of {slice}");
     (reader.finish().map_err(|e| e.to_string()), joined)
 }
 
