@@ -7,10 +7,13 @@
 #                                              the tree at another path with another
 #                                              SOURCE_DATE_EPOCH) and compare sha256
 #
-# Steps: cargo build (profile wasm-release: release with opt-level 3, +simd128; wasm32, --lib
+# Steps: cargo build (profile wasm-release: release with opt-level 3, +simd128, and the
+# route's WASM_SIZE_RUSTFLAGS -- on the debian route panic=immediate-abort and no panic
+# locations: 600,847 -> 582,895 bytes gzip -9, the fits within 5 % in wasm; wasm32, --lib
 # --no-default-features --features wasm)
 # by the route scripts/wasm-env.sh picks; wasm-bindgen --target web; the pinned
-# wasm-opt -O3 if present; pkg/package.json from scripts/pkg-package.json.
+# wasm-opt -O3 if present (-Oz and -Os: within 0.2 % of -O3's size, so -O3);
+# pkg/package.json from scripts/pkg-package.json.
 #
 # Reproducibility: every absolute path that can reach the binary (panic
 # locations, debug strings) is remapped with --remap-path-prefix:
@@ -37,7 +40,7 @@ case "${1:-}" in
   "") ;;
   --check) MODE=check ;;
   --verify-repro) MODE=repro ;;
-  -h|--help) sed -n '2,28p' "$0"; exit 0 ;;
+  -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
   *) echo "error: unknown argument '$1' (try --help)" >&2; exit 2 ;;
 esac
 
@@ -64,7 +67,7 @@ build_pkg() {
   local commit
   commit="$("$WASM_RUSTC" -vV | awk '/^commit-hash:/{print $2}')"
   # simd128 (fixed-width SIMD, in every current browser): the hot loops vectorise.
-  local -a flags=("-Ctarget-feature=+simd128" "--remap-path-prefix=$WASM_CARGO_HOME=/cargo")
+  local -a flags=("-Ctarget-feature=+simd128" "${WASM_SIZE_RUSTFLAGS[@]}" "--remap-path-prefix=$WASM_CARGO_HOME=/cargo")
   local p
   for p in /usr/lib/rustlib/src/rust "$(readlink -f /usr/lib/rustlib/src/rust 2>/dev/null || true)" \
            "$(dirname "${WASM_STD_SRC:-/nonexistent/x}")"; do

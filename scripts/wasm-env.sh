@@ -5,6 +5,8 @@
 #   WASM_ROUTE            "rustup" or "debian" (or "none" if neither is usable)
 #   WASM_CARGO            bash array: the cargo command (with its env) to use
 #   WASM_CARGO_ZFLAGS     bash array: extra flags placed after the subcommand
+#   WASM_SIZE_RUSTFLAGS   bash array: rustc flags build-wasm.sh adds for the package's size
+#                         (the debian route's nightly-only ones; empty on rustup)
 #   wasm_cargo SUB ARGS   function: "${WASM_CARGO[@]}" SUB "${WASM_CARGO_ZFLAGS[@]}" ARGS
 #   WASM_RUSTC            the rustc that wasm_cargo compiles with
 #   WASM_STD_SRC          where the std sources live ("" on a rustup route
@@ -56,6 +58,7 @@ _wasm_debian_ok() {
 }
 
 WASM_CARGO_ZFLAGS=()
+WASM_SIZE_RUSTFLAGS=()
 if [[ "${FLUXCAL_WASM_ROUTE:-}" != "debian" ]] && _wasm_rustup_has_target; then
   WASM_ROUTE=rustup
   WASM_CARGO=(cargo)
@@ -78,6 +81,13 @@ elif [[ "${FLUXCAL_WASM_ROUTE:-}" != "rustup" ]] && _wasm_debian_ok; then
     CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_LINKER=wasm-ld
     /usr/bin/cargo)
   WASM_CARGO_ZFLAGS=(-Zbuild-std=std,panic_abort)
+  # For pkg/'s size (build-wasm.sh): a panic is a bare trap (wasm `unreachable`), std
+  # included, with no message, location or formatting machinery in the package (-18 KB gzip,
+  # the fits within 5 % in wasm). What a user reads never came from a panic: every refusal
+  # is an Err shown with Display, and a panic in wasm was already an opaque RuntimeError to
+  # JS. So console_error_panic_hook (src/wasm/mod.rs) logs nothing in pkg/; it still does in
+  # the wasm tests (test.sh) and in a rustup-route build, which take none of these flags.
+  WASM_SIZE_RUSTFLAGS=(-Zunstable-options -Cpanic=immediate-abort -Zlocation-detail=none)
 else
   WASM_ROUTE=none
   WASM_CARGO=(false)
