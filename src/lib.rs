@@ -54,7 +54,7 @@
 //!
 //! | layer | what it is |
 //! |---|---|
-//! | the base: [`error`], [`options`], [`parallel`] | refusals, options by name, two-half passes |
+//! | the base: [`error`], [`options`], [`parallel`] | refusals, options by name, passes in blocks and parts |
 //! | [`input`] | reading bytes: tables, serial streams, column names, units |
 //! | [`solve`] | solving and statistics: LM, the paper's CG, robust refits, spreads |
 //! | [`model`] | the sensor's models and their fits: orthogonality, tilt, temperature |

@@ -466,7 +466,7 @@ pub(crate) struct TurnLevels {
 
 impl TurnLevels {
     /// The levels of raw samples after the correction `B = C·(s − o)`, leaving out those
-    /// `left_out` marks: one pass (two halves on a long turn), no copy of the samples.
+    /// `left_out` marks: one pass (in parts on a long turn), no copy of the samples.
     pub(crate) fn of(
         raw: &[Vector3<f64>],
         c: &Matrix3<f64>,

@@ -218,14 +218,12 @@ impl QuadraticMoments {
             m.push_kept(part, left_out.map(|l| &l[offset..offset + part.len()]));
             m
         };
-        match crate::parallel::in_halves(samples, each) {
-            // Each half about its own first reading, merged: the same scatter to rounding.
-            Some((mut first, second)) => {
-                first.merge(&second);
-                first
-            }
-            None => each(samples, 0),
-        }
+        // Each block about its own first reading, merged in block order: the same bits in
+        // any number of parts, the same scatter as one block to rounding.
+        crate::parallel::fold_blocks(samples, each, |mut earlier, later| {
+            earlier.merge(&later);
+            earlier
+        })
     }
 
     /// Add the readings `left_out` (one flag per reading) does not mark, all for `None`: the

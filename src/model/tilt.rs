@@ -323,7 +323,8 @@ struct TurnSurvey {
     gap: (f64, f64, f64),
 }
 
-/// A survey's sums over part of a turn (two halves are merged, see [`crate::parallel`]).
+/// A survey's sums over a block of a turn (the blocks are merged in order, see
+/// [`crate::parallel`]).
 struct TurnSums {
     moments: TurnMoments,
     bins: AzimuthBins,
@@ -339,14 +340,16 @@ struct TurnSums {
 
 impl TurnSums {
     /// The sums of the samples that `left_out` (as long as `samples`) does not mark, in lanes
-    /// of four samples with AVX2 (chosen at run time), else two (wasm's simd128).
+    /// of four samples with AVX2, else two (wasm's simd128): `lanes`, chosen at run time once
+    /// per pass (every block in the same lanes).
     fn of(
         samples: &[Vector3<f64>],
         left_out: Option<&[bool]>,
         c: &Matrix3<f64>,
         offset: &Vector3<f64>,
+        lanes: crate::solve::lm::Lanes,
     ) -> Self {
-        match crate::solve::lm::Lanes::of_cpu() {
+        match lanes {
             // SAFETY: `Lanes::FourAvx2` is only made on a CPU with AVX2 (`Lanes::of_cpu`).
             #[cfg(target_arch = "x86_64")]
             crate::solve::lm::Lanes::FourAvx2 => unsafe {
@@ -506,13 +509,13 @@ impl TurnSurvey {
         c: &Matrix3<f64>,
         offset: &Vector3<f64>,
     ) -> Self {
-        let part = |half: &[Vector3<f64>], at: usize| {
-            TurnSums::of(half, left_out.map(|o| &o[at..at + half.len()]), c, offset)
+        // decided here, once, for every block (on this thread: a test may force two lanes)
+        let lanes = crate::solve::lm::Lanes::of_cpu();
+        let block = |block: &[Vector3<f64>], at: usize| {
+            let left_out = left_out.map(|o| &o[at..at + block.len()]);
+            TurnSums::of(block, left_out, c, offset, lanes)
         };
-        let t = match crate::parallel::in_halves(samples, part) {
-            Some((first, second)) => first.then(second),
-            None => part(samples, 0),
-        };
+        let t = crate::parallel::fold_blocks(samples, block, TurnSums::then);
         let [sc, ss, scc, scs, sss] = t.trig;
         let count = t.moments.n;
         let n = count.max(1) as f64;
@@ -768,7 +771,7 @@ pub fn fit_tilt(samples: &[Vector3<f64>], options: &TiltOptions) -> Result<TiltF
             // Bz after both corrections minus the level: (Cᵀw)·b − ((Cᵀw)·o + level)
             let wc = fit.angles.bz_row(&c);
             let level = wc.dot(&o) + fit.vertical_nt;
-            Ok(crate::parallel::map_in_halves(samples, |s| {
+            Ok(crate::parallel::map_in_parts(samples, |s| {
                 wc.dot(s) - level
             }))
         },

@@ -400,10 +400,7 @@ fn survey_values(samples: &[Vector3<f64>], limit_nt: f64) -> (bool, bool) {
             )
         })
     };
-    match crate::parallel::in_halves(samples, each) {
-        Some((a, b)) => (a.0 & b.0, a.1 | b.1),
-        None => each(samples, 0),
-    }
+    crate::parallel::fold_blocks(samples, each, |a, b| (a.0 & b.0, a.1 | b.1))
 }
 
 /// The samples a fit is given, checked: every one by [`check_samples`] (`None`), or by its

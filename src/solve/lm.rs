@@ -154,15 +154,16 @@ fn pass_p<M: SpreadModel, const N: usize, const FREE: bool>(
 ) -> Result<Pass, FitError> {
     let at = model.at(&x[..N])?;
     let c = level_constant::<N>(level, x);
-    // decided here, once, for both halves
+    // decided here, once, for every block (on this thread: a test may force two lanes)
     let lanes = Lanes::of_cpu();
-    let part = |offset: usize, len: usize| left_out.map(|m| &m[offset..offset + len]);
-    let (sums, sum_r, kept) = match crate::parallel::in_halves(samples, |half, offset| {
-        sums_p::<M, N, FREE>(model, &at, c, half, offset, part(offset, half.len()), lanes)
-    }) {
-        Some((a, b)) => (a.0.plus(&b.0), a.1 + b.1, a.2 + b.2),
-        None => sums_p::<M, N, FREE>(model, &at, c, samples, 0, left_out, lanes),
-    };
+    let (sums, sum_r, kept) = crate::parallel::fold_blocks(
+        samples,
+        |block, offset| {
+            let left_out = left_out.map(|m| &m[offset..offset + block.len()]);
+            sums_p::<M, N, FREE>(model, &at, c, block, offset, left_out, lanes)
+        },
+        |a, b| (a.0.plus(&b.0), a.1 + b.1, a.2 + b.2),
+    );
     finish_pass(sums, kept, sum_r)
 }
 
@@ -429,9 +430,10 @@ fn finish_pass(mut out: Pass, samples: usize, sum_r: f64) -> Result<Pass, FitErr
 }
 
 impl Pass {
-    /// The sums of two passes over two parts of the samples (not finished: no variance).
-    fn plus(&self, other: &Pass) -> Pass {
-        let mut out = self.clone();
+    /// The sums of two passes over two runs of the samples, these and `other`'s after them
+    /// (not finished: no variance).
+    fn plus(mut self, other: &Pass) -> Pass {
+        let out = &mut self;
         for (a, b) in out.jtj.iter_mut().flatten().zip(other.jtj.iter().flatten()) {
             *a += b;
         }
@@ -439,7 +441,7 @@ impl Pass {
             *a += b;
         }
         out.ssr += other.ssr;
-        out
+        self
     }
 
     /// Column scales `d_a = √(JᵀJ)_aa` (1 for an all-zero column).

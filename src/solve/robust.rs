@@ -137,7 +137,7 @@ impl<M: Fn(f64) -> f64 + Sync> Values<'_, M> {
     /// The median by one pass instead of a selection over all values: the median and the
     /// mean of the two middle values, exactly as `select_nth_unstable` gives them. A sample
     /// of [`SELECTION_SAMPLE`] values, spread over the whole run, is sorted; two of its
-    /// quantiles bound the median's rank; one pass (two threads on long runs) counts the
+    /// quantiles bound the median's rank; one pass (in parts on threads on long runs) counts the
     /// values below the lower bound and keeps those between the bounds, and the median is
     /// selected among those. `None` when the median is not between the bounds (the caller
     /// selects over all values).
@@ -150,23 +150,23 @@ impl<M: Fn(f64) -> f64 + Sync> Values<'_, M> {
         sample.sort_unstable_by(f64::total_cmp);
         let m = sample.len();
         let (lo, hi) = rank_bounds(&sample);
-        // (values below lo, values counted, values in [lo, hi]), over the items of a half
-        let pass = |half: &[f64], offset: usize| {
+        // (values below lo, values counted, values in [lo, hi]), over the items of a block
+        let pass = |items: &[f64], offset: usize| {
             // Copies, so that the bounds stay in registers while `inside` grows.
             let (lo, hi, map) = (lo, hi, &self.map);
             let (mut below, mut count) = (0usize, 0usize);
             // Room for twice the expected share (more is made as needed), never more than the
-            // half's values (a sample of few finite values would ask for far more).
-            let expected = half.len() as f64 * (2 * SELECTION_MARGIN) as f64 / m as f64;
-            let mut inside = Vec::with_capacity(((2.0 * expected) as usize + 16).min(half.len()));
-            let left_out = self.left_out.map(|o| &o[offset..offset + half.len()]);
+            // block's values (a sample of few finite values would ask for far more).
+            let expected = items.len() as f64 * (2 * SELECTION_MARGIN) as f64 / m as f64;
+            let mut inside = Vec::with_capacity(((2.0 * expected) as usize + 16).min(items.len()));
+            let left_out = self.left_out.map(|o| &o[offset..offset + items.len()]);
             // Blocks of BLOCK values without a branch per value (a CPU cannot predict the
             // comparisons of values about the median): each value is written to the block's
             // buffer and kept by counting, and the kept ones are appended at once (no check of
             // the room per value).
             const BLOCK: usize = 64;
             let mut buffer = [0.0; BLOCK];
-            for (b, values) in half.chunks(BLOCK).enumerate() {
+            for (b, values) in items.chunks(BLOCK).enumerate() {
                 let out = left_out.map(|o| &o[b * BLOCK..b * BLOCK + values.len()]);
                 let mut kept = 0;
                 for (j, &x) in values.iter().enumerate() {
@@ -181,13 +181,13 @@ impl<M: Fn(f64) -> f64 + Sync> Values<'_, M> {
             }
             (below, count, inside)
         };
-        let (below, count, mut inside) = match crate::parallel::in_halves(self.values, pass) {
-            Some(((b1, c1, mut i1), (b2, c2, i2))) => {
+        // Counts and a set of values: the same in any order; merged in block order as every
+        // pass is.
+        let (below, count, mut inside) =
+            crate::parallel::fold_blocks(self.values, pass, |(b1, c1, mut i1), (b2, c2, i2)| {
                 i1.extend(i2);
                 (b1 + b2, c1 + c2, i1)
-            }
-            None => pass(self.values, 0),
-        };
+            });
         middle_of(count, below, &mut inside)
     }
 }
@@ -344,7 +344,7 @@ pub(crate) fn trimmed_fit<F>(
     };
     let min_spread = options.min_spread_ratio * median_of(&norms).abs();
     let (med, spread) = median_and_spread(&screened, min_spread);
-    let mut out: Vec<bool> = crate::parallel::map_in_halves(samples, |s| {
+    let mut out: Vec<bool> = crate::parallel::map_in_parts(samples, |s| {
         let q = screen(s);
         !q.is_finite() || (q - med).abs() > options.screen_sigmas * spread
     });
@@ -365,7 +365,7 @@ pub(crate) fn trimmed_fit<F>(
         // The fit levels the kept residuals at zero: their spread about zero is the scale.
         let (_, s) = median_and_spread_where(&residuals, Some(&out), min_spread);
         spread_nt = s;
-        let next: Vec<bool> = crate::parallel::map_in_halves(&residuals, |r| {
+        let next: Vec<bool> = crate::parallel::map_in_parts(&residuals, |r| {
             !r.is_finite() || r.abs() > options.threshold_sigmas * spread_nt
         });
         let count = next.iter().filter(|&&o| o).count();
@@ -512,9 +512,9 @@ mod tests {
             }
         }
         // Values left out, every third and a run of them, and non-finite ones, at lengths
-        // that take the sampled path, in one pass and in two halves.
-        for split in [None, Some(1000)] {
-            crate::parallel::SPLIT_FROM.with(|c| c.set(split));
+        // that take the sampled path, in one block and in blocks in 2, 3 and 7 parts.
+        for split in [None, Some(2), Some(3), Some(7)] {
+            crate::parallel::force_parts(split, 1024);
             for n in [16_384, 50_001, 50_002] {
                 let v: Vec<f64> = (0..n)
                     .map(|i| match i % 101 {
@@ -545,7 +545,7 @@ mod tests {
                     );
                 }
             }
-            crate::parallel::SPLIT_FROM.with(|c| c.set(None));
+            crate::parallel::force_parts(None, 0);
         }
         // A sample that misses the median (every sampled index holds a huge value): the
         // selection falls back to all values and is still exact.

@@ -281,10 +281,7 @@ pub(crate) fn mean_value<M: SpreadModel>(
         }
         (sum, kept)
     };
-    let (sum, kept) = match crate::parallel::in_halves(samples, each) {
-        Some((a, b)) => (a.0 + b.0, a.1 + b.1),
-        None => each(samples, 0),
-    };
+    let (sum, kept) = crate::parallel::fold_blocks(samples, each, |a, b| (a.0 + b.0, a.1 + b.1));
     Ok(sum / kept.max(1) as f64)
 }
 
@@ -328,14 +325,14 @@ mod tests {
         }
     }
 
-    /// In two halves (a long run's), each sample keeps its number in the fit.
+    /// In blocks in parts (a long run's), each sample keeps its number in the fit.
     #[test]
-    fn the_mean_value_of_two_halves_numbers_the_samples_as_one_pass() {
+    fn the_mean_value_in_blocks_numbers_the_samples_as_one_pass() {
         let samples = vec![Vector3::new(1.0, 2.0, 3.0); 21];
         let one = mean_value(&SampleNumber, &[], &samples, None).unwrap();
-        crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
+        crate::parallel::force_parts(Some(3), 8);
         let two = mean_value(&SampleNumber, &[], &samples, None).unwrap();
-        crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+        crate::parallel::force_parts(None, 0);
         assert_eq!((one, two), (10.0, 10.0));
     }
 }

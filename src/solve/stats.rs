@@ -147,8 +147,8 @@ impl SpreadSums {
         self
     }
 
-    /// The sums of `f` of each item whose index `keep` accepts, the two halves of a long run on
-    /// two threads ([`crate::parallel`]).
+    /// The sums of `f` of each item whose index `keep` accepts: each block's in order, merged
+    /// in block order (the same bits in any number of parts, [`crate::parallel`]).
     pub(crate) fn of_items_where<T: Sync, const K: usize>(
         items: &[T],
         keep: impl Fn(usize) -> bool + Sync,
@@ -166,16 +166,12 @@ impl SpreadSums {
             }
             sums
         };
-        match crate::parallel::in_halves(items, each) {
-            Some((a, b)) => {
-                let mut out = a;
-                for (o, b) in out.iter_mut().zip(b) {
-                    *o = o.then(b);
-                }
-                out
+        crate::parallel::fold_blocks(items, each, |mut earlier, later| {
+            for (o, b) in earlier.iter_mut().zip(later) {
+                *o = o.then(b);
             }
-            None => each(items, 0),
-        }
+            earlier
+        })
     }
 
     /// The count, the mean and the sum of squared deviations from it.
@@ -191,7 +187,7 @@ impl SpreadSums {
 }
 
 /// The smallest and largest `f(item)` of the items `left_out` does not mark (every item for
-/// `None`; NaN values are passed over): (∞, −∞) for none. One pass, in two halves on long runs.
+/// `None`; NaN values are passed over): (∞, −∞) for none. One pass, in parts on long runs.
 pub(crate) fn range_where<T: Sync>(
     items: &[T],
     left_out: Option<&[bool]>,
@@ -218,10 +214,9 @@ pub(crate) fn range_where<T: Sync>(
         }
         (lo, hi)
     };
-    match crate::parallel::in_halves(items, each) {
-        Some(((lo1, hi1), (lo2, hi2))) => (lo1.min(lo2), hi1.max(hi2)),
-        None => each(items, 0),
-    }
+    crate::parallel::fold_blocks(items, each, |(lo1, hi1), (lo2, hi2)| {
+        (lo1.min(lo2), hi1.max(hi2))
+    })
 }
 
 /// How many values [`Spread::of_iter`] sums about one shift.
@@ -358,22 +353,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_range_of_the_kept_items_in_halves_is_that_of_one_pass() {
+    fn the_range_of_the_kept_items_in_blocks_is_that_of_one_pass() {
         let values: Vec<f64> = (0..1000)
             .map(|i| ((i * 7919) % 1000) as f64 - 500.0)
             .chain([f64::NAN])
             .collect();
-        // the extremes left out, one in each half
+        // the extremes left out, in two blocks
         let low = values.iter().position(|&v| v == -500.0).unwrap();
         let high = values.iter().position(|&v| v == 499.0).unwrap();
         let mut mask = vec![false; values.len()];
         (mask[low], mask[high]) = (true, true);
-        for split in [None, Some(1)] {
-            crate::parallel::SPLIT_FROM.with(|f| f.set(split));
+        for split in [None, Some(2), Some(7)] {
+            crate::parallel::force_parts(split, 8);
             let all = range_where(&values, None, |&v| v);
             let kept = range_where(&values, Some(&mask), |&v| v);
             let none = range_where(&values, Some(&vec![true; values.len()]), |&v| v);
-            crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+            crate::parallel::force_parts(None, 0);
             assert_eq!(all, (-500.0, 499.0), "split {split:?}");
             assert_eq!(kept, (-499.0, 498.0), "split {split:?}");
             assert_eq!(none, (f64::INFINITY, f64::NEG_INFINITY), "split {split:?}");
@@ -410,12 +405,12 @@ mod tests {
                     })
                     .collect();
                 let (a, b) = (Spread::of(&v), Spread::of_iter(v.iter().copied()));
-                // and in two halves on two threads, merged
-                crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
-                let [halves] = SpreadSums::of_items_where(&v, |_| true, |&x| [x]);
-                crate::parallel::SPLIT_FROM.with(|f| f.set(None));
-                let (mean_h, c) = halves.mean_and_spread();
-                for (what, s) in [("one pass", b), ("two halves", c)] {
+                // and in blocks in three parts on threads, merged
+                crate::parallel::force_parts(Some(3), 1024);
+                let [blocks] = SpreadSums::of_items_where(&v, |_| true, |&x| [x]);
+                crate::parallel::force_parts(None, 0);
+                let (mean_h, c) = blocks.mean_and_spread();
+                for (what, s) in [("one pass", b), ("blocks", c)] {
                     assert!(
                         (a.std_nt - s.std_nt).abs() <= 1e-9 * a.std_nt.max(1e-300),
                         "n {n} spike {spike}, {what}: {} vs {}",

@@ -363,7 +363,7 @@ fn the_heading_error_from_the_raw_turn_equals_that_of_the_corrected_turn() {
     // A turn with a spike the tilt fit leaves out: the pipeline's heading error comes from the
     // raw samples in one pass (outliers skipped) without headings, from the corrected turn with
     // them; both must equal heading_error of the corrected turn without the outlier. Run in
-    // one pass and in two halves.
+    // one block and in blocks in 2 and 7 parts.
     let sensor = OrthogonalityModel::angles(0.6, -0.8, -0.1);
     let mut turn = crate::simulate::test_turn(sensor);
     turn[100].x += 4000.0;
@@ -372,8 +372,8 @@ fn the_heading_error_from_the_raw_turn_equals_that_of_the_corrected_turn() {
         .iter()
         .map(|a| 360.0 - a)
         .collect();
-    for split in [None, Some(100)] {
-        crate::parallel::SPLIT_FROM.with(|c| c.set(split));
+    for split in [None, Some(2), Some(7)] {
+        crate::parallel::force_parts(split, 64);
         let run = |with_headings: bool| {
             calibrate(
                 &CalibrationInput {
@@ -432,6 +432,6 @@ fn the_heading_error_from_the_raw_turn_equals_that_of_the_corrected_turn() {
             );
             assert!(close(got.rms_deg, want.rms_deg), "{got:?} {want:?}");
         }
-        crate::parallel::SPLIT_FROM.with(|c| c.set(None));
+        crate::parallel::force_parts(None, 0);
     }
 }

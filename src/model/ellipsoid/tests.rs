@@ -56,13 +56,15 @@ fn translation_moves_the_monomials() {
     }
 }
 
+/// The moments in blocks (of 64 samples here) have the same bits in 1, 2, 3 or 7 parts, with
+/// and without a mask, and are one pass's to rounding.
 #[test]
-fn moments_of_two_halves_on_two_threads_equal_one_pass() {
+fn moments_in_blocks_have_the_same_bits_in_any_number_of_parts() {
     let samples = readings(full_truth(), 2001, 1.0);
     let whole = QuadraticMoments::of(&samples);
-    crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
-    let split = QuadraticMoments::of(&samples);
-    crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+    let mask: Vec<bool> = (0..samples.len()).map(|i| i % 13 == 5 || i < 70).collect();
+    let split = crate::parallel::same_in_any_parts(64, || QuadraticMoments::of(&samples));
+    crate::parallel::same_in_any_parts(64, || QuadraticMoments::of_kept(&samples, Some(&mask)));
     assert_eq!(split.count(), whole.count());
     assert_eq!(split.shift_nt(), whole.shift_nt());
     let (a, b) = (split.full_scatter(), whole.full_scatter());

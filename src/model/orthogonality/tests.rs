@@ -114,7 +114,7 @@ mod mask_tests {
 
     /// The refit through the left-out mask (the robust rounds' route for LM: no copy) equals
     /// the fit of a copy of the kept samples, whatever the model, a moving level, temperature
-    /// terms, or the two halves' split.
+    /// terms, or the blocks' parts.
     #[test]
     fn a_refit_through_the_mask_is_the_fit_of_the_kept_samples() {
         let truth = super::start_tests::full_truth();
@@ -147,8 +147,8 @@ mod mask_tests {
                 "{case}: {what}: {a} through the mask, {b} on the copy"
             );
         };
-        for split in [None, Some(100)] {
-            crate::parallel::SPLIT_FROM.with(|c| c.set(split));
+        for split in [None, Some(2), Some(7)] {
+            crate::parallel::force_parts(split, 64);
             // (what, model, a drift term, temperature terms, a reference series, the
             // comparison with the full model: the angles model's default)
             let cases = [
@@ -253,7 +253,7 @@ mod mask_tests {
                     );
                 }
             }
-            crate::parallel::SPLIT_FROM.with(|c| c.set(None));
+            crate::parallel::force_parts(None, 0);
         }
         // the paper's CG is not run through a mask
         let cg = OrthogonalityOptions {

@@ -1,10 +1,10 @@
 use super::*;
 
-/// The survey of a long turn is made in two halves: its extremes and azimuth gap are one
-/// pass's exactly, its sums to rounding. The extremes of |H| and Bz all lie in the second
-/// half (samples 1000 on), so that a merge that kept the first half's would be seen.
+/// The survey of a long turn is made in blocks, in parts: its extremes and azimuth gap are
+/// one pass's exactly, its sums to rounding. The extremes of |H| and Bz all lie in the second
+/// half (samples 1000 on), so that a merge that kept the earlier blocks' would be seen.
 #[test]
-fn the_turn_survey_in_two_halves_equals_one_pass() {
+fn the_turn_survey_in_blocks_equals_one_pass() {
     let samples: Vec<Vector3<f64>> = (0..2000)
         .map(|i| {
             let f = f64::from(i);
@@ -19,9 +19,9 @@ fn the_turn_survey_in_two_halves_equals_one_pass() {
         .unwrap();
     let o = Vector3::new(-30.0, 20.0, 10.0);
     let one = TurnSurvey::of(&samples, None, &c, &o);
-    crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
+    crate::parallel::force_parts(Some(2), 64);
     let two = TurnSurvey::of(&samples, None, &c, &o);
-    crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+    crate::parallel::force_parts(None, 0);
     assert_eq!(one.horizontal_ptp_nt, two.horizontal_ptp_nt);
     assert_eq!(one.bz_ptp_nt, two.bz_ptp_nt);
     assert_eq!(one.gap, two.gap);
@@ -122,8 +122,8 @@ fn the_turn_sums_in_lanes_are_those_of_one_sample_at_a_time() {
 }
 
 /// A robust round's refit reads the turn through its mask: the same fit as the samples
-/// kept, copied and fitted without robust trimming (to rounding: the halves split
-/// elsewhere), in one pass and in two halves; its sample count is the kept ones'.
+/// kept, copied and fitted without robust trimming (to rounding: the blocks cut the copy
+/// elsewhere), in one block and in blocks in 2 and 7 parts; its sample count is the kept ones'.
 #[test]
 fn a_refit_through_the_mask_is_the_fit_of_the_kept_samples() {
     let mut turn = crate::simulate::test_turn(OrthogonalityModel::angles(0.6, -0.8, -0.1));
@@ -137,8 +137,8 @@ fn a_refit_through_the_mask_is_the_fit_of_the_kept_samples() {
         .collect();
     let mut plain = TiltOptions::default();
     plain.robust.enabled = false;
-    for split in [None, Some(100)] {
-        crate::parallel::SPLIT_FROM.with(|c| c.set(split));
+    for split in [None, Some(2), Some(7)] {
+        crate::parallel::force_parts(split, 64);
         for method in [Method::ClosedForm, Method::Lm] {
             let options = TiltOptions {
                 method,
@@ -171,7 +171,7 @@ fn a_refit_through_the_mask_is_the_fit_of_the_kept_samples() {
                 want.report.before.ptp_nt
             ));
         }
-        crate::parallel::SPLIT_FROM.with(|c| c.set(None));
+        crate::parallel::force_parts(None, 0);
     }
     // The survey through the mask, with a correction, equals the kept copy's.
     let mask: Vec<bool> = (0..turn.len()).map(|i| spikes.contains(&i)).collect();

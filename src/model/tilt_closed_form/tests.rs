@@ -293,14 +293,14 @@ fn the_live_tilt_is_the_tilt_fit_of_the_same_turn() {
     assert!(LiveTilt::new().estimate(None).is_err());
 }
 
-/// A long turn's survey is made in two halves on two threads: the same fit as one pass,
+/// A long turn's survey is made in blocks, in parts on threads: the same fit as one pass,
 /// the extremes, the azimuth gap and the warnings exactly, the sums to rounding.
 #[test]
-fn the_tilt_fit_in_two_halves_equals_one_pass() {
+fn the_tilt_fit_in_blocks_equals_one_pass() {
     use crate::model::tilt::{fit_tilt, TiltOptions};
     let ortho = crate::OrthogonalityModel::angles(0.6, -0.8, -0.1);
-    // 2500 of the 3000 samples of a whole turn: 300° of it, the gap of 60° found from both
-    // halves' bins
+    // 2500 of the 3000 samples of a whole turn: 300° of it, the gap of 60° found from the
+    // blocks' bins
     let mut raw = simulated_turn(ortho, 3000, 9);
     raw.truncate(2500);
     let options = TiltOptions {
@@ -308,9 +308,9 @@ fn the_tilt_fit_in_two_halves_equals_one_pass() {
         ..TiltOptions::default()
     };
     let one = fit_tilt(&raw, &options).unwrap();
-    crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
+    crate::parallel::force_parts(Some(2), 64);
     let two = fit_tilt(&raw, &options);
-    crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+    crate::parallel::force_parts(None, 0);
     let two = two.unwrap();
     assert!((one.angles.theta_deg - two.angles.theta_deg).abs() < 1e-12);
     assert!((one.angles.phi_deg - two.angles.phi_deg).abs() < 1e-12);

@@ -119,20 +119,20 @@ fn check_jacobian_on<M: SpreadModel>(
     let jtj = analytic.transpose() * &analytic;
     let r = problem.residuals().unwrap();
     let jtr = analytic.transpose() * &r;
-    // ... also summed in two halves on two threads, as a long pass is.
+    // ... also summed in blocks in parts on threads, as a long pass is.
     for (two, split) in [
         (true, None),
         (false, None),
-        (true, Some(1)),
-        (false, Some(1)),
+        (true, Some(2)),
+        (false, Some(7)),
     ] {
         crate::solve::lm::FORCE_TWO_LANES.with(|f| f.set(two));
-        crate::parallel::SPLIT_FROM.with(|f| f.set(split));
+        crate::parallel::force_parts(split, 8);
         let sums = pass(model, samples, level, problem.x.as_slice(), None).unwrap();
         crate::solve::lm::FORCE_TWO_LANES.with(|f| f.set(false));
-        crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+        crate::parallel::force_parts(None, 0);
         check_sums(&sums, &jtj, &jtr, what);
-        // Σr² and the variance too (the halves' Σr and Σr² added)
+        // Σr² and the variance too (the blocks' Σr and Σr² added)
         let n = r.len() as f64;
         let ssr = r.norm_squared();
         let variance = ssr / n - (r.sum() / n).powi(2);
@@ -153,10 +153,10 @@ fn check_jacobian_on<M: SpreadModel>(
             .collect();
         let kept = crate::solve::robust::kept(samples, &mask);
         crate::solve::lm::FORCE_TWO_LANES.with(|f| f.set(two));
-        crate::parallel::SPLIT_FROM.with(|f| f.set(split));
+        crate::parallel::force_parts(split, 8);
         let masked = pass(model, samples, level, problem.x.as_slice(), Some(&mask)).unwrap();
         crate::solve::lm::FORCE_TWO_LANES.with(|f| f.set(false));
-        crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+        crate::parallel::force_parts(None, 0);
         let copied = pass(model, &kept, level, problem.x.as_slice(), None).unwrap();
         let near = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-9);
         assert_eq!(masked.p, copied.p, "{what}");
@@ -323,16 +323,16 @@ fn the_value_checks_name_the_first_sample_at_fault() {
         matches!(zero, Err(FitError::ZeroSample { index: 3 })),
         "{zero:?}"
     );
-    // The same when the survey is made in two halves (a long run's) and the fault is in
-    // the second one (samples 9 to 20).
-    crate::parallel::SPLIT_FROM.with(|f| f.set(Some(1)));
+    // The same when the survey is made in blocks in parts (a long run's) and the fault is
+    // in a later part (samples 9 to 16, the second of three).
+    crate::parallel::force_parts(Some(3), 8);
     let mut long = vec![ok; 20];
     long[14] = Vector3::new(f64::NAN, 0.0, 1.0);
     let nan = check_values(&long, 1e6);
     long[14] = Vector3::zeros();
     let zero = check_samples(&long, "m", 2, 1e6);
     let fine = check_samples(&[ok; 20], "m", 2, 1e6);
-    crate::parallel::SPLIT_FROM.with(|f| f.set(None));
+    crate::parallel::force_parts(None, 0);
     assert!(
         matches!(nan, Err(FitError::NonFinite { index: 15, .. })),
         "{nan:?}"
