@@ -306,6 +306,7 @@ impl AzimuthBins {
 
 /// What one pass over a turn gives its checks and the closed form: the moments of the samples
 /// as given, and the figures of the corrected samples `c·(b − offset)` the checks judge.
+#[cfg_attr(test, derive(Debug))]
 struct TurnSurvey {
     /// Moments of the samples as given (raw readings), nT, nT².
     moments: TurnMoments,

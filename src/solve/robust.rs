@@ -547,6 +547,16 @@ mod tests {
             }
             crate::parallel::force_parts(None, 0);
         }
+        // The sampled path's counts and kept values in blocks of 1024 (49 of them): the same
+        // median and spread, to the bit, in 1, 2, 3 or 7 parts; and the masks of a robust fit.
+        let v: Vec<f64> = (0..50_001).map(|_| rng.random::<f64>() * 100.0).collect();
+        let mask: Vec<bool> = (0..v.len()).map(|i| i % 3 == 0).collect();
+        for left_out in [None, Some(&mask[..])] {
+            crate::parallel::same_in_any_parts(1024, || median_and_spread_where(&v, left_out, 0.0));
+        }
+        crate::parallel::same_in_any_parts(1024, || {
+            crate::parallel::map_in_parts(&v, |&x| x > 50.0)
+        });
         // A sample that misses the median (every sampled index holds a huge value): the
         // selection falls back to all values and is still exact.
         let n = 40_000;

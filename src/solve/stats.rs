@@ -375,6 +375,26 @@ mod tests {
         }
     }
 
+    /// The spreads' sums (blocks of SPREAD_BLOCK values about a shift, merged by Chan's
+    /// update) and the ranges, in blocks of 64 items, have the same bits in 1, 2, 3 or 7 parts.
+    #[test]
+    fn the_spread_sums_have_the_same_bits_in_any_number_of_parts() {
+        let items: Vec<f64> = (0..5001)
+            .map(|i| {
+                let f = f64::from(i);
+                48_000.0 + 2.0 * (f * 0.37).sin() + if i % 613 == 5 { 1e7 } else { 0.0 }
+            })
+            .collect();
+        let mask: Vec<bool> = (0..items.len()).map(|i| i % 9 == 4).collect();
+        crate::parallel::same_in_any_parts(64, || {
+            SpreadSums::of_items_where(&items, |i| !mask[i], |&x| [x, x * x, (x - 48_000.0).abs()])
+        });
+        crate::parallel::same_in_any_parts(64, || {
+            SpreadSums::of_items_where(&items, |_| true, |&x| [x]).map(SpreadSums::mean_and_spread)
+        });
+        crate::parallel::same_in_any_parts(64, || range_where(&items, Some(&mask), |&x| -x));
+    }
+
     #[test]
     fn spread_of_a_known_series() {
         let s = Spread::of(&[1.0, 2.0, 3.0, 4.0]);

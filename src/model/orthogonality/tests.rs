@@ -299,3 +299,47 @@ mod advice_tests {
         );
     }
 }
+
+/// The orthogonality fit of the full model with robust trimming on (its checks, start, LM
+/// passes, medians and masks), in blocks of 64 samples, has the same bits in 1, 2, 3 or 7
+/// parts; so does the angles model's fit compared with the full one.
+#[test]
+fn the_orthogonality_fit_has_the_same_bits_in_any_number_of_parts() {
+    use super::*;
+    let mut samples = crate::simulate::simulate(&crate::simulate::SimulationOptions {
+        samples: 3001,
+        orthogonality: OrthogonalityModel {
+            kind: OrthogonalityModelKind::Full,
+            alpha_deg: 0.6,
+            beta_deg: -0.8,
+            gamma_deg: -0.1,
+            gains: [1.003, 0.996, 1.0],
+            offsets_nt: [-330.0, -270.0, 200.0],
+        },
+        noise_nt: 2.0,
+        seed: 5,
+        ..crate::simulate::SimulationOptions::default()
+    })
+    .unwrap();
+    for i in [3, 1500, 2900] {
+        samples[i].x += 700.0;
+    }
+    for (model, compare_with_full) in [
+        (OrthogonalityModelKind::Full, false),
+        (OrthogonalityModelKind::Angles, true),
+    ] {
+        let options = OrthogonalityOptions {
+            model,
+            compare_with_full,
+            ..OrthogonalityOptions::default()
+        };
+        let fit = crate::parallel::same_in_any_parts(64, || {
+            fit_orthogonality(&samples, &options).unwrap()
+        });
+        // (the angles model does not fit this sensor's gains and offsets: no outliers stand
+        // out of its residuals)
+        if model == OrthogonalityModelKind::Full {
+            assert_eq!(fit.outliers.len(), 3);
+        }
+    }
+}

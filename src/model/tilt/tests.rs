@@ -121,6 +121,53 @@ fn the_turn_sums_in_lanes_are_those_of_one_sample_at_a_time() {
     }
 }
 
+/// The turn's survey (moments, extremes, bins, trigonometric sums), the peak to peak of the
+/// corrected Bz and the residuals, in blocks of 64 samples, have the same bits in 1, 2, 3 or 7
+/// parts, through a mask or not, in two lanes and in the CPU's own; so does the whole tilt fit,
+/// robust trimming on.
+#[test]
+fn the_turn_passes_have_the_same_bits_in_any_number_of_parts() {
+    let sensor = OrthogonalityModel::angles(0.6, -0.8, -0.1);
+    let mut turn = crate::simulate::simulate(&crate::simulate::SimulationOptions {
+        run: crate::simulate::RunKind::LevelTurn,
+        samples: 3001,
+        orthogonality: sensor,
+        tilt: TiltAngles {
+            theta_deg: 0.3,
+            phi_deg: -0.2,
+        },
+        noise_nt: 2.0,
+        seed: 3,
+        ..crate::simulate::SimulationOptions::default()
+    })
+    .unwrap();
+    for i in [17, 1300, 2999] {
+        turn[i].z += 900.0;
+    }
+    let mask: Vec<bool> = (0..turn.len()).map(|i| i % 5 == 1).collect();
+    let c = sensor.correction_matrix().unwrap();
+    let o = Vector3::new(-30.0, 20.0, 10.0);
+    for two in [false, true] {
+        for left_out in [None, Some(&mask[..])] {
+            crate::parallel::same_in_any_parts(64, || {
+                crate::solve::lm::FORCE_TWO_LANES.with(|f| f.set(two));
+                let survey = TurnSurvey::of(&turn, left_out, &c, &o);
+                crate::solve::lm::FORCE_TWO_LANES.with(|f| f.set(false));
+                survey
+            });
+            crate::parallel::same_in_any_parts(64, || {
+                crate::solve::stats::range_where(&turn, left_out, |b| b.z - 0.01 * b.x)
+            });
+        }
+    }
+    let options = TiltOptions {
+        orthogonality: Some(sensor),
+        ..TiltOptions::default()
+    };
+    let fit = crate::parallel::same_in_any_parts(64, || fit_tilt(&turn, &options).unwrap());
+    assert_eq!(fit.outliers.len(), 3);
+}
+
 /// A robust round's refit reads the turn through its mask: the same fit as the samples
 /// kept, copied and fitted without robust trimming (to rounding: the blocks cut the copy
 /// elsewhere), in one block and in blocks in 2 and 7 parts; its sample count is the kept ones'.

@@ -227,6 +227,58 @@ fn analytic_jacobians_match_finite_differences() {
     check_jacobian(&VerticalModel, Level::Free, &[0.005, -0.002], "tilt");
 }
 
+/// One pass's normal equations (`JᵀJ`, `Jᵀr`, `Σr²`, the variance), summed in blocks (of 64
+/// samples here), have the same bits in 1, 2, 3 or 7 parts: for the narrow and the wide
+/// models, a free and a fixed level, through a mask or not, in two lanes and in the CPU's own;
+/// and so does the mean of the model's value (the free level's start).
+#[test]
+fn the_normal_equations_have_the_same_bits_in_any_number_of_parts() {
+    let samples = crate::simulate::simulate(&crate::simulate::SimulationOptions {
+        samples: 3001,
+        noise_nt: 2.0,
+        ..crate::simulate::SimulationOptions::default()
+    })
+    .unwrap();
+    let mask: Vec<bool> = (0..samples.len())
+        .map(|i| i % 7 == 2 || (500..620).contains(&i))
+        .collect();
+    let angles = MagnitudeModel::for_kind(OrthogonalityModelKind::Angles, false);
+    let full = MagnitudeModel::for_kind(OrthogonalityModelKind::Full, false);
+    let p_angles = [0.01, -0.013, -0.002, 49_000.0];
+    let p_full = [
+        0.01, -0.013, -0.002, 1.01, 0.99, -300.0, 250.0, 120.0, 49_000.0,
+    ];
+    for two in [false, true] {
+        for left_out in [None, Some(&mask[..])] {
+            for (model, x) in [(&angles, &p_angles[..]), (&full, &p_full[..])] {
+                let n = model.n_params();
+                for level in [Level::Free, Level::Fixed(49_000.0)] {
+                    crate::parallel::same_in_any_parts(64, || {
+                        crate::solve::lm::FORCE_TWO_LANES.with(|f| f.set(two));
+                        let sums = pass(model, &samples, level, x, left_out).unwrap();
+                        crate::solve::lm::FORCE_TWO_LANES.with(|f| f.set(false));
+                        sums
+                    });
+                }
+                crate::parallel::same_in_any_parts(64, || {
+                    mean_value(model, &x[..n], &samples, left_out).unwrap()
+                });
+            }
+        }
+    }
+    // the values' check, a fault in a later block
+    let mut faulty = samples.clone();
+    faulty[2000].y = f64::NAN;
+    faulty[2500] = Vector3::zeros();
+    let fine = crate::parallel::same_in_any_parts(64, || check_samples(&samples, "m", 2, 1e6));
+    assert!(fine.is_ok(), "{fine:?}");
+    let nan = crate::parallel::same_in_any_parts(64, || check_samples(&faulty, "m", 2, 1e6));
+    assert!(
+        matches!(nan, Err(FitError::NonFinite { index: 2001, .. })),
+        "{nan:?}"
+    );
+}
+
 fn agree_with_minpack<M: SpreadModel>(
     model: &M,
     samples: &[Vector3<f64>],
