@@ -750,4 +750,66 @@ mod tests {
             .to_string()
             .starts_with("tilt step: the tilt run is not a rotation about Z"));
     }
+
+    /// The whole calibration (the full orthogonality model, robust trimming on, the tilt step)
+    /// of 50 000 simulated samples a step, seven blocks of the product's, has the same bits in
+    /// 1, 2, 3 or 7 parts: the document as JSON, and the fits as printed to the last digit.
+    #[test]
+    fn the_calibration_has_the_same_bits_in_any_number_of_parts() {
+        use crate::model::orthogonality::{OrthogonalityModel, OrthogonalityModelKind};
+        use crate::simulate::{simulate, RunKind, SimulationOptions};
+        let sensor = OrthogonalityModel {
+            kind: OrthogonalityModelKind::Full,
+            alpha_deg: 0.6,
+            beta_deg: -0.8,
+            gamma_deg: -0.1,
+            gains: [1.003, 0.996, 1.0],
+            offsets_nt: [-330.0, -270.0, 200.0],
+        };
+        let n = 50_000;
+        let run = |run, seed| {
+            let mut samples = simulate(&SimulationOptions {
+                run,
+                samples: n,
+                orthogonality: sensor,
+                tilt: crate::model::tilt::TiltAngles {
+                    theta_deg: 0.31,
+                    phi_deg: -0.09,
+                },
+                noise_nt: 2.0,
+                seed,
+                ..SimulationOptions::default()
+            })
+            .unwrap();
+            // outliers in several blocks, for the robust rounds to find
+            for i in (777..n).step_by(6007) {
+                samples[i].z += 500.0;
+            }
+            samples
+        };
+        let (attitudes, turn) = (run(RunKind::Attitudes, 1), run(RunKind::LevelTurn, 2));
+        assert!(n > 6 * crate::parallel::BLOCK_SAMPLES);
+        let mut options = CalibrateOptions::default();
+        options.orthogonality.model = OrthogonalityModelKind::Full;
+        assert!(options.orthogonality.robust.enabled && options.tilt.robust.enabled);
+        let (cal, json) =
+            crate::parallel::same_in_any_parts(crate::parallel::BLOCK_SAMPLES, || {
+                let cal = calibrate(
+                    &CalibrationInput {
+                        orthogonality: Some(StepInput::new(&attitudes)),
+                        tilt: Some(StepInput::new(&turn)),
+                        ..CalibrationInput::default()
+                    },
+                    &options,
+                )
+                .unwrap();
+                let json = serde_json::to_string(&cal.document).unwrap();
+                (cal, json)
+            });
+        assert!(json.len() > 1000, "{json}");
+        let (o, t) = (cal.orthogonality.unwrap(), cal.tilt.unwrap());
+        assert!(!o.outliers.is_empty() && !t.outliers.is_empty());
+        assert!((o.model.alpha_deg - 0.6).abs() < 0.01, "{:?}", o.model);
+        assert!((t.angles.theta_deg - 0.31).abs() < 0.01, "{:?}", t.angles);
+    }
 }
