@@ -151,6 +151,8 @@ export function renderSerialUi() {
     // (the last samples, decimated in the worker to the chart's width)
     if (capture.chart) liveChart.show(capture.chart.data, capture.chart.shown);
     liveSectors = sectorsOf(capture.grid);
+    // (shown with the gate that reads them: the live tilt comes less often than the bins)
+    $('live-sectors').textContent = String(filledSectors());
     const c = charts.sphereCoverage($('serial-coverage'), capture.grid);
     showCoverage('serial', c);
     $('serial-coverage-text').textContent = `${c.filled} of ${c.cells} equal-area direction cells hold a sample${c.target ? '; the ring marks the emptiest region' : ''}.`;
