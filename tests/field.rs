@@ -1432,3 +1432,33 @@ fn a_level_turns_common_scale_is_found_as_a_near_null_combination_of_the_gains()
         "|B| std {a} nT by the rule, {b} nT held"
     );
 }
+
+/// A step whose temperature column is shorter than its samples, through the library's
+/// `calibrate` (the CLI and the page check lengths first): a refusal in words, never a panic
+/// (the certificate's corrected-|B| range, made a block at a time, slices the column).
+#[test]
+fn a_short_temperature_column_is_no_panic() {
+    let samples = simulate(&SimulationOptions {
+        samples: 300,
+        seed: 3,
+        ..SimulationOptions::default()
+    })
+    .unwrap();
+    let temperatures = vec![20.0; 200];
+    let got = calibrate(
+        &CalibrationInput {
+            orthogonality: Some(StepInput {
+                samples: &samples,
+                temperature_c: Some(&temperatures),
+                ..StepInput::default()
+            }),
+            ..CalibrationInput::default()
+        },
+        &CalibrateOptions::default(),
+    );
+    let e = got.expect_err("a temperature column of the wrong length is refused");
+    assert_eq!(
+        e.to_string(),
+        "orthogonality step: invalid option: the temperature has 200 values for 300 samples"
+    );
+}

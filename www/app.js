@@ -193,8 +193,8 @@ async function run() {
     if ($('compare-methods').checked) {
       $('run-status').textContent = `result in ${shownMs} ms; the other method is fitted for the search-trace chart…`;
       const notes = await compareMethods(res, { orthoIn, refIn, oo, to, t });
-      if (page.result !== res) return;
-      renderTrace(res);
+      // (the answer is on screen: a trace chart that cannot be drawn is a note, not an error)
+      try { renderTrace(res); } catch (e) { notes.push(`the search-trace chart: ${message(e)}`); }
       // a second method that could not fit these samples only means no second trace
       if (notes.length) $('fit-info').textContent += notes.map((n) => ` · no second trace: ${n}`).join('');
     }

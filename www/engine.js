@@ -19,6 +19,8 @@ const SLICE_BYTES = 4 << 20;
  * its parsing, and it is one sequential pass that cannot be split.
  */
 export const HASH_APART_MIN_BYTES = 1 << 20;
+/** The worker's calls that keep it busy for no time (the watchdog's short patience applies). */
+const LIGHT_OPS = new Set(['ping', 'capture-start', 'capture-end', 'capture-flush', 'capture-discard']);
 
 const mb = (n) => `${(n / 1e6).toFixed(n < 1e7 ? 1 : 0)} MB`;
 
@@ -37,7 +39,8 @@ export class Engine {
     this.pending = new Map();
     this.nextId = 1;
     this.local = new Map();  // inline mode: the sources
-    this.nextLocal = 1;
+    // (the inline engine's ids never meet a worker's: those are below 10⁹, see start)
+    this.nextLocal = 1e9;
     this.onCapture = null;   // (update) => …: the capture's updates (worker.js protocol, type 'capture')
     this.onRestart = null;   // (reason) => …: the worker stopped and a new one (or the inline engine) took over
     /** The worker is taken as stopped when it does not answer a ping for this long, ms… */
@@ -64,6 +67,9 @@ export class Engine {
     } catch {
       return this.mode;
     }
+    // Each worker numbers its sources from its own start (10⁶ apart), so that a source of a
+    // stopped worker is never taken for one of its successor's.
+    const firstSource = this.restarts * 1e6 + 1;
     const ok = await new Promise((resolve) => {
       const timer = setTimeout(() => resolve(false), 15000);
       worker.onmessage = (ev) => {
@@ -72,10 +78,10 @@ export class Engine {
       };
       worker.onerror = (ev) => { ev.preventDefault(); clearTimeout(timer); resolve(false); };
       try {
-        worker.postMessage({ type: 'init', wasm: wasmModule || null });
+        worker.postMessage({ type: 'init', wasm: wasmModule || null, firstSource });
       } catch {
         // (a browser that cannot post a Module: the worker fetches the engine itself)
-        worker.postMessage({ type: 'init', wasm: null });
+        worker.postMessage({ type: 'init', wasm: null, firstSource });
       }
     });
     if (!ok) { worker.terminate(); return this.mode; }
@@ -177,19 +183,26 @@ export class Engine {
       if (!this.worker || this.restarting) return;
       const now = performance.now();
       if (this.ping) {
-        let busy = false; // (a fit or a file being read; the capture's own ops do not count)
-        for (const p of this.pending.values()) if (p.op && p.op !== 'ping' && !p.op.startsWith('capture-')) busy = true;
-        const limit = busy ? this.busySilentMs : this.silentMs;
+        // (busy when the ping was sent, or now: the ping waits behind that work)
+        const limit = this.ping.busy || this.#busy() ? this.busySilentMs : this.silentMs;
         if (now - this.ping.at > limit) this.#died(`it did not answer for ${Math.round(limit / 1000)} s`);
         return;
       }
-      const ping = { at: now };
+      const ping = { at: now, busy: this.#busy() };
       this.ping = ping;
       this.#post({ op: 'ping' }).then(() => { if (this.ping === ping) this.ping = null; }, () => {});
     }, 1000);
   }
 
+  /** A call that keeps the worker busy is pending: a fit, a file's read, a capture's restore or copy (not a ping, nor a capture's start, end, flush or discard). */
+  #busy() {
+    for (const p of this.pending.values()) if (p.op && !LIGHT_OPS.has(p.op)) return true;
+    return false;
+  }
+
   #settle(msg) {
+    // anything the worker says shows it is alive: the ping's clock starts again
+    if (this.ping) this.ping.at = performance.now();
     if (msg.type === 'capture') { if (this.onCapture) this.onCapture(msg); return; }
     if (msg.type === 'capture-error') { this.#died(`the capture failed there: ${msg.message}`); return; }
     const p = this.pending.get(msg.id);
@@ -203,6 +216,7 @@ export class Engine {
 
   #post(msg, transfer = [], onProgress = null) {
     const id = this.nextId++;
+    if (!this.worker) return Promise.reject(new Error('the background worker stopped; a new one is being started: try again'));
     return new Promise((resolve, reject) => {
       this.pending.set(id, { resolve, reject, onProgress, op: msg.op || msg.fn });
       this.worker.postMessage({ id, ...msg }, transfer);
@@ -295,6 +309,7 @@ export class Engine {
    * coverage: grid and azimuthDegrees (the store's coverageBins) }.
    */
   load(file, options = {}, onProgress = () => {}, { live = null } = {}) {
+    if (this.restarting) return this.settled().then(() => this.load(file, options, onProgress, { live }));
     if (file.size > MAX_FILE_BYTES) return Promise.reject(new Error(tooBigMessage(file.size)));
     // readTableFile's limits: the wasm reads the File itself, in slices, wherever it runs
     const limits = { sliceBytes: SLICE_BYTES, maxSamples: MAX_SAMPLES, tooManyMessage, name: file.name || 'file', ...(live ? { live } : {}) };
@@ -303,8 +318,8 @@ export class Engine {
       // worker fails, this one hashes the file after reading it
       const hashed = this.hasher.hash(file, limits.name).catch(() => this.#post({ op: 'hash', file, name: limits.name }));
       const loaded = this.#post({ op: 'load', file, options, limits: { ...limits, hash: false } }, [], onProgress);
-      loaded.catch(() => {}); // (its refusal is the one shown)
-      return Promise.all([loaded, hashed]).then(([t, input]) => ({ ...t, input }));
+      hashed.catch(() => {}); // (the read's refusal is the one shown, when both fail)
+      return loaded.then((t) => hashed.then((input) => ({ ...t, input }), (e) => { this.release(t.source); throw e; }));
     }
     if (this.worker) return this.#post({ op: 'load', file, options, limits }, [], onProgress);
     return this.#inline(() => this.api.readTableFile(file, options, limits, onProgress)).then((t) => {
@@ -332,6 +347,7 @@ export class Engine {
 
   /** Copies of a source's columns (e.g. ['lines']), of the samples from..to (0-based, end excluded; all by default). */
   columns(source, fields, from = null, to = null) {
+    if (this.restarting) return this.settled().then(() => this.columns(source, fields, from, to));
     if (this.worker) return this.#post({ op: 'columns', source, fields, from, to });
     return this.#inline(() => {
       const s = this.#source(source);
@@ -344,12 +360,14 @@ export class Engine {
    * excluded; all by default), at their temperatures when they have them.
    */
   apply(source, doc, from = null, to = null) {
+    if (this.restarting) return this.settled().then(() => this.apply(source, doc, from, to));
     if (this.worker) return this.#post({ op: 'apply', source, doc, from, to });
     return this.#inline(() => this.#source(source).store.applyCalibration(doc, from ?? undefined, to ?? undefined));
   }
 
   /** A stored source corrected with `doc` as an IAGA-2002 file's text (the core refuses, in its words, samples without times). */
   iaga(source, doc, comment) {
+    if (this.restarting) return this.settled().then(() => this.iaga(source, doc, comment));
     if (this.worker) return this.#post({ op: 'iaga', source, doc, comment });
     return this.#inline(() => this.#source(source).store.correctedIaga2002(doc, comment));
   }

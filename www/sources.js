@@ -342,7 +342,8 @@ export class SerialCapture {
     this.lastDataAt = performance.now();
     this.#notice('silence', null);
     const c = { seq: ++this.seq, bytes, arrivalMs: performance.timeOrigin + performance.now(), keep: !this.paused };
-    if (this.engine.mode === 'worker' || this.engine.restarting) this.kept.push(c);
+    // (kept until stored: also while a new worker starts or is given the capture back)
+    if (this.engine.mode === 'worker' || this.engine.restarting || this.recovering) this.kept.push(c);
     if (!this.recovering && !this.engine.restarting) this.#send(c);
   }
 

@@ -1,6 +1,6 @@
 // The fit worker: the wasm API behind postMessage, so a long read, parse or fit never freezes the page.
 // Protocol (page -> worker; every reply carries the request's id):
-//   {type:'init', wasm?: WebAssembly.Module}         -> {type:'ready'} | {type:'init-failed', message}
+//   {type:'init', wasm?: WebAssembly.Module, firstSource?} -> {type:'ready'} | {type:'init-failed', message}   (firstSource: this worker's first source id)
 //   {id, fn, args, slim?}                            -> {id, ok, value | message, kind, step}   one wasm API call
 //   {id, op:'load', file, options, limits}           -> {id, progress, live}…, then {id, ok, value}
 //     (limits: readTableFile's; limits.live 'full' | 'angles': each progress carries the live estimate of what was read)
@@ -52,6 +52,7 @@ function captureCore() {
 self.onmessage = async (ev) => {
   const msg = ev.data;
   if (msg.type === 'init') {
+    if (msg.firstSource) nextSource = msg.firstSource;
     ready = init(msg.wasm ? { module_or_path: msg.wasm } : undefined);
     try {
       const out = await ready;

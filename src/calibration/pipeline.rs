@@ -427,16 +427,18 @@ fn session_facts<'a>(
     // (24 MB for 10⁶ samples, which wasm memory would keep).
     let mut field_range: Option<(f64, f64)> = None;
     for step in steps() {
-        if step
-            .temperature_c
-            .is_some_and(|t| t.len() != step.samples.len())
-        {
-            // (the document's own refusal, in its words)
-            document.apply_at(step.samples, step.temperature_c)?;
-        }
+        let temperature_c = match step.temperature_c {
+            Some(t) if t.len() != step.samples.len() => {
+                // the document's own refusal, in its words, when its temperature terms need
+                // them; else they are not read
+                document.apply_at(step.samples, Some(t))?;
+                None
+            }
+            other => other,
+        };
         for (k, block) in step.samples.chunks(RANGE_BLOCK_SAMPLES).enumerate() {
             let from = k * RANGE_BLOCK_SAMPLES;
-            let temperatures = step.temperature_c.map(|t| &t[from..from + block.len()]);
+            let temperatures = temperature_c.map(|t| &t[from..from + block.len()]);
             let b = document.apply_at(block, temperatures)?;
             if let Some((lo, hi)) = range_of(b.iter().map(|v| v.norm())) {
                 field_range = Some(field_range.map_or((lo, hi), |(l, h)| (l.min(lo), h.max(hi))));

@@ -173,8 +173,12 @@ async fn read_blob(file: &Blob, slice: u32, sink: &mut impl Sink) -> Result<(), 
         Ok(byob) => {
             let read = read_by_byob(&byob, file.size(), slice, sink).await;
             if read.is_err() {
-                // (a refusal mid-file: the rest is not read)
-                let _ = byob.cancel();
+                // (a refusal mid-file: the rest is not read; the cancel's own failure, on a
+                // stream that failed, is nobody's business)
+                let cancelled = JsFuture::from(byob.cancel());
+                wasm_bindgen_futures::spawn_local(async move {
+                    let _ = cancelled.await;
+                });
             }
             read
         }
