@@ -30,6 +30,15 @@ export function tooBigMessage(size) {
 }
 const tooManyMessage = `the file holds more than ${MAX_SAMPLES.toLocaleString('en')} samples, more than this page fits in the browser's memory: decimate it (keep every 10th line) or split it, or use the fluxcal command line.`;
 
+/** A worker's init message with the page's compiled Module, or without it where a browser cannot post one (the worker then fetches the engine itself). */
+function postInit(worker, wasmModule, extra = {}) {
+  try {
+    worker.postMessage({ type: 'init', wasm: wasmModule || null, ...extra });
+  } catch {
+    worker.postMessage({ type: 'init', wasm: null, ...extra });
+  }
+}
+
 export class Engine {
   constructor(api) {
     this.api = api;          // the page's initialised wasm module (inline fallback)
@@ -77,12 +86,7 @@ export class Engine {
         else if (ev.data && ev.data.type === 'init-failed') { clearTimeout(timer); resolve(false); }
       };
       worker.onerror = (ev) => { ev.preventDefault(); clearTimeout(timer); resolve(false); };
-      try {
-        worker.postMessage({ type: 'init', wasm: wasmModule || null, firstSource });
-      } catch {
-        // (a browser that cannot post a Module: the worker fetches the engine itself)
-        worker.postMessage({ type: 'init', wasm: null, firstSource });
-      }
+      postInit(worker, wasmModule, { firstSource });
     });
     if (!ok) { worker.terminate(); return this.mode; }
     worker.onmessage = (ev) => this.#settle(ev.data);
@@ -129,7 +133,7 @@ export class Engine {
       pending.set(id, { resolve, reject });
       w.postMessage({ id, op: 'hash', file, name });
     });
-    try { w.postMessage({ type: 'init', wasm: wasmModule || null }); } catch { w.postMessage({ type: 'init', wasm: null }); }
+    postInit(w, wasmModule);
   }
 
   /**
