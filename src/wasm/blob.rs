@@ -138,6 +138,16 @@ pub async fn hash_file(
     to_js(&sink.hasher.record(&name)).map(JsValue::from)
 }
 
+/// The share of a file's `size` bytes that `read` bytes are, for a progress report (1 for an
+/// empty file; never past 1 for a file that grew while it was read).
+fn fraction_read(read: f64, size: f64) -> f64 {
+    if size > 0.0 {
+        (read / size).min(1.0)
+    } else {
+        1.0
+    }
+}
+
 fn name_of(file: &Blob) -> String {
     Reflect::get(file, &"name".into())
         .ok()
@@ -199,12 +209,7 @@ impl Sink for HashSink {
         self.hasher.update(copy_in(&mut self.chunk, view));
         self.read += f64::from(view.length());
         if let Some(f) = &self.on_progress {
-            let fraction = if self.size > 0.0 {
-                (self.read / self.size).min(1.0)
-            } else {
-                1.0
-            };
-            f.call1(&JsValue::NULL, &fraction.into())?;
+            f.call1(&JsValue::NULL, &fraction_read(self.read, self.size).into())?;
         }
         Ok(())
     }
@@ -264,12 +269,11 @@ impl Feed {
             None => JsValue::NULL,
             Some(kind) => self.reader.estimate(kind == "full")?,
         };
-        let fraction = if self.size > 0.0 {
-            (self.read / self.size).min(1.0)
-        } else {
-            1.0
-        };
-        f.call2(&JsValue::NULL, &fraction.into(), &live)?;
+        f.call2(
+            &JsValue::NULL,
+            &fraction_read(self.read, self.size).into(),
+            &live,
+        )?;
         Ok(())
     }
 }
