@@ -11,7 +11,7 @@ import { readFileText, wireDropZone } from './sources.js';
 import { download, samplesCsvBlobOf } from './exports.js';
 import * as guided from './guided.js';
 import { historyReady, setupHistory } from './history.js';
-import { methodName, renderResults, renderTrace, renderComponents } from './results.js';
+import { methodName, renderResults, renderTrace, renderComponents, resultSummary } from './results.js';
 import { $, el, message, fixed, showError, clearError, nextTask } from './dom.js';
 import { STEP, page, hooks } from './state.js';
 import { loadFile, textFile, drawCoverage } from './steps.js';
@@ -51,11 +51,48 @@ function updateButtons() {
   $('apply-download').disabled = !applied;
   $('apply-download-iaga').disabled = !(applied && applied.iaga);
   $('print-certificate').disabled = !doc;
+  updateTasks();
   const n = page.capture ? page.capture.count : 0;
   $('serial-use-ortho').disabled = n === 0;
   $('serial-use-tilt').disabled = n === 0;
   $('serial-download').disabled = n === 0;
   $('serial-discard').disabled = !(page.capture && (page.capture.meta || page.capture.connected));
+}
+
+/** The task list in the header: each step's state in a word or two. */
+function updateTasks() {
+  const cap = page.capture;
+  const set = (key, state, words) => {
+    $(`task-${key}`).textContent = words;
+    $(`task-${key}`).closest('li').dataset.state = state;
+  };
+  const o = STEP.ortho.source, t = STEP.tilt.source;
+  if (cap && cap.connected) set('source', 'active', 'capturing');
+  else if (has(o) || has(t) || (cap && cap.count)) set('source', 'done', 'done');
+  else set('source', 'todo', 'to do');
+  for (const step of [STEP.ortho, STEP.tilt]) {
+    const src = step.source;
+    if (step.fit && has(src)) set(step.key, 'done', 'fitted');
+    else if (has(src)) set(step.key, 'active', `${src.count} samples`);
+    else set(step.key, 'todo', 'to do');
+  }
+  if (busy) set('result', 'active', 'fitting…');
+  else if (page.result) set('result', 'done', 'done');
+  else set('result', 'todo', 'to do');
+}
+
+/**
+ * The answer comes to the user: said in the role=status line, and the result's heading scrolled
+ * into view and focused (after any fit: the example, a file, a capture).
+ */
+function showAnswer(res) {
+  $('result-summary').textContent = resultSummary(res);
+  $('fit-verdict').replaceChildren(...guided.fitVerdict({
+    ortho: res.ortho, tilt: res.tilt, coverage: STEP.ortho.coverage, sectors: STEP.tilt.sectorsCovered ?? null,
+  }).map((line) => el('span', { text: line })));
+  const h = $('result-h');
+  h.scrollIntoView({ block: 'start' });
+  h.focus({ preventScroll: true });
 }
 
 // ------------------------------------------------------------------ fitting
@@ -187,6 +224,7 @@ async function run() {
     drawCoverage(STEP.ortho);
     drawCoverage(STEP.tilt);
     if (page.capture) renderSerialUi();
+    showAnswer(res);
     performance.mark('fluxcal:fit-shown');
     const shownMs = Math.round(performance.now() - started);
     const where = page.engine.mode === 'worker' ? 'in a Web Worker' : 'inline';
@@ -202,6 +240,7 @@ async function run() {
   } catch (e) {
     page.result = null;
     $('run-status').textContent = '';
+    $('result-summary').textContent = '';
     showError(message(e));
     $('results').hidden = true;
     $('charts').hidden = true;

@@ -139,8 +139,22 @@ function configureCapture() {
 }
 
 let stoppingWhenReady = false;
+/**
+ * The live view belongs to the step the capture is for: shown while there is a capture (or a
+ * port open), right after that step's card (step 1's attitudes, or step 2's level turn).
+ */
+function placeLivePanel() {
+  const panel = $('serial');
+  panel.hidden = !(capture.connected || capture.count || capture.meta);
+  const turn = capturePurpose() === 'tilt';
+  const step = $(turn ? 'step-tilt' : 'step-ortho');
+  if (step.nextElementSibling !== panel) step.after(panel);
+  $('serial-for').textContent = turn ? 'for step 2: a level turn' : 'for step 1: attitudes';
+}
+
 export function renderSerialUi() {
   configureCapture();
+  placeLivePanel();
   $('serial-count').textContent = String(capture.count);
   if (capture.count) updateLiveFit();
   $('serial-rate').textContent = capture.rate().toFixed(1);

@@ -191,10 +191,42 @@ export function readiness(sum, fit, stale = false, { live = false } = {}) {
   }
   const ready = need.length === 0;
   const worst = checks.length ? checks.reduce((a, c) => (c.sd / c.target > a.sd / a.target ? c : a)) : null;
+  // after a fit of these samples the gate says what the fit shows, never "not ready" beside a result
   const text = ready
     ? `Ready${live ? ' (live estimate)' : ''}: ${sum.percent} % of the directions covered, every σ below its target (closest: ${worst.label} ${sig(worst.sd, 2)} of ${targetText(worst.kind)}).`
-    : `Not ready yet — needs ${need.join('; ')}.`;
+    : fit && !stale && !live ? `What this fit shows: ${fitShows(sum, checks)}.`
+      : `Not ready yet — needs ${need.join('; ')}.`;
   return { ready, text, checks };
+}
+
+const sdText = (c) => `${sig(c.sd, 2)}${c.unit === '°' ? '°' : c.unit ? ` ${c.unit}` : ''}`;
+/** A fit's figures against the targets: the coverage its samples had (null: a turn's), then each σ. */
+function fitShows(sum, checks) {
+  const parts = [];
+  if (sum) parts.push(`coverage ${sum.percent} % of the directions (target ${Math.round(TARGETS.coverage * 100)} %${sum.fraction >= TARGETS.coverage ? ', met' : ', not met'})`);
+  for (const c of checks) parts.push(`σ ${c.label} ${sdText(c)} (target ${targetText(c.kind)}${c.ok ? ', met' : ', not met'})`);
+  return parts.join('; ');
+}
+
+/**
+ * What a fit shows, for the result (after any fit: the example, a file, a capture): step 1's
+ * coverage and each σ against its target, step 2's σ and its sectors of azimuth.
+ * `ortho`/`tilt`: the result's sections (or null); `coverage`: step 1's coverage summary;
+ * `sectors`: step 2's sectors of 30° covered (or null). A sentence per step.
+ */
+export function fitVerdict({ ortho, tilt, coverage, sectors }) {
+  const parts = [];
+  if (ortho) {
+    const gate = readiness(coverage, ortho);
+    parts.push(gate.ready ? `Step 1 meets its targets: ${fitShows(coverage, gate.checks)}.` : `Step 1: ${fitShows(coverage, gate.checks)}.`);
+  }
+  if (tilt) {
+    const checks = sigmaChecks(tilt);
+    const ok = checks.every((c) => c.ok) && sectors != null && sectors >= TURN_SECTORS;
+    const turn = sectors != null ? `${sectors} of ${TURN_SECTORS} sectors of 30° of azimuth covered; ` : '';
+    parts.push(`Step 2${ok ? ' meets its targets' : ''}: ${turn}${fitShows(null, checks)}.`);
+  }
+  return parts;
 }
 
 export function renderGate(node, gate) {
@@ -356,7 +388,7 @@ export function renderCertificate(box, { doc, gate, coverage, site, round }) {
   const met = gate && gate.ready;
   const targets = !gate ? null
     : met ? `Targets met: ${gate.text.replace(/^Ready: /, '')}`
-      : `Targets not met: ${gate.text.replace(/^Not ready yet — needs /, '').replace(/\.$/, '')}. The values below are the fit's, with their uncertainties; the session did not reach the coverage and σ it aimed for.`;
+      : `Targets not met: ${gate.text.replace(/^Not ready yet — needs |^What this fit shows: /, '').replace(/\.$/, '')}. The values below are the fit's, with their uncertainties; the session did not reach the coverage and σ it aimed for.`;
   box.append(
     el('h2', { text: 'Calibration certificate' }),
     el('dl', { class: 'cert' },

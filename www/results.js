@@ -27,13 +27,32 @@ function paramRow(name, testid, value, u, unit, digits, unc = null, key = null) 
     text = digits === 'sig' ? sig(value) : fixed(value, digits);
     if (u === 0) uText = 'fixed';
   }
-  const v = el('td', { class: 'value', text });
+  const v = el('td', { class: 'value', text, 'data-label': 'value' });
   if (testid) v.setAttribute('data-testid', testid);
-  const s = el('td', { text: uText });
+  const s = el('td', { text: uText, 'data-label': 'u (k = 1)' });
   if (testid) s.setAttribute('data-testid', `${testid}-sd`);
-  const b = el('td', {}, bigText, kText && el('span', { class: 'k', text: kText }));
+  const b = el('td', { 'data-label': 'U (≈95 %)' }, bigText, kText && el('span', { class: 'k', text: kText }));
   if (testid) b.setAttribute('data-testid', `${testid}-U`);
-  return el('tr', {}, el('td', { text: name }), v, s, b, el('td', { text: unit }));
+  return el('tr', {}, el('td', { text: name }), v, s, b, unit ? el('td', { text: unit, 'data-label': 'unit' }) : el('td', { text: '' }));
+}
+
+/**
+ * The answer in one line, as the page announces it (the result's role=status line): each angle
+ * with its u (rounded to u as in the table), then the spreads before → after.
+ */
+export function resultSummary(res) {
+  const pm = (v, u, unit) => {
+    if (!(u > 0 && Number.isFinite(v))) return `${fixed(v, 5)}${unit}`;
+    const [a, b] = wasm.roundToUncertainty(v, u);
+    return `${a}${unit} ± ${b}${unit}`;
+  };
+  const o = res.ortho, t = res.tilt, parts = [];
+  if (o) parts.push(`α ${pm(o.alphaDeg, o.stdErr.alphaDeg, '°')}, β ${pm(o.betaDeg, o.stdErr.betaDeg, '°')}, γ ${pm(o.gammaDeg, o.stdErr.gammaDeg, '°')}`);
+  if (t) parts.push(`θ ${pm(t.thetaDeg, t.stdErr.thetaDeg, '°')}, φ ${pm(t.phiDeg, t.stdErr.phiDeg, '°')}`);
+  const spreads = [];
+  if (o) spreads.push(`|B| std ${fixed(o.before.stdNt, 1)} → ${fixed(o.after.stdNt, 1)} nT`);
+  if (t) spreads.push(`Bz std ${fixed(t.before.stdNt, 1)} → ${fixed(t.after.stdNt, 1)} nT`);
+  return `${parts.join('; ')}; ${spreads.join(', ')}`;
 }
 
 /**
@@ -81,8 +100,8 @@ export async function renderResults(res, notes, current) {
   const sp = $('spreads-body');
   sp.textContent = '';
   const spreadRow = (label, s, testid) => el('tr', { 'data-testid': testid },
-    el('td', { text: label }), el('td', { text: `${fixed(s.before.stdNt, 1)} nT` }), el('td', { text: `${fixed(s.after.stdNt, 1)} nT` }),
-    el('td', { text: `${fixed(s.before.ptpNt, 1)} nT` }), el('td', { text: `${fixed(s.after.ptpNt, 1)} nT` }));
+    el('td', { text: label }), el('td', { text: `${fixed(s.before.stdNt, 1)} nT`, 'data-label': 'before std' }), el('td', { text: `${fixed(s.after.stdNt, 1)} nT`, 'data-label': 'after std' }),
+    el('td', { text: `${fixed(s.before.ptpNt, 1)} nT`, 'data-label': 'before p–p' }), el('td', { text: `${fixed(s.after.ptpNt, 1)} nT`, 'data-label': 'after p–p' }));
   if (o) sp.append(spreadRow('step 1: |B|', o, 'spread-ortho'));
   if (t) sp.append(spreadRow('step 2: Bz', t, 'spread-tilt'));
 

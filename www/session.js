@@ -24,6 +24,7 @@ function dateFromSamples(timeS) {
   const d = isoDate(timeS[0]);
   if ($('session-date').value === d) return;
   $('session-date').value = d;
+  updateSessionSummary();
   $('location-status').textContent = `The session date is the samples' (${d}, UTC); change it if it is not.`;
   updateFieldSense();
 }
@@ -72,6 +73,7 @@ function setupSiteAndDate() {
     navigator.geolocation.getCurrentPosition((pos) => {
       const c = pos.coords;
       $('site').value = `${c.latitude.toFixed(4)}, ${c.longitude.toFixed(4)}`;
+      updateSessionSummary();
       try { localStorage.setItem('fluxcal.site', $('site').value); } catch { /* no storage: not remembered */ }
       status(`Site from this device's location (±${Math.round(c.accuracy)} m).`);
       updateFieldSense();
@@ -177,4 +179,14 @@ export function setupSession() {
   setupReference();
   $('site').addEventListener('change', updateFieldSense);
   updateFieldSense();
+  for (const id of ['sensor-name', 'site', 'session-date', 'scale-nt-per-count']) $(id).addEventListener('input', updateSessionSummary);
+  updateSessionSummary();
+}
+
+/** The closed "Sensor and site" disclosure says what it holds: the sensor, the site, the date. */
+export function updateSessionSummary() {
+  const v = (id) => $(id).value.trim();
+  const parts = [v('sensor-name') || 'no sensor name', v('site') ? `site ${v('site')}` : 'no site', v('session-date')];
+  if (v('scale-nt-per-count')) parts.push(`counts × ${v('scale-nt-per-count')} nT`);
+  $('session-summary').textContent = `: ${parts.filter(Boolean).join(' · ')}`;
 }

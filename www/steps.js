@@ -132,7 +132,12 @@ function renderPreview(step) {
   }
   const p = src.parsed;
   box.hidden = false;
-  box.append(el('p', {
+  // how the file was read, in one line; its columns, units and first lines behind it (open when it failed)
+  // (kept open across a re-read when the user had opened it, say to change a column)
+  const read = el('details', { class: 'file-read', open: !!src.failed || !!box.dataset.readOpen });
+  read.addEventListener('toggle', () => { if (read.open) box.dataset.readOpen = '1'; else delete box.dataset.readOpen; });
+  box.append(read);
+  read.append(el('summary', {
     'data-testid': `${step.key}-detected`,
     text: `Columns x, y, z: ${p.columns.join(', ')} · units ${p.units} · ${String(p.delimiter).toLowerCase()} separated · ${p.hasHeader ? 'with' : 'no'} header`
       + ` · time: ${p.hasTime ? p.timeColumn : 'none'} · temperature: ${p.hasTemperature ? p.temperatureColumn : 'none'}`,
@@ -164,14 +169,14 @@ function renderPreview(step) {
   units.addEventListener('change', reparse);
   const apply = el('button', { type: 'button', text: 'Re-read with these columns', 'data-testid': `${step.key}-reparse` });
   apply.addEventListener('click', reparse);
-  box.append(dl, el('div', { class: 'fields' },
+  read.append(dl, el('div', { class: 'fields' },
     el('label', {}, 'x column', inputs[0]), el('label', {}, 'y column', inputs[1]), el('label', {}, 'z column', inputs[2]),
     el('label', {}, 'units', units), apply));
 
   if (src.failed) return;
   // the first lines of the file as text, then the first samples as read (nT)
   const head = p.head.split('\n').slice(0, 6).join('\n');
-  box.append(el('pre', { text: head, 'aria-label': 'first lines of the file' }));
+  read.append(el('pre', { text: head, 'aria-label': 'first lines of the file', tabIndex: 0 }));
   const table = el('table', { 'data-testid': `${step.key}-preview-table` });
   const f = p.first;
   const tT = f.timeS ? 'time, s' : null, tC = f.temperatureC ? 'temperature, °C' : null;
@@ -180,7 +185,7 @@ function renderPreview(step) {
     table.append(el('tr', {}, el('td', { text: String(f.lines[i]) }), tT && el('td', { text: String(f.timeS[i]) }),
       el('td', { text: String(f.x[i]) }), el('td', { text: String(f.y[i]) }), el('td', { text: String(f.z[i]) }), tC && el('td', { text: String(f.temperatureC[i]) })));
   }
-  box.append(el('div', { class: 'table-scroll' }, table));
+  read.append(el('div', { class: 'table-scroll', tabIndex: 0, role: 'region', 'aria-label': 'the first samples as read' }, table));
   if (p.rejectedCount) {
     const det = el('details', { open: p.rejectedCount <= 5 });
     det.append(el('summary', { text: `${p.rejectedCount} lines rejected` }));
@@ -201,12 +206,18 @@ export function drawCoverage(step) {
     const gate = guided.readiness(src ? c : null, step.fit);
     guided.renderGate($('ortho-ready'), gate);
     if (src) showGateHint('ortho', gate, c, guided.READY_HINT);
+    // a hint is for the next attitudes: once these samples are fitted, the gate says what the fit shows
+    if (src && step.fit && !gate.ready) $('ortho-coverage-hint').textContent = '';
+    // nothing to map before there are samples: the step stays short
+    $('ortho-coverage-row').hidden = !src;
     $('ortho-coverage-text').textContent = src
       ? `${c.filled} of ${c.cells} equal-area cells hold a sample (a cell is the field's direction in the sensor's frame)${c.target ? '; the ring marks the emptiest region' : ''}.`
       : 'Directions covered appear here: the two halves of the sphere, 120 cells of equal area; a filled cell holds a sample.';
   } else {
     const az = step.fit && step.fit.chart ? step.fit.chart.azimuthDegrees : null;
     const c = charts.azimuthCoverage($('tilt-coverage'), src ? src.azimuthDegrees : new Uint8Array(360), az);
+    $('tilt-coverage-row').hidden = !src;
+    step.sectorsCovered = src && az ? c.filled : null;
     $('tilt-coverage-text').textContent = !src
       ? 'The horizontal direction of each sample appears here; after a fit, the 30° sectors of azimuth covered are filled.'
       : az ? `${c.filled} of ${c.sectors} sectors of 30° of azimuth covered (after the orthogonality correction).`

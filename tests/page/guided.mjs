@@ -263,7 +263,7 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     const { page } = s;
     const set = async (id, v) => { await page.fill(`[data-testid="${id}"]`, v); await page.locator(`[data-testid="${id}"]`).dispatchEvent('change'); };
     await set('sensor-name', 'FG-17 #0042');
-    await page.locator('[data-testid="cert-fields"] summary').click();
+    await page.click('[data-testid="cert-fields"] summary');
     await set('sensor-make', 'Acme');
     await set('sensor-model', 'FG-3');
     await set('cert-laboratory', 'Field lab 2');
@@ -291,7 +291,7 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     assert.match(cert, /U \(k = 2\.\d\d, ν = 1\d, ≈95 %\)/);
     assert.match(cert, /θ and φ are measured against the turn axis; the base's levelness \(u 0\.01°\) is in their u/);
     // the example's 20 attitudes miss the coverage target: said, never "Not ready yet", never the live estimate
-    assert.match(await text(page, 'cert-ready'), /^Targets not met: coverage \d+ % of 80 %/);
+    assert.match(await text(page, 'cert-ready'), /^Targets not met: coverage \d+ % of the directions \(target 80 %, not met\); σ α /);
     assert.doesNotMatch(cert, /Not ready yet|Live estimate|±1σ/);
     assert.equal(await text(page, 'cert-statement'), 'The expanded uncertainty U is the standard uncertainty u multiplied by the coverage factor k, which for a t-distribution with ν degrees of freedom gives a coverage probability of about 95 %.');
     assert.equal(await text(page, 'cert-operator-out'), 'A. Operator');

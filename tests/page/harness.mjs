@@ -39,3 +39,26 @@ export function launchChromium(extraArgs = []) {
       '--no-first-run', '--disable-sync', '--disable-dev-shm-usage', ...extraArgs],
   });
 }
+
+/**
+ * A control behind a disclosure is reached as a user reaches it: its closed <details> are opened
+ * first (a summary clicked opens only the disclosures around its own). Wraps the page's
+ * click, fill, selectOption, check, uncheck and setChecked of a CSS selector.
+ */
+export function revealControls(page) {
+  const reveal = (selector) => page.evaluate((sel) => {
+    let found;
+    try { found = document.querySelectorAll(sel); } catch { return; } // not a CSS selector
+    for (const e of found) {
+      const summary = e.closest('summary');
+      let d = e.closest('details');
+      if (d && summary && summary.parentElement === d) d = d.parentElement && d.parentElement.closest('details');
+      for (; d; d = d.parentElement && d.parentElement.closest('details')) d.open = true;
+    }
+  }, selector).catch(() => {});
+  for (const m of ['click', 'fill', 'selectOption', 'check', 'uncheck', 'setChecked']) {
+    const action = page[m].bind(page);
+    page[m] = async (selector, ...rest) => { if (typeof selector === 'string') await reveal(selector); return action(selector, ...rest); };
+  }
+  return page;
+}

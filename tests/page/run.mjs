@@ -15,7 +15,7 @@
 // server after one visit) and tests/page/guided.mjs (coverage hint, readiness gate, planner,
 // history, certificate) and tests/page/field.mjs (a field session: model auto, drift, outliers, a
 // reference series, temperature terms, the site check), each given the helpers here.
-import { startServer, launchChromium, nodePkg } from './harness.mjs';
+import { startServer, launchChromium, nodePkg, revealControls } from './harness.mjs';
 import { execFileSync } from 'node:child_process';
 import { readFile, writeFile, mkdir, readdir } from 'node:fs/promises';
 import path from 'node:path';
@@ -63,7 +63,7 @@ async function open(url = server.url, { viewport = { width: 1366, height: 768 },
   if (before) await before(context); // routes set before the page (and its worker) load
   if (init) await context.addInitScript(init, initArg);
   if (longtasks) await context.addInitScript(watchMainThread);
-  const page = await context.newPage();
+  const page = revealControls(await context.newPage());
   const problems = [];
   const requests = [];
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console.error: ${m.text()}`); });
@@ -421,7 +421,7 @@ await test('a file chosen and the example clicked before the engine has started 
   const gate = new Promise((r) => { release = r; });
   // hold the wasm download back, as a slow connection would
   await context.route('**/fluxcal_bg.wasm', async (route) => { await gate; await route.continue(); });
-  const page = await context.newPage();
+  const page = revealControls(await context.newPage());
   const problems = [];
   page.on('pageerror', (e) => problems.push(e.message));
   page.on('console', (m) => { if (m.type() === 'error') problems.push(m.text()); });
