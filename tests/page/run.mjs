@@ -736,7 +736,7 @@ await test('timing: calibrate() on Table 1 + Table 2 in Chromium, median of 50',
 });
 
 const helpers = { test, open, server, root, art, data, T, TOL, PAPER, text, waitResults, waitError, readFigures, assertPaper, shot, downloadText, table1Rows };
-for (const f of ['large.mjs', 'serial.mjs', 'bad-inputs.mjs', 'offline.mjs', 'guided.mjs', 'field.mjs']) {
+for (const f of ['large.mjs', 'serial.mjs', 'bad-inputs.mjs', 'offline.mjs', 'guided.mjs', 'field.mjs', 'instrument.mjs']) {
   try {
     await (await import(new URL(`./${f}`, import.meta.url))).default(helpers);
   } catch (e) {
