@@ -94,7 +94,7 @@ function updateLiveFit() {
   $('live-residual').textContent = e && Number.isFinite(e.residualStdNt) ? e.residualStdNt.toFixed(2) : '—';
   const sec = liveSection(e);
   $('live-more').textContent = sec && e.parameters.includes('kx')
-    ? `; kx ${e.gains[0].toFixed(5)} ± ${sig(se.gains[0], 2)}, ky ${e.gains[1].toFixed(5)} ± ${sig(se.gains[1], 2)}, offsets ${e.offsetsNt.map((o, i) => `${o.toFixed(1)} ± ${sig(se.offsetsNt[i], 2)}`).join(', ')} nT`
+    ? `Gains and offsets: kx ${e.gains[0].toFixed(5)} ± ${sig(se.gains[0], 2)}, ky ${e.gains[1].toFixed(5)} ± ${sig(se.gains[1], 2)}, offsets ${e.offsetsNt.map((o, i) => `${o.toFixed(1)} ± ${sig(se.offsetsNt[i], 2)}`).join(', ')} nT`
     : '';
   if (fresh && sec && (!liveHistory.length || liveHistory[liveHistory.length - 1].n !== e.samples)) {
     const values = {}, sd = {};
