@@ -85,14 +85,19 @@ function updateTasks() {
  * The answer comes to the user: said in the role=status line, and the result's heading scrolled
  * into view and focused (after any fit: the example, a file, a capture).
  */
-function showAnswer(res) {
-  $('result-summary').textContent = resultSummary(res);
+function showAnswer(res, focusAtStart) {
   $('fit-verdict').replaceChildren(...guided.fitVerdict({
     ortho: res.ortho, tilt: res.tilt, coverage: STEP.ortho.coverage, sectors: STEP.tilt.sectorsCovered ?? null,
   }).map((line) => el('span', { text: line })));
-  const h = $('result-h');
-  h.scrollIntoView({ block: 'start' });
-  h.focus({ preventScroll: true });
+  // the focus moves only if the user has not moved it since the fit began (say, to type in a field meanwhile)
+  const focus = document.activeElement;
+  if (focus === focusAtStart || focus === document.body || focus === null) {
+    const h = $('result-h');
+    h.scrollIntoView({ block: 'start' });
+    h.focus({ preventScroll: true });
+  }
+  // (said after the focus has moved, so that the heading's name does not cut the announcement short)
+  $('result-summary').textContent = resultSummary(res);
 }
 
 // ------------------------------------------------------------------ fitting
@@ -188,6 +193,7 @@ async function run() {
   updateButtons();
   $('run-status').textContent = page.engine.mode === 'worker' ? 'fitting in the background worker…' : 'fitting…';
   const started = performance.now();
+  const focusAtStart = document.activeElement;
   // (the phases of a fit, for the benchmark's account of where the page's time goes)
   performance.mark('fluxcal:fit-start');
   try {
@@ -224,7 +230,7 @@ async function run() {
     drawCoverage(STEP.ortho);
     drawCoverage(STEP.tilt);
     if (page.capture) renderSerialUi();
-    showAnswer(res);
+    try { showAnswer(res, focusAtStart); } catch (e) { $('result-summary').textContent = `The fit is shown below; its summary could not be made: ${message(e)}`; }
     performance.mark('fluxcal:fit-shown');
     const shownMs = Math.round(performance.now() - started);
     const where = page.engine.mode === 'worker' ? 'in a Web Worker' : 'inline';
@@ -238,12 +244,19 @@ async function run() {
     }
     $('run-status').textContent = `done in ${Math.round(performance.now() - started)} ms (${where}; the result in ${shownMs} ms)`;
   } catch (e) {
+    // no result: nothing may say the steps are fitted
     page.result = null;
+    STEP.ortho.fit = null;
+    STEP.tilt.fit = null;
     $('run-status').textContent = '';
     $('result-summary').textContent = '';
+    $('fit-verdict').textContent = '';
     showError(message(e));
     $('results').hidden = true;
     $('charts').hidden = true;
+    drawCoverage(STEP.ortho);
+    drawCoverage(STEP.tilt);
+    if (page.capture) renderSerialUi();
   } finally {
     busy = false;
     updateButtons();

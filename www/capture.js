@@ -9,7 +9,7 @@ import * as charts from './charts.js';
 import { SerialCapture, serialSupported } from './sources.js';
 import { download, samplesCsvBlob } from './exports.js';
 import * as guided from './guided.js';
-import { $, el, message, sig, showError, clearError } from './dom.js';
+import { $, el, message, sig, showError, clearError, setText } from './dom.js';
 import { STEP, page, hooks, countsScale } from './state.js';
 import { setSource, coverage, showCoverage, showGateHint } from './steps.js';
 
@@ -46,6 +46,7 @@ let liveHistory = [];
 let liveEstimate = null;
 let liveTiltEstimate = null;
 const capturePurpose = () => $('serial-purpose').value; // 'ortho' or 'tilt'
+const PURPOSE_KEY = 'fluxcal.capturePurpose';
 const LIVE_GROUPS = [
   ['angles', ['alpha_deg', 'beta_deg', 'gamma_deg'], 'degrees'],
   ['gains', ['kx', 'ky'], 'gain'],
@@ -168,7 +169,7 @@ export function renderSerialUi() {
     // (shown with the gate that reads them: the live tilt comes less often than the bins)
     $('live-sectors').textContent = String(filledSectors());
     const c = charts.sphereCoverage($('serial-coverage'), capture.grid);
-    showCoverage('serial', c);
+    showCoverage('serial', c, false);
     $('serial-coverage-text').textContent = `${c.filled} of ${c.cells} equal-area direction cells hold a sample${c.target ? '; the ring marks the emptiest region' : ''}.`;
     // the gate: this capture's coverage and the fit of step 1, if step 1 holds this capture
     const o = STEP.ortho.source;
@@ -180,7 +181,7 @@ export function renderSerialUi() {
     let gate;
     if (turn) {
       gate = guided.turnReadiness(liveSectors, liveTiltEstimate);
-      $('serial-coverage-hint').textContent = gate.hint;
+      setText($('serial-coverage-hint'), gate.hint);
       $('serial-coverage-text').textContent = `A level turn fills one ring of the sphere: it is judged by its ${filledSectors()} of ${guided.TURN_SECTORS} sectors of 30° of azimuth, not by the percentage.`;
     } else {
       gate = fresh ? guided.readiness(c, STEP.ortho.fit) : guided.readiness(c, liveSection(liveEstimate), false, { live: true });
@@ -297,7 +298,7 @@ export async function setupSerial() {
   if (!serialSupported()) {
     const n = $('serial-unsupported');
     n.hidden = false;
-    n.textContent = 'This browser has no Web Serial (navigator.serial is missing): Chrome or Edge on a desktop have it, on https:// or http://127.0.0.1. Record the sensor\'s lines to a file instead and load it in step 1 or step 2 below.';
+    n.textContent = 'This browser has no Web Serial (navigator.serial is missing): Chrome or Edge on a desktop have it, on https:// or http://127.0.0.1. Record the sensor\'s lines to a file instead and choose it beside (step 1: attitudes file, step 2: level-turn file).';
     $('serial-connect').disabled = true;
   }
   if (!store) $('serial-status').textContent = 'not connected (this browser cannot store captures: a reload will lose them)';
@@ -325,9 +326,16 @@ export async function setupSerial() {
   });
   $('serial-pause').addEventListener('click', () => { capture.setPaused(!capture.paused); renderSerialUi(); });
   $('serial-stop').addEventListener('click', async () => { await capture.stop(); renderSerialUi(); });
-  $('serial-purpose').addEventListener('change', () => renderSerialUi());
+  // the purpose is remembered, so that a capture restored after a reload is shown in its step
+  try { const p = localStorage.getItem(PURPOSE_KEY); if (p === 'ortho' || p === 'tilt') $('serial-purpose').value = p; } catch { /* no storage */ }
+  renderSerialUi();
+  $('serial-purpose').addEventListener('change', () => {
+    try { localStorage.setItem(PURPOSE_KEY, capturePurpose()); } catch { /* not remembered */ }
+    renderSerialUi();
+  });
   $('serial-discard').addEventListener('click', async () => {
     await capture.discard();
+    $('serial-connect').focus(); // (the panel with this button hides: the focus goes to what comes next)
     $('serial-status').textContent = 'not connected; the next connection starts a new capture';
     liveChart.update(new Float64Array(0), new Float64Array(0), new Float64Array(0));
     liveSectors = new Uint32Array(guided.TURN_SECTORS);

@@ -18,6 +18,9 @@ export const el = (tag, props = {}, ...children) => {
   return e;
 };
 
+/** Set a node's text only when it changes (a live region rewritten with the same words may be read again). */
+export const setText = (node, text) => { if (node.textContent !== text) node.textContent = text; };
+
 /** An Error's message, or the thing as text. */
 export const message = (e) => (e && e.message ? e.message : String(e));
 /** `d` decimals, or an em dash for a missing value. */

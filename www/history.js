@@ -55,7 +55,7 @@ export class History {
     $('history-count').textContent = String(n);
     $('history-export').disabled = n === 0;
     if (!n) {
-      list.append(el('p', { class: 'muted', text: 'No calibration saved yet: each fit is kept here, with the sensor and site above.' }));
+      list.append(el('p', { class: 'muted', text: 'No calibration saved yet: each fit is kept here, with the sensor and site of "Sensor and site" (in the first card).' }));
       $('history-compare').textContent = '';
       $('history-chart-box').hidden = true;
       return;

@@ -141,7 +141,7 @@ const scaleKey = () => `fluxcal.scaleNtPerCount.${$('sensor-name').value.trim()}
 function setupCountsScale() {
   const load = () => { try { $('scale-nt-per-count').value = localStorage.getItem(scaleKey()) || ''; } catch { /* no storage */ } };
   load();
-  $('sensor-name').addEventListener('change', load);
+  $('sensor-name').addEventListener('change', () => { load(); updateSessionSummary(); });
   $('scale-nt-per-count').addEventListener('change', () => {
     try { localStorage.setItem(scaleKey(), $('scale-nt-per-count').value.trim()); } catch { /* not remembered */ }
   });

@@ -5,7 +5,7 @@
 import { MAX_FILE_BYTES, tooBigMessage } from './engine.js';
 import * as charts from './charts.js';
 import * as guided from './guided.js';
-import { $, el, message, sig, showError, clearError, nextTask } from './dom.js';
+import { $, el, message, sig, showError, clearError, nextTask, setText } from './dom.js';
 import { page, hooks, countsScale } from './state.js';
 
 function setProgress(step, frac, text) {
@@ -107,7 +107,7 @@ export function setSource(step, src) {
   step.fit = null;
   const label = $(`${step.key}-source`);
   if (!src) {
-    label.textContent = 'no samples yet';
+    label.textContent = 'no samples yet: connect a sensor or choose a file above';
     label.className = 'source';
     $(`${step.key}-preview`).hidden = true;
   } else {
@@ -202,12 +202,12 @@ export function drawCoverage(step) {
   if (step.key === 'ortho') {
     const c = charts.sphereCoverage($('ortho-coverage'), src ? src.grid : new charts.DirectionGrid());
     step.coverage = src ? c : null;
-    showCoverage('ortho', c);
+    showCoverage('ortho', c, !src);
     const gate = guided.readiness(src ? c : null, step.fit);
     guided.renderGate($('ortho-ready'), gate);
     if (src) showGateHint('ortho', gate, c, guided.READY_HINT);
     // a hint is for the next attitudes: once these samples are fitted, the gate says what the fit shows
-    if (src && step.fit && !gate.ready) $('ortho-coverage-hint').textContent = '';
+    if (src && step.fit && !gate.ready) setText($('ortho-coverage-hint'), '');
     // nothing to map before there are samples: the step stays short
     $('ortho-coverage-row').hidden = !src;
     $('ortho-coverage-text').textContent = src
@@ -232,11 +232,14 @@ export function drawCoverage(step) {
 export function showGateHint(which, gate, c, readyHint) {
   const hint = gate.ready ? readyHint
     : c.fraction >= guided.TARGETS.coverage ? guided.sigmaHint(gate.checks, { fieldDown: page.field.down }) : null;
-  if (hint) $(`${which}-coverage-hint`).textContent = hint;
+  setText($(`${which}-coverage-hint`), hint || guided.coverageHint(c, { fieldDown: page.field.down }));
 }
 
-/** The percentage and the hint under a coverage map (`which`: 'ortho' or 'serial'). */
-export function showCoverage(which, c) {
-  $(`${which}-coverage-percent`).textContent = String(c.filled ? c.percent : 0);
-  $(`${which}-coverage-hint`).textContent = guided.coverageHint(c, { fieldDown: page.field.down });
+/**
+ * The percentage and (unless a gate's hint follows: `withHint` false) the hint under a coverage
+ * map (`which`: 'ortho' or 'serial'); each written only when it changes.
+ */
+export function showCoverage(which, c, withHint = true) {
+  setText($(`${which}-coverage-percent`), String(c.filled ? c.percent : 0));
+  if (withHint) setText($(`${which}-coverage-hint`), guided.coverageHint(c, { fieldDown: page.field.down }));
 }

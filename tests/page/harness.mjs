@@ -56,9 +56,23 @@ export function revealControls(page) {
       for (; d; d = d.parentElement && d.parentElement.closest('details')) d.open = true;
     }
   }, selector).catch(() => {});
-  for (const m of ['click', 'fill', 'selectOption', 'check', 'uncheck', 'setChecked']) {
+  // (the options argument's place: after the selector, or after the value)
+  const optionsAt = { click: 0, check: 0, uncheck: 0, fill: 1, selectOption: 1, setChecked: 1 };
+  for (const [m, at] of Object.entries(optionsAt)) {
     const action = page[m].bind(page);
-    page[m] = async (selector, ...rest) => { if (typeof selector === 'string') await reveal(selector); return action(selector, ...rest); };
+    page[m] = async (selector, ...rest) => {
+      if (typeof selector !== 'string') return action(selector, ...rest);
+      // a disclosure re-rendered closed (a file's preview after a re-read) is opened again
+      const deadline = Date.now() + (rest[at] && rest[at].timeout || 30000);
+      for (;;) {
+        await reveal(selector);
+        const args = [...rest];
+        args[at] = { ...(args[at] || {}), timeout: 3000 };
+        try { return await action(selector, ...args); } catch (e) {
+          if (!/Timeout/.test(String(e && e.message)) || Date.now() > deadline) throw e;
+        }
+      }
+    };
   }
   return page;
 }

@@ -165,12 +165,16 @@ export default async function instrument({ test, open, root, art, T, waitResults
       await page.click('[data-testid="serial-connect"]');
       await page.waitForFunction(() => Number(document.querySelector('[data-testid="serial-count"]').textContent) > 150
         && document.querySelector('[data-testid="live-alpha"]').textContent !== '—', null, { timeout: T });
-      // the live view follows step 1's card, and its numbers are big
+      // the live view follows step 1's card, on the screen as in the Tab order, and its numbers are big
       assert.equal(await page.evaluate(() => document.getElementById('step-ortho').nextElementSibling.id), 'serial');
+      const [ortho, live, tilt] = await page.evaluate(() => ['step-ortho', 'serial', 'step-tilt'].map((id) => document.getElementById(id).getBoundingClientRect().top));
+      assert.ok(ortho < live && live < tilt, `step 1 at ${ortho} px, the live view at ${live} px, step 2 at ${tilt} px`);
       const fontPx = await page.locator('#live-alpha').evaluate((e) => parseFloat(getComputedStyle(e.closest('dd')).fontSize));
       assert.ok(fontPx >= 20, `the live numbers are ${fontPx} px`);
       assert.equal(await page.locator('[data-testid="task-source"]').textContent(), 'capturing');
       await page.locator('#serial').scrollIntoViewIfNeeded();
+      // paused (still connected, the port open): the charts are not redrawn under axe's feet
+      await page.click('[data-testid="serial-pause"]');
       assert.deepEqual(await axe(page), [], `axe, during a serial capture at ${size}`);
       await shot(page, `${size}-live-capture`);
       await page.click('[data-testid="serial-stop"]');
