@@ -39,9 +39,11 @@ const modules = [
   ['engine', www('engine.js'), { './capture-core.js': 'capturecore' }],
   ['sources', www('sources.js'), { './capture-core.js': 'capturecore' }],
   ['exports', www('exports.js'), {}],
-  ['charts', www('charts.js'), { './vendor/uplot/uPlot.esm.js': 'uplot', './capture-core.js': 'capturecore' }],
   ['dom', www('dom.js'), {}],
   ['guided', www('guided.js'), { './dom.js': 'dom' }],
+  ['charts', www('charts.js'), {
+    './vendor/uplot/uPlot.esm.js': 'uplot', './capture-core.js': 'capturecore', '../pkg/fluxcal.js': 'fluxcal', './dom.js': 'dom', './guided.js': 'guided',
+  }],
   ['history', www('history.js'), {
     '../pkg/fluxcal.js': 'fluxcal', './charts.js': 'charts', './sources.js': 'sources',
     './exports.js': 'exports', './guided.js': 'guided', './dom.js': 'dom',

@@ -451,7 +451,9 @@ export class CaptureCore {
       // the last samples, decimated to the chart's width
       const from = Math.max(0, n - this.chartKeep);
       const w = this.samples.components(from, n);
-      u.chart = { data: decimate([w.x, w.y, w.z], this.chartColumns, from + 1), shown: n - from };
+      // and the last sample itself (its column's extreme ends the decimated series), for the chart's numbers
+      const last = n > from ? { n, x: w.x[n - from - 1], y: w.y[n - from - 1], z: w.z[n - from - 1] } : null;
+      u.chart = { data: decimate([w.x, w.y, w.z], this.chartColumns, from + 1), shown: n - from, last };
       this.chartCount = n;
     }
     return u;

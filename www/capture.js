@@ -149,7 +149,7 @@ export function renderSerialUi() {
   $('serial-coverage-box').hidden = capture.count === 0;
   if (capture.count) {
     // (the last samples, decimated in the worker to the chart's width)
-    if (capture.chart) liveChart.show(capture.chart.data, capture.chart.shown);
+    if (capture.chart) liveChart.show(capture.chart.data, capture.chart.shown, capture.chart.last);
     liveSectors = sectorsOf(capture.grid);
     // (shown with the gate that reads them: the live tilt comes less often than the bins)
     $('live-sectors').textContent = String(filledSectors());

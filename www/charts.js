@@ -3,8 +3,15 @@
 // ordering, histogram bins, pixel positions) and decimation for display: a long series is cut to
 // its minimum and maximum per pixel column, so uPlot never gets more than 2 points per column
 // (capture-core.js decimate, which the worker also uses for the live serial chart).
+// Each chart's numbers are also text: its figure's caption holds them (`numbersOf`), written
+// when the chart is drawn, from the result it is drawn from or the arrays it plots (their
+// ranges survive the min–max decimation exactly); and its legend shows the last point (each
+// series' last value) whenever no pointer is over it, the point nearest the pointer while one is.
 import uPlot from './vendor/uplot/uPlot.esm.js';
 import { decimate, gapsAsNull, seq } from './capture-core.js';
+import { roundToUncertainty } from '../pkg/fluxcal.js';
+import { fixed, sig } from './dom.js';
+import { PARAMS } from './guided.js';
 
 const C = {
   x: '#c0392b', y: '#1e8449', z: '#1f5fbf',
@@ -30,13 +37,90 @@ function render(el, opts, data, samples = data[0].length) {
   if (old) old.destroy();
   el.textContent = '';
   const width = Math.max(260, Math.floor(el.clientWidth || 480));
-  const u = new uPlot({ width, height: opts.height || 230, legend: { live: true }, cursor: { drag: { x: true, y: false } }, ...opts }, data, el);
+  const u = new uPlot({
+    width, height: opts.height || 230, legend: { live: true },
+    // (the hover skips a series' gaps: it shows each series' value nearest the pointer)
+    cursor: { drag: { x: true, y: false }, hover: { skip: [null, undefined] } },
+    ...opts,
+    hooks: { setLegend: [legendAtLast] },
+  }, data, el);
   charts.set(el, u);
   if (observer) observer.observe(el);
   el.dataset.points = String(data[0].length);
   el.dataset.samples = String(samples);
+  legendAtLast(u);
   return u;
 }
+
+/** Each series' last point (its last finite value; the x's: the last of those), or null for a series with none. */
+function lastPoints(u) {
+  const idxs = u.data.map((ys, s) => {
+    if (s === 0) return null;
+    for (let i = ys.length - 1; i >= 0; i--) if (Number.isFinite(ys[i])) return i;
+    return null;
+  });
+  const found = idxs.filter((i) => i !== null);
+  idxs[0] = found.length ? Math.max(...found) : u.data[0].length ? u.data[0].length - 1 : null;
+  return idxs;
+}
+
+/**
+ * The legend without a pointer over the chart (after a draw, new data, a resize, the pointer
+ * gone): each series' last point. uPlot's setLegend hook; the call does not fire it again.
+ */
+function legendAtLast(u) {
+  if (u.cursor.idx == null) u.setLegend({ idxs: lastPoints(u) }, false);
+}
+
+/**
+ * The element of el's figure caption that states the chart's numbers (data-testid
+ * "<chart's testid>-numbers"), made if the caption has none; a chart outside a figure is put
+ * in one first, captioned `title`.
+ */
+function numbersOf(el, title = '') {
+  const id = `${el.dataset.testid || el.id}-numbers`;
+  let fig = el.closest('figure');
+  if (!fig) {
+    fig = document.createElement('figure');
+    fig.className = 'chart-figure';
+    el.before(fig);
+    fig.append(el);
+  }
+  let cap = fig.querySelector(':scope > figcaption');
+  if (!cap) {
+    cap = document.createElement('figcaption');
+    cap.textContent = title;
+    fig.prepend(cap);
+  }
+  let out = cap.querySelector(`[data-testid="${id}"]`);
+  if (!out) {
+    out = document.createElement('span');
+    out.className = 'chart-numbers';
+    out.setAttribute('data-testid', id);
+    cap.append(out);
+  }
+  return out;
+}
+const setNumbers = (el, text, title) => { numbersOf(el, title).textContent = text; };
+
+/** The smallest and largest finite value of a plotted series (the samples': decimation keeps each column's extremes). */
+function rangeOf(ys) {
+  let lo = Infinity, hi = -Infinity;
+  for (const v of ys) if (Number.isFinite(v)) { if (v < lo) lo = v; if (v > hi) hi = v; }
+  return lo <= hi ? [lo, hi] : null;
+}
+const rangeWords = (ys, d = 1) => { const r = rangeOf(ys); return r ? `${fixed(r[0], d)} to ${fixed(r[1], d)}` : '—'; };
+/** A fit's spreads (the results table's "before/after std" and "p–p" cells, to 0.1 nT). */
+const spreadWords = (what, f) => `${what} std ${fixed(f.before.stdNt, 1)} nT before, ${fixed(f.after.stdNt, 1)} nT after; `
+  + `peak to peak ${fixed(f.before.ptpNt, 1)} → ${fixed(f.after.ptpNt, 1)} nT`;
+/** A value ± its 1σ rounded to the σ (the wasm API's roundToUncertainty), or to `digits` decimals without one. */
+function plusMinus(v, sd, digits) {
+  if (!Number.isFinite(v)) return '—';
+  if (!(sd > 0)) return fixed(v, digits);
+  const [a, b] = roundToUncertainty(v, sd);
+  return `${a} ± ${b}`;
+}
+const counted = (n, one, many = `${one}s`) => `${n} ${n === 1 ? one : many}`;
 
 /** Pixel columns of a chart in el (its width; the plot area is narrower). */
 const columnsOf = (el) => Math.max(100, Math.floor(el.clientWidth || 480));
@@ -62,10 +146,15 @@ export class LiveChart {
     const from = Math.max(0, x.length - this.keep);
     const shown = x.length - from;
     const cut = (a) => (from ? a.subarray(from) : a);
-    this.show(decimate([cut(x), cut(y), cut(z)], this.columns, first + from + 1), shown);
+    const n = x.length, last = n ? { n: first + n, x: x[n - 1], y: y[n - 1], z: z[n - 1] } : null;
+    this.show(decimate([cut(x), cut(y), cut(z)], this.columns, first + from + 1), shown, last);
   }
-  /** Show data decimated elsewhere (the worker): [sample numbers, Bx, By, Bz], standing for `shown` samples. */
-  show(data, shown) {
+  /**
+   * Show data decimated elsewhere (the worker): [sample numbers, Bx, By, Bz], standing for
+   * `shown` samples; `last`: the capture's last sample { n (its number from 1), x, y, z, nT }
+   * (a decimated series ends on its last column's extreme, not on that sample).
+   */
+  show(data, shown, last = null) {
     if (!this.u || !this.el.isConnected || charts.get(this.el) !== this.u) {
       this.u = render(this.el, {
         height: 210,
@@ -78,6 +167,8 @@ export class LiveChart {
       this.el.dataset.points = String(data[0].length);
       this.el.dataset.samples = String(shown);
     }
+    const lastWords = last ? `; the last, sample ${last.n}: Bx ${fixed(last.x, 1)}, By ${fixed(last.y, 1)}, Bz ${fixed(last.z, 1)} nT` : '';
+    setNumbers(this.el, `${counted(last ? last.n : shown, 'sample')} (the chart shows the last ${shown})${lastWords}`, 'Incoming Bx, By, Bz');
   }
 }
 
@@ -126,8 +217,9 @@ const xOf = (chart, ax) => ax.x || chart.x;
  * Fig. 2: |B| before and after the orthogonality correction, per sample or against time
  * (`time`: the timeline of chart.x). `chart`: the orthogonality result's chart data (decimated in
  * wasm to the page's width); the samples the robust fit left out are marked on the after series.
+ * `fit`: the orthogonality result, whose spreads and outliers the caption states.
  */
-export function magnitudeChart(el, chart, time = null) {
+export function magnitudeChart(el, chart, time = null, fit = null) {
   const ax = xAxisOf(time);
   const ys = [chart.magnitudeBeforeNt, chart.magnitudeAfterNt];
   const series = [{ label: ax.label }, line('before', C.before), line('after', C.after)];
@@ -141,15 +233,18 @@ export function magnitudeChart(el, chart, time = null) {
     series,
   }, decimate(ys, columnsOf(el), 1, xOf(chart, ax)), chart.samples);
   el.dataset.x = ax.kind;
+  const left = fit && fit.outliers.length ? `; ${counted(fit.outliers.length, 'outlier')} left out` : '';
+  setNumbers(el, fit ? `${spreadWords('|B|', fit)}${left}` : `|B| before ${rangeWords(chart.magnitudeBeforeNt)} nT, after ${rangeWords(chart.magnitudeAfterNt)} nT`);
 }
 
 /**
  * The drift view against time (`time`: the timeline of chart.x), the outliers not drawn. Without a
  * reference: the |B| residual of each sample (after the correction, minus its level). With one
  * (`ref`: its times on the same axis as `time`, and its values): |B| after the correction and the
- * reference's F, on one axis (uPlot.join puts the two time grids together).
+ * reference's F, on one axis (uPlot.join puts the two time grids together). `trend`: the core's
+ * residualTrend, whose rate the caption states.
  */
-export function driftChart(el, chart, time, ref = null) {
+export function driftChart(el, chart, time, ref = null, trend = null) {
   const ax = xAxisOf(time);
   const cols = columnsOf(el);
   const mine = decimate([ref ? chart.magnitudeAfterKeptNt : chart.residualKeptNt], cols, 1, xOf(chart, ax));
@@ -166,6 +261,10 @@ export function driftChart(el, chart, time, ref = null) {
   }, data, chart.samples);
   el.dataset.x = ax.kind;
   el.dataset.reference = ref ? 'true' : 'false';
+  const rate = trend ? `slope ${plusMinus(trend.rateNtPerS * 60, trend.rateStdErrNtPerS * 60, 3)} nT/min (±1σ); ` : '';
+  setNumbers(el, ref
+    ? `${rate}|B| after ${rangeWords(chart.magnitudeAfterKeptNt)} nT, reference F ${rangeWords(ref.values)} nT`
+    : `${rate}residual ${rangeWords(chart.residualKeptNt)} nT`);
 }
 
 function alignTraces(traces, pick) {
@@ -188,6 +287,11 @@ export function traceChart(el, traces) {
     axes: [countAxis('iteration'), axis('objective, nT²', { size: 70 })],
     series: [{ label: 'iteration' }, ...traces.map((t, i) => line(t.label, i === 0 ? C.after : C.other, { spanGaps: false, dash: i ? [6, 4] : undefined }))],
   }, [x, ...cols]);
+  setNumbers(el, traces.map((t) => {
+    const s = t.trace;
+    if (!s.length) return `${t.label}: no iterations`;
+    return `${t.label}: ${counted(s[s.length - 1].iteration, 'iteration')}, objective ${sig(s[0].objectiveNt2, 4)} → ${sig(s[s.length - 1].objectiveNt2, 4)} nT²`;
+  }).join('; '));
 }
 
 /** A y axis's width for its tick labels (uPlot asks again when they change): "-0.000002" needs more than "50". */
@@ -224,14 +328,22 @@ export function paramsChart(el, traces, names) {
     axes: [countAxis('iteration'), axis('degrees (or gain, nT)', { size: ticksWidth, values: tickLabels })],
     series,
   }, [xs, ...data]);
+  // each method's start and last iteration (its result)
+  const label = (n) => (PARAMS[`${n}_deg`] ? PARAMS[`${n}_deg`].label : n);
+  setNumbers(el, traces.filter((t) => t.trace.length).map((t) => {
+    const a = t.trace[0], b = t.trace[t.trace.length - 1];
+    const k = Math.min(names.length, b.params.length);
+    return `${t.label}, iteration ${b.iteration}: ${names.slice(0, k).map((n, p) => `${label(n)} ${fixed(a.params[p], 4)} → ${fixed(b.params[p], 4)}°`).join(', ')}`;
+  }).join('; '));
 }
 
 /**
  * Fig. 4: Bz before and after the tilt correction against azimuth (`az`: the tilt result's
  * chart.azimuth, decimated in wasm to the page's width). Up to 2 points per pixel column are
- * drawn in azimuth order; more are cut to each column's minimum and maximum.
+ * drawn in azimuth order; more are cut to each column's minimum and maximum. `fit`: the tilt
+ * result, whose spreads the caption states.
  */
-export function bzChart(el, az) {
+export function bzChart(el, az, fit = null) {
   const { x: azimuthDeg, bzBeforeNt: before, bzAfterNt: after } = az;
   const n = azimuthDeg.length, cols = columnsOf(el);
   let data;
@@ -266,6 +378,7 @@ export function bzChart(el, az) {
     axes: [axis('azimuth, degrees', { incrs: [30, 45, 90] }), axis('Bz, nT', { size: 64 })],
     series: [{ label: 'azimuth °' }, line('before', C.before), line('after', C.after)],
   }, data, az.samples);
+  setNumbers(el, fit ? spreadWords('Bz', fit) : `Bz before ${rangeWords(before)} nT, after ${rangeWords(after)} nT`);
 }
 
 /** The corrected components per sample, or against time (`chart` and `time` as for magnitudeChart). */
@@ -277,13 +390,16 @@ export function componentsChart(el, chart, time = null) {
     series: [{ label: ax.label }, line('Bx', C.x), line('By', C.y), line('Bz', C.z)],
   }, decimate([chart.correctedX, chart.correctedY, chart.correctedZ], columnsOf(el), 1, xOf(chart, ax)), chart.samples);
   el.dataset.x = ax.kind;
+  setNumbers(el, `${counted(chart.samples, 'sample')}; corrected Bx ${rangeWords(chart.correctedX)}, By ${rangeWords(chart.correctedY)}, Bz ${rangeWords(chart.correctedZ)} nT`);
 }
 
 /**
  * Histogram of the residuals after step 1 (|B| − F, outliers left out) and step 2 (Bz − mean Bz):
  * each step's chart.histogram (binned in wasm, 20 bins over both steps' range), or null.
+ * `fits`: { ortho, tilt }, the steps' results, whose "after" std the caption states (the std of
+ * these residuals: |B| − F and Bz − mean have the spread of |B| and Bz after).
  */
-export function histogramChart(el, step1, step2, unit = 'nT') {
+export function histogramChart(el, step1, step2, unit = 'nT', fits = {}) {
   const h = step1 || step2;
   const centres = h ? h.centresNt : new Float64Array(0);
   const width = h ? h.widthNt : 1;
@@ -300,6 +416,18 @@ export function histogramChart(el, step1, step2, unit = 'nT') {
       { label: 'step 2: Bz − mean', stroke: C.after, fill: 'rgba(31,95,191,0.45)', paths: bars({ size: [0.5, 40] }), points: { show: false } },
     ],
   }, [centres, count(step1), count(step2)], total(step1) + total(step2));
+  // the mean of the bins (bin centres weighted by their counts): the histogram's, not the samples'
+  const binMean = (s) => s.counts.reduce((a, k, i) => a + k * centres[i], 0) / total(s);
+  const words = (name, s, f) => {
+    const n = total(s);
+    const std = f ? `, std ${fixed(f.after.stdNt, 1)} ${unit}` : '';
+    return `${name}: ${n} ${n === 1 ? 'residual' : 'residuals'}${n ? `, mean ≈ ${fixed(binMean(s), 1)} ${unit} (of the bins)${std}` : ''}`;
+  };
+  const parts = [];
+  if (step1) parts.push(words('step 1', step1, fits.ortho));
+  if (step2) parts.push(words('step 2', step2, fits.tilt));
+  if (h) parts.push(`bins of ${sig(width, 3)} ${unit}`);
+  setNumbers(el, parts.join('; '));
 }
 
 // ------------------------------------------------------------------ coverage views (canvas)
@@ -332,6 +460,12 @@ export function historyChart(el, rows, names) {
     axes: [axis('date of the fit', { size: 44 }), axis('degrees', { size: ticksWidth, values: tickLabels })],
     series: [{ label: 'saved' }, ...names.map((n, i) => line(n, colors[i % colors.length], { points: { show: true, size: 6 } }))],
   }, [xs, ...cols], rows.length);
+  // the first and the last fit (dates as the history's list shows them, angles to 4 decimals as it does)
+  const when = (t) => new Date(t * 1000).toLocaleString();
+  const [a, b] = [rows[0], rows[rows.length - 1]];
+  const values = (n) => (rows.length > 1 ? `${fixed(a.values[n], 4)} → ${fixed(b.values[n], 4)}°` : `${fixed(a.values[n], 4)}°`);
+  setNumbers(el, !rows.length ? 'no fits'
+    : `${counted(rows.length, 'fit')}, ${rows.length > 1 ? `${when(a.t)} to ${when(b.t)}` : when(a.t)}: ${names.map((n) => `${n} ${values(n)}`).join(', ')}`);
 }
 
 /**
@@ -363,6 +497,13 @@ export function convergenceChart(el, rows, names, unit) {
     axes: [countAxis('samples'), axis(unit, { size: ticksWidth, values: tickLabels })],
     series,
   }, data, rows.length ? rows[rows.length - 1].n : 0);
+  // the last estimate of each, ± its σ rounded to the σ
+  const label = (n) => (PARAMS[n] ? PARAMS[n].label : n);
+  const unitText = (n) => (PARAMS[n] && PARAMS[n].unit ? (PARAMS[n].unit === '°' ? '°' : ` ${PARAMS[n].unit}`) : '');
+  const last = rows[rows.length - 1];
+  setNumbers(el, !last ? 'no estimate yet'
+    : `after ${counted(last.n, 'sample')}: ${names.map((n) => `${label(n)} ${plusMinus(last.values[n], last.sd[n], PARAMS[n] ? PARAMS[n].digits : 4)}${unitText(n)}`).join(', ')}`,
+  `Live estimate of ${names.map(label).join(', ')} ± 1σ against the samples`);
 }
 
 // ------------------------------------------------------------------ equal-area coverage

@@ -140,15 +140,15 @@ async function renderCharts(res, current) {
   fig('chart-drift', !!oTime);
   renderDriftWords(o, !!oTime);
   // A result holds at least one step, so the residual histogram always has something to show.
-  const steps = [() => charts.histogramChart($('chart-histogram'), o ? o.chart.histogram : null, t ? t.chart.histogram : null)];
-  if (o) steps.push(() => charts.magnitudeChart($('chart-magnitude'), o.chart, oTime));
+  const steps = [() => charts.histogramChart($('chart-histogram'), o ? o.chart.histogram : null, t ? t.chart.histogram : null, 'nT', { ortho: o, tilt: t })];
+  if (o) steps.push(() => charts.magnitudeChart($('chart-magnitude'), o.chart, oTime, o));
   // with a reference series: |B| after and the reference's F (the core's residuals are against the level)
   const ref = oTime && o.referenceSeries && res.reference ? { x: oTime.at(res.reference.timeS), values: res.reference.totalNt } : null;
   $('drift-caption').textContent = ref
     ? '|B| after the correction and the reference series\' F, against time (outliers not drawn)'
     : '|B| residual against time (drift): |B| after the correction − its level (outliers not drawn)';
-  if (oTime) steps.push(() => charts.driftChart($('chart-drift'), o.chart, oTime, ref));
-  if (t) steps.push(() => charts.bzChart($('chart-bz'), t.chart.azimuth));
+  if (oTime) steps.push(() => charts.driftChart($('chart-drift'), o.chart, oTime, ref, o.residualTrend));
+  if (t) steps.push(() => charts.bzChart($('chart-bz'), t.chart.azimuth, t));
   steps.push(() => renderTrace(res), () => renderComponents(res));
   for (const f of steps) {
     await nextTask();

@@ -192,6 +192,80 @@ await test("example: one click shows the paper's figures (fits in a worker)", as
   await s.close();
 });
 
+/** A chart's legend values (uPlot's .u-legend .u-value cells), its series' labels with them. */
+const legendOf = (page, testid) => page.locator(`[data-testid="${testid}"] .u-legend tr`).evaluateAll((trs) => trs.map((tr) => ({
+  label: (tr.querySelector('.u-label') || {}).textContent, value: (tr.querySelector('.u-value') || {}).textContent,
+})));
+
+await test("example: every chart states its numbers in its caption (the results table's figures, the paper's), and its legend shows the last point without hover", async () => {
+  const s = await open();
+  const { page } = s;
+  await page.click('[data-testid="load-example"]');
+  await waitResults(page);
+  const numbers = (id) => text(page, `${id}-numbers`);
+  const charts = ['chart-magnitude', 'chart-trace', 'chart-params', 'chart-bz', 'chart-components', 'chart-histogram', 'history-chart'];
+  // every legend shows a value for every series, without a pointer over the chart
+  for (const id of charts) {
+    const legend = await legendOf(page, id);
+    assert.ok(legend.length >= 2, `${id}: a legend`);
+    for (const l of legend) assert.ok(l.value && l.value !== '--', `${id}: "${l.label}" shows "${l.value}"`);
+  }
+  const cells = async (testid) => (await page.locator(`[data-testid="${testid}"] td`).allTextContents()).slice(1);
+  // Fig. 2: the spreads table's |B| cells, which are the paper's (angles model)
+  const [bs, as, bp, ap] = await cells('spread-ortho');
+  const mag = await numbers('chart-magnitude');
+  assert.equal(mag, `|B| std ${bs} before, ${as} after; peak to peak ${bp.replace(/ nT$/, '')} → ${ap}`);
+  assert.equal(mag, '|B| std 269.8 nT before, 37.5 nT after; peak to peak 807.6 → 127.8 nT');
+  // Fig. 4: the table's Bz cells (124.9 nT before, as the paper's; after, fluxcal's tilt angles)
+  const [zbs, zas, zbp, zap] = await cells('spread-tilt');
+  const bz = await numbers('chart-bz');
+  assert.equal(bz, `Bz std ${zbs} before, ${zas} after; peak to peak ${zbp.replace(/ nT$/, '')} → ${zap}`);
+  assert.match(bz, /^Bz std 124\.9 nT before, 0\.7 nT after; peak to peak 389\.0 → 3\.0 nT$/);
+  // Fig. 3: each method's iterations (the fit-info line's for the main one) and its objective first → last
+  const info = await page.locator('#fit-info').textContent();
+  const iterations = /step 1: Levenberg–Marquardt, 20 samples, (\d+) iterations/.exec(info)[1];
+  const trace = await numbers('chart-trace');
+  assert.match(trace, new RegExp(`^Levenberg–Marquardt: ${iterations} iterations, objective [\\d.e+]+ → [\\d.e+]+ nT²; paper's gradient search: \\d+ iterations, objective [\\d.e+]+ → [\\d.e+]+ nT²$`));
+  // the objective is the variance of |B| (the paper's eq. 3): its last value is the after std squared
+  const lastObjective = Number(/→ ([\d.e+]+) nT²/.exec(trace)[1]);
+  assert.ok(Math.abs(lastObjective - parseFloat(as) ** 2) / lastObjective < 0.01, `last objective ${lastObjective}, std after ${as}`);
+  // the parameters' last iteration: the fitted angles
+  const params = await numbers('chart-params');
+  const last = (name) => Number(new RegExp(`^Levenberg–Marquardt, iteration ${iterations}: .*${name} -?[\\d.]+ → (-?[\\d.]+)°`).exec(params)[1]);
+  for (const [name, key] of [['α', 'alpha'], ['β', 'beta'], ['γ', 'gamma']]) {
+    assert.ok(Math.abs(last(name) - PAPER[key]) <= TOL, `${name} ${last(name)} in "${params}"`);
+  }
+  // the residuals: the steps' sample counts and after std, as the table's
+  const hist = await numbers('chart-histogram');
+  assert.match(hist, new RegExp(`^step 1: 20 residuals, mean ≈ -?\\d+\\.\\d nT \\(of the bins\\), std ${as}; step 2: 30 residuals, mean ≈ -?\\d+\\.\\d nT \\(of the bins\\), std ${zas}; bins of [\\d.]+ nT$`));
+  // the components of step 2 (both corrections): its 30 samples
+  assert.match(await numbers('chart-components'), /^30 samples; corrected Bx -?\d+\.\d to -?\d+\.\d, By -?\d+\.\d to -?\d+\.\d, Bz -?\d+\.\d to -?\d+\.\d nT$/);
+  // the history's chart: its one fit, with the list's date and angles
+  const row = await page.locator('[data-testid="history-entry"]').first().locator('td').allTextContents();
+  assert.equal(await numbers('history-chart'), `1 fit, ${row[1]}: α ${row[4]}°, β ${row[5]}°, γ ${row[6]}°, θ ${row[7]}°, φ ${row[8]}°`);
+  // the caption's title stays its first part
+  assert.match(await page.locator('[data-testid="chart-magnitude-numbers"]').evaluate((n) => n.parentElement.textContent), /^\|B\| before and after the orthogonality correction \(Fig\. 2\)/);
+  console.log(`     magnitude: "${mag}"\n     bz: "${bz}"\n     trace: "${trace}"\n     histogram: "${hist}"`);
+  // the legend follows the pointer, and goes back to the last point when it leaves
+  await page.locator('[data-testid="chart-magnitude"]').scrollIntoViewIfNeeded();
+  const box = await page.locator('[data-testid="chart-magnitude"] .u-over').boundingBox();
+  const atEnd = await legendOf(page, 'chart-magnitude');
+  await page.mouse.move(box.x + 2, box.y + box.height / 2);
+  await page.waitForFunction(() => document.querySelector('[data-testid="chart-magnitude"] .u-legend .u-value').textContent === '1', null, { timeout: T });
+  const hovered = await legendOf(page, 'chart-magnitude');
+  assert.ok(hovered.every((l) => l.value && l.value !== '--'), JSON.stringify(hovered));
+  assert.notDeepEqual(hovered, atEnd);
+  await page.mouse.move(box.x + box.width / 2, box.y - 40);
+  await page.waitForFunction(() => document.querySelector('[data-testid="chart-magnitude"] .u-legend .u-value').textContent === '20', null, { timeout: T });
+  assert.deepEqual(await legendOf(page, 'chart-magnitude'), atEnd);
+  await page.locator('#charts').scrollIntoViewIfNeeded();
+  await shot(page, '01-example-charts-numbers-1366.png', false);
+  await page.setViewportSize({ width: 390, height: 844 });
+  await page.locator('[data-testid="chart-magnitude"]').scrollIntoViewIfNeeded();
+  await shot(page, '01-example-charts-numbers-390.png', false);
+  await s.close();
+});
+
 /** An init script: window.__fitWorkers, the fit workers the page made (not the hash worker). */
 function trackWorkers() {
   window.__fitWorkers = [];
@@ -579,6 +653,24 @@ await test('Web Serial: the live estimate converges to the sensor the stand-in p
     const got = Number(await text(s.page, id));
     assert.ok(Math.abs(got - truth[key]) < 0.01, `${id} ${got}, truth ${truth[key]}`);
   }
+  // the live chart's numbers: the sample count and the last sample as sent (to 0.1 nT); its legend at the last point
+  const f1 = (v) => v.toFixed(1);
+  assert.equal(await text(s.page, 'chart-live-numbers'),
+    `1500 samples (the chart shows the last 1500); the last, sample 1500: Bx ${f1(sim.x[1499])}, By ${f1(sim.y[1499])}, Bz ${f1(sim.z[1499])} nT`);
+  const live = await legendOf(s.page, 'chart-live');
+  assert.ok(live.length === 4 && live.every((l) => l.value && l.value !== '--'), JSON.stringify(live));
+  assert.equal(live[0].value, '1,500');
+  // the convergence's last row: the live estimate shown beside it, ± σ rounded to σ
+  const conv = await text(s.page, 'chart-convergence-angles-numbers');
+  const m = /^after 1500 samples: α (-?[\d.]+) ± ([\d.]+)°, β (-?[\d.]+) ± ([\d.]+)°, γ (-?[\d.]+) ± ([\d.]+)°$/.exec(conv);
+  assert.ok(m, conv);
+  for (const [k, id] of [[1, 'live-alpha'], [3, 'live-beta'], [5, 'live-gamma']]) {
+    assert.ok(Math.abs(Number(m[k]) - Number(await text(s.page, id))) <= 1e-4, `${id}: "${conv}"`);
+    assert.equal(Number(m[k + 1]), Number(await text(s.page, `${id}-sd`)), `${id}-sd: "${conv}"`);
+  }
+  console.log(`     live chart: "${await text(s.page, 'chart-live-numbers')}"\n     convergence: "${conv}"`);
+  await s.page.locator('#serial').scrollIntoViewIfNeeded();
+  await shot(s.page, '05-serial-live-numbers.png', false);
   await s.close();
 });
 
