@@ -261,7 +261,9 @@ export function driftChart(el, chart, time, ref = null, trend = null) {
   }, data, chart.samples);
   el.dataset.x = ax.kind;
   el.dataset.reference = ref ? 'true' : 'false';
-  const rate = trend ? `slope ${plusMinus(trend.rateNtPerS * 60, trend.rateStdErrNtPerS * 60, 3)} nT/min (±1σ); ` : '';
+  // (signed as the drift-trend sentence beside it: + or −)
+  const rateText = trend ? plusMinus(trend.rateNtPerS * 60, trend.rateStdErrNtPerS * 60, 3).replace(/^(?!-)/, '+').replace(/^-/, '−') : '';
+  const rate = trend ? `slope ${rateText} nT/min (±1σ); ` : '';
   setNumbers(el, ref
     ? `${rate}|B| after ${rangeWords(chart.magnitudeAfterKeptNt)} nT, reference F ${rangeWords(ref.values)} nT`
     : `${rate}residual ${rangeWords(chart.residualKeptNt)} nT`);

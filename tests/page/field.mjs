@@ -105,6 +105,12 @@ export default async function field({ test, open, art, T, text, waitResults, sho
       assert.ok(m, `the drift sentence: "${drift}"`);
       assert.ok(m[1] === '+' && Math.abs(Number(m[2]) - 30) < 3, `a change of about +30 nT: ${drift}`);
       assert.ok(Math.abs(Number(m[5]) - 3) < 0.3, `about 3 nT/min: ${drift}`);
+      // the drift chart's caption: the same rate ± σ (rounded to σ), and the residuals' range
+      const dn = await text(page, 'chart-drift-numbers');
+      const dm = /^slope ([+−])(\d+\.\d+) ± (\d+\.\d+) nT\/min \(±1σ\); residual -?\d+\.\d to -?\d+\.\d nT$/.exec(dn);
+      assert.ok(dm && dm[1] === m[4] && Math.abs(Number(dm[2]) - Number(m[5])) <= 0.001 && Math.abs(Number(dm[3]) - Number(m[6])) <= 0.001, `"${dn}" against "${drift}"`);
+      // the histogram counts the kept samples: 600 less the 10 spikes left out
+      assert.match(await text(page, 'chart-histogram-numbers'), /^step 1: 590 residuals, /);
       const xOf = (id) => page.locator(`[data-testid="${id}"]`).getAttribute('data-x');
       assert.equal(await xOf('chart-magnitude'), 'clock', 'Fig. 2 against clock time');
       assert.equal(await xOf('chart-components'), 'clock', 'the components against clock time');
