@@ -1,13 +1,14 @@
 // The history of calibrations (www/README.md, "History"): every successful fit is kept in the
-// IndexedDB store `calibrations` (sources.js HistoryStore) with its date, sensor and site; the
-// list, two side by side with their differences, one sensor's angles over time, export and
-// import. The one piece of arithmetic on figures is the differences between two saved fits,
+// IndexedDB store `calibrations` (sources.js HistoryStore) with its date, sensor and site, one
+// entry per calibration (a fit of the same samples with the same options updates its entry:
+// `calibrationKey`); the list, two side by side with their differences, one sensor's angles over
+// time, export and import. The one piece of arithmetic on figures is the differences between two saved fits,
 // which are display, not a fit.
 import * as wasm from '../pkg/fluxcal.js';
 import * as charts from './charts.js';
 import { HistoryStore } from './sources.js';
 import { download } from './exports.js';
-import { PARAMS } from './guided.js';
+import { PARAMS, TARGETS } from './guided.js';
 import { $, el, message, fixed, sig, showError, clearError } from './dom.js';
 
 const HISTORY_FORMAT = 'fluxcal-history/1';
@@ -19,6 +20,41 @@ const when = (ms) => new Date(ms).toLocaleString();
 /** A difference with the value's decimals, or in exponent form when it is smaller than they show. */
 const difference = (d, digits) => (!Number.isFinite(d) ? '—' : d === 0 ? '0' : Math.abs(d) < 0.5 * 10 ** -digits ? d.toExponential(1) : d.toFixed(digits));
 
+/**
+ * What makes two saved fits one calibration, as text (equal texts: the same), or null for an
+ * entry that cannot tell (a document without its provenance, e.g. fluxcal/1, or a step with
+ * neither a file's record nor the samples' times): the same samples — each input file's size and
+ * SHA-256, each step's sample count and rejected lines, the samples' measured span (a serial
+ * capture's identity in the document: its arrival times), the validity the samples give, the
+ * reference series' summary — fitted with the same options — the document's provenance options
+ * (model, method, robust, reference field, site and date, the certificate's identification…),
+ * its reference, fluxcal's version — for the same sensor and site, against the same readiness
+ * targets.
+ */
+export function calibrationKey(entry) {
+  const d = entry && entry.doc;
+  const p = d && d.provenance;
+  if (!p || !p.options) return null;
+  const steps = [d.orthogonality, d.tilt].filter(Boolean);
+  const inputs = Array.isArray(p.inputs) ? p.inputs : [];
+  const measured = d.session ? [d.session.measuredStartUtc ?? null, d.session.measuredEndUtc ?? null] : [null, null];
+  if (inputs.length < steps.length && measured[0] == null) return null;
+  const step = (s) => (s ? { samples: s.samples, rejected: (s.rejectedLines || []).length, referenceSeries: s.referenceSeries || null } : null);
+  return JSON.stringify({
+    inputs: inputs.map((i) => [i.bytes, i.sha256]), orthogonality: step(d.orthogonality), tilt: step(d.tilt), measured,
+    validity: d.validity || null, options: p.options, reference: d.reference || null, software: [p.software, p.version],
+    sensor: entry.sensor || '', site: entry.site || '', targets: entry.targets || null,
+  });
+}
+
+/** Readiness targets as kept with an entry: each a finite number, or null when they are not. */
+function targetsOf(t) {
+  if (!t || typeof t !== 'object') return null;
+  const out = {};
+  for (const k of Object.keys(TARGETS)) { if (!Number.isFinite(t[k])) return null; out[k] = t[k]; }
+  return out;
+}
+
 /** The saved calibrations: list, two side by side, one sensor's angles over time, export/import. */
 export class History {
   constructor({ store, wasm, $, onError }) {
@@ -27,24 +63,36 @@ export class History {
     this.selected = [];
   }
 
+  /** What the status says while nothing else is to be said: that there is no store, if so. */
+  storeNote() { return this.store ? '' : 'This browser cannot store the history (no IndexedDB): it lasts until the page closes.'; }
+
   async load() {
     if (this.store) {
       try { this.entries = await this.store.all(); } catch (e) { this.onError(`History: ${message(e)}`); }
     }
-    this.$('history-status').textContent = this.store ? '' : 'This browser cannot store the history (no IndexedDB): it lasts until the page closes.';
+    this.$('history-status').textContent = this.storeNote();
     this.render();
   }
 
-  /** Keep a fitted calibration. */
+  /**
+   * Keep a fitted calibration: a new entry, or, when the history holds the same calibration
+   * (`calibrationKey`: the same samples with the same options), that entry (its latest, if
+   * several) with this fit's document and time, which moves it to the top of the list.
+   */
   async add(doc, { sensor, site }) {
     const entry = {
       id: `cal-${Date.now().toString(36)}-${Math.floor(Math.random() * 1e9).toString(36)}`,
-      savedAt: Date.now(), sensor: sensor || '', site: site || '', version: this.wasm.version(), doc,
+      savedAt: Date.now(), sensor: sensor || '', site: site || '', version: this.wasm.version(), doc, targets: { ...TARGETS },
     };
-    if (this.store) await this.store.put(entry);
-    this.entries.push(entry);
+    const key = calibrationKey(entry);
+    const same = key === null ? null : this.entries.filter((e) => calibrationKey(e) === key).sort((a, b) => b.savedAt - a.savedAt)[0];
+    const kept = same ? { ...same, savedAt: entry.savedAt, version: entry.version, doc, targets: entry.targets } : entry;
+    if (this.store) await this.store.put(kept);
+    this.entries = [...this.entries.filter((e) => e !== same), kept].sort((a, b) => a.savedAt - b.savedAt);
     this.render();
-    return entry;
+    this.$('history-status').textContent = [this.storeNote(),
+      same ? `This fit is the calibration of ${when(same.savedAt)} again (the same samples and options): its entry now holds it, dated now.` : ''].filter(Boolean).join(' ');
+    return kept;
   }
 
   render() {
@@ -144,7 +192,8 @@ export class History {
       if (!e || typeof e.id !== 'string' || !Number.isFinite(e.savedAt)) throw new Error(`${file.name}: calibration ${i + 1} has no id or date`);
       let doc;
       try { doc = this.wasm.parseCalibration(this.wasm.serializeCalibration(e.doc)); } catch (err) { throw new Error(`${file.name}: calibration ${i + 1}: ${message(err)}`); }
-      return { id: e.id, savedAt: e.savedAt, sensor: String(e.sensor || ''), site: String(e.site || ''), version: String(e.version || ''), doc };
+      const targets = targetsOf(e.targets);
+      return { id: e.id, savedAt: e.savedAt, sensor: String(e.sensor || ''), site: String(e.site || ''), version: String(e.version || ''), doc, ...(targets ? { targets } : {}) };
     });
     let added = 0, skipped = 0;
     if (this.store) ({ added, skipped } = await this.store.merge(entries));

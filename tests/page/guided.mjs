@@ -306,6 +306,93 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     await s.close();
   });
 
+  await test('guided: one history entry per calibration: the example and Fit again on its samples are one; another model is another; its Fit again updates it, to the top', async () => {
+    const s = await open();
+    const { page } = s;
+    const rows = () => page.locator('[data-testid="history-entry"]').evaluateAll((trs) => trs.map((tr) => ({ id: tr.dataset.id, when: tr.children[1].textContent })));
+    const fit = async (n) => {
+      await page.click('[data-testid="run"]');
+      await waitResults(page);
+      await page.waitForFunction((k) => document.querySelectorAll('[data-testid="history-entry"]').length === k, n, { timeout: T });
+      return rows();
+    };
+    await page.click('[data-testid="load-example"]');
+    await waitResults(page);
+    await page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 1, null, { timeout: T });
+    const [example] = await rows();
+    // Fit again: the same samples (their SHA-256 and size) with the same options
+    await page.waitForTimeout(1100); // (a later time the list shows, to the second)
+    const again = await fit(1);
+    assert.equal(again.length, 1, 'Fit again on the same samples keeps one entry');
+    assert.equal(again[0].id, example.id, 'the same entry');
+    assert.notEqual(again[0].when, example.when, 'dated with the new fit');
+    assert.match(await text(page, 'history-status'), /^This fit is the calibration of .* again \(the same samples and options\): its entry now holds it, dated now\.$/);
+    // another model: another calibration
+    await page.selectOption('[data-testid="ortho-model"]', 'full');
+    const full = await fit(2);
+    assert.equal(full.length, 2);
+    assert.equal(full[1].id, example.id);
+    assert.equal(await text(page, 'history-status'), '');
+    // Fit again: still two; the angles model again: its entry moves to the top, with the new time
+    assert.deepEqual((await fit(2)).map((r) => r.id), full.map((r) => r.id), 'Fit again on the full model keeps two');
+    await page.selectOption('[data-testid="ortho-model"]', 'angles');
+    const back = await fit(2);
+    assert.deepEqual(back.map((r) => r.id), [example.id, full[0].id], 'the angles model\'s entry is on top again');
+    // the sensor's name is one of the options: another sensor, another entry
+    await page.fill('[data-testid="sensor-name"]', 'FG-17 #0043');
+    await page.locator('[data-testid="sensor-name"]').dispatchEvent('change');
+    assert.equal((await fit(3)).length, 3);
+    // kept so through a reload: three entries, the store holds one per calibration
+    await page.reload();
+    await page.waitForSelector('body[data-ready="true"]', { timeout: T });
+    await page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 3, null, { timeout: T });
+    const stored = await page.evaluate(() => new Promise((resolve, reject) => {
+      const r = indexedDB.open('fluxcal');
+      r.onsuccess = () => { const q = r.result.transaction('calibrations').objectStore('calibrations').count(); q.onsuccess = () => resolve(q.result); q.onerror = () => reject(q.error); };
+      r.onerror = () => reject(r.error);
+    }));
+    assert.equal(stored, 3);
+    console.log(`     history: example + Fit again → 1 entry; full model → 2; Fit again → 2; angles again → 2 (on top); another sensor → 3; ${stored} stored`);
+    await s.close();
+  });
+
+  await test('guided: an old history (entries without targets, a fluxcal/1-era entry without provenance) still loads, and a fit beside it adds its own entry', async () => {
+    const s = await open();
+    const { page } = s;
+    await page.click('[data-testid="load-example"]');
+    await waitResults(page);
+    await page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 1, null, { timeout: T });
+    // entries as an older page stored them: no targets; one whose document has no provenance
+    await page.evaluate(() => new Promise((resolve, reject) => {
+      const r = indexedDB.open('fluxcal');
+      r.onsuccess = () => {
+        const tx = r.result.transaction('calibrations', 'readwrite');
+        const store = tx.objectStore('calibrations');
+        const q = store.getAll();
+        q.onsuccess = () => {
+          const e = q.result[0];
+          const { targets, ...old } = e;
+          store.put({ ...old, id: 'cal-old-1', savedAt: e.savedAt - 86400e3 });
+          const { provenance, ...doc } = e.doc;
+          store.put({ ...old, id: 'cal-old-2', savedAt: e.savedAt - 2 * 86400e3, doc });
+        };
+        tx.oncomplete = () => resolve();
+        tx.onerror = () => reject(tx.error);
+      };
+      r.onerror = () => reject(r.error);
+    }));
+    await page.reload();
+    await page.waitForSelector('body[data-ready="true"]', { timeout: T });
+    await page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 3, null, { timeout: T });
+    // the example again: it updates its own entry (the one with targets), not the old ones
+    await page.click('[data-testid="load-example"]');
+    await waitResults(page);
+    const ids = await page.locator('[data-testid="history-entry"]').evaluateAll((trs) => trs.map((tr) => tr.dataset.id));
+    assert.equal(ids.length, 3, ids.join(' '));
+    assert.deepEqual(ids.slice(1), ['cal-old-1', 'cal-old-2']);
+    await s.close();
+  });
+
   await test('guided: every fit is kept in the history with sensor and site; it survives a reload; two side by side; a chart; export and import round-trip; the certificate prints', async () => {
     const s = await open(undefined, { init: stubPrint });
     const { page } = s;
