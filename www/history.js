@@ -108,15 +108,21 @@ export class History {
       $('history-chart-box').hidden = true;
       return;
     }
+    // each cell carries its column's header (data-label): on a narrow screen a row is a card of labelled cells (style.css)
+    const heads = ['compare', 'date', 'sensor', 'site', ...ANGLES.map((a) => `${PARAMS[a].label}, °`)];
     const table = el('table', { class: 'history-table' });
-    table.append(el('tr', {}, el('th', { text: 'compare' }), el('th', { text: 'date' }), el('th', { text: 'sensor' }), el('th', { text: 'site' }),
-      ...ANGLES.map((a) => el('th', { text: `${PARAMS[a].label}, °` }))));
+    const body = el('tbody');
+    table.append(el('thead', {}, el('tr', {}, ...heads.map((h) => el('th', { text: h, scope: 'col' })))), body);
     for (const e of [...this.entries].reverse()) {
       const box = el('input', { type: 'checkbox', checked: this.selected.includes(e.id), 'aria-label': `compare the calibration of ${when(e.savedAt)}` });
       box.addEventListener('change', () => this.toggle(e.id, box.checked));
-      table.append(el('tr', { 'data-testid': 'history-entry', 'data-id': e.id },
-        el('td', {}, box), el('td', { text: when(e.savedAt) }), el('td', { text: e.sensor || '(unnamed)' }), el('td', { text: e.site || '—' }),
-        ...ANGLES.map((a) => el('td', { class: 'num', text: fixed(valueOf(e.doc, a), 4) }))));
+      const cells = [
+        el('td', { class: 'pick' }, el('label', {}, box)), el('td', { class: 'when', text: when(e.savedAt) }),
+        el('td', { class: 'text', text: e.sensor || '(unnamed)' }), el('td', { class: 'text', text: e.site || '—' }),
+        ...ANGLES.map((a) => el('td', { class: 'num', text: fixed(valueOf(e.doc, a), 4) })),
+      ];
+      cells.forEach((c, i) => c.setAttribute('data-label', heads[i]));
+      body.append(el('tr', { 'data-testid': 'history-entry', 'data-id': e.id }, ...cells));
     }
     list.append(table);
     this.renderCompare();
@@ -143,18 +149,22 @@ export class History {
     const t = el('table', { class: 'compare-table', 'data-testid': 'history-compare-table' });
     const head = (e) => `${e.sensor || '(unnamed)'}, ${when(e.savedAt)}`;
     box.append(el('p', { class: 'small', text: `Earlier: ${head(a)}. Later: ${head(b)}.` }));
-    t.append(el('tr', {}, el('th', { text: 'parameter' }), el('th', { text: 'earlier ± 1σ' }), el('th', { text: 'later ± 1σ' }), el('th', { text: 'later − earlier' })));
+    // (each cell carries its column's header, data-label: on a narrow screen a row is a card, as the list's)
+    const heads = ['parameter', 'earlier ± 1σ', 'later ± 1σ', 'later − earlier'];
+    const row = (attrs, ...cells) => el('tr', attrs, ...cells.map((c, i) => { c.setAttribute('data-label', heads[i]); return c; }));
+    const body = el('tbody');
+    t.append(el('thead', {}, el('tr', {}, ...heads.map((h) => el('th', { text: h, scope: 'col' })))), body);
     for (const name of names) {
       const p = PARAMS[name];
       const va = valueOf(a.doc, name), vb = valueOf(b.doc, name);
       const cell = (v, s) => `${fixed(v, p.digits)} ± ${sig(s, 2)}`;
-      t.append(el('tr', { 'data-param': name }, el('td', { text: `${p.label}${p.unit ? `, ${p.unit}` : ''}` }),
+      body.append(row({ 'data-param': name }, el('td', { text: `${p.label}${p.unit ? `, ${p.unit}` : ''}` }),
         el('td', { class: 'num', text: cell(va, sdOf(a.doc, name)) }), el('td', { class: 'num', text: cell(vb, sdOf(b.doc, name)) }),
         el('td', { class: 'num', 'data-testid': `history-diff-${name}`, text: difference(vb - va, p.digits) })));
     }
     const spread = (e, k) => (e.doc[k] ? `${fixed(e.doc[k].after.stdNt, 2)} nT` : '—');
-    t.append(el('tr', {}, el('td', { text: '|B| std after (step 1)' }), el('td', { class: 'num', text: spread(a, 'orthogonality') }), el('td', { class: 'num', text: spread(b, 'orthogonality') }), el('td')));
-    t.append(el('tr', {}, el('td', { text: 'Bz std after (step 2)' }), el('td', { class: 'num', text: spread(a, 'tilt') }), el('td', { class: 'num', text: spread(b, 'tilt') }), el('td')));
+    body.append(row({}, el('td', { text: '|B| std after (step 1)' }), el('td', { class: 'num', text: spread(a, 'orthogonality') }), el('td', { class: 'num', text: spread(b, 'orthogonality') }), el('td', { class: 'none' })));
+    body.append(row({}, el('td', { text: 'Bz std after (step 2)' }), el('td', { class: 'num', text: spread(a, 'tilt') }), el('td', { class: 'num', text: spread(b, 'tilt') }), el('td', { class: 'none' })));
     box.append(t);
   }
 

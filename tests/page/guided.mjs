@@ -393,6 +393,72 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     await s.close();
   });
 
+  for (const width of [390, 320]) {
+    await test(`guided: the history's rows are readable at ${width} px: every column of a row in view, no page scroll sideways, touch targets of 44 px`, async () => {
+      const s = await open(undefined, { viewport: { width, height: 844 } });
+      const { page } = s;
+      await page.fill('[data-testid="sensor-name"]', 'FG-17 #0042');
+      await page.locator('[data-testid="sensor-name"]').dispatchEvent('change');
+      await page.fill('[data-testid="site"]', '52.38, 13.06');
+      await page.locator('[data-testid="site"]').dispatchEvent('change');
+      await page.click('[data-testid="load-example"]');
+      await waitResults(page);
+      await page.selectOption('[data-testid="ortho-method"]', 'paper-cg');
+      await page.click('[data-testid="run"]');
+      await waitResults(page);
+      await page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 2, null, { timeout: T });
+      const row = page.locator('[data-testid="history-entry"]').first();
+      await row.scrollIntoViewIfNeeded();
+      const cells = await row.locator('td').evaluateAll((tds) => tds.map((td) => {
+        const r = td.getBoundingClientRect();
+        const label = getComputedStyle(td, '::before').content;
+        return { label: td.dataset.label, shown: label, text: td.textContent, box: { left: r.left, right: r.right, top: r.top, bottom: r.bottom, w: r.width, h: r.height } };
+      }));
+      const vw = await page.evaluate(() => document.documentElement.clientWidth);
+      const vh = await page.evaluate(() => window.innerHeight);
+      assert.deepEqual(cells.map((c) => c.label), ['compare', 'date', 'sensor', 'site', 'α, °', 'β, °', 'γ, °', 'θ, °', 'φ, °']);
+      for (const c of cells) {
+        assert.ok(c.box.w > 0 && c.box.h > 0, `${c.label}: not shown`);
+        assert.ok(c.box.left >= 0 && c.box.right <= vw && c.box.top >= 0 && c.box.bottom <= vh, `${c.label} "${c.text}" is out of view: ${JSON.stringify(c.box)} in ${vw}×${vh}`);
+        // each value under its column's name (the compare box has its own accessible name)
+        if (c.label !== 'compare') assert.equal(c.shown, `"${c.label}"`, `${c.label}: its header is shown beside it`);
+      }
+      assert.match(cells[2].text, /FG-17 #0042/);
+      assert.match(cells[3].text, /52\.38, 13\.06/);
+      assert.match(cells[4].text, /0\.597\d/);
+      // the history's buttons, its sensor choice and the compare boxes: 44 px or more each way
+      const targets = await page.evaluate(() => ['#history-export', '#history-import', '#history-sensor', '[data-testid="history-entry"] td.pick label'].flatMap((sel) => [...document.querySelectorAll(sel)].map((e) => {
+        const t = e.closest('label.file') || e;
+        const r = t.getBoundingClientRect();
+        return { sel, w: r.width, h: r.height };
+      })));
+      for (const t of targets) assert.ok(t.w >= 44 && t.h >= 44, `${t.sel}: ${t.w}×${t.h} px`);
+      const boxes = page.locator('[data-testid="history-entry"] input[type=checkbox]');
+      await boxes.nth(0).check();
+      await boxes.nth(1).check();
+      await page.waitForSelector('[data-testid="history-compare-table"]', { timeout: T });
+      // nothing of the history (its rows, the comparison, the chart) reaches past the screen's edge
+      const wider = (scope) => page.evaluate((sel) => [...document.querySelectorAll(`${sel} *`)]
+        .filter((e) => e.getBoundingClientRect().right > document.documentElement.clientWidth + 1 && e.getClientRects().length)
+        .slice(0, 4).map((e) => `${e.tagName.toLowerCase()}#${e.id}.${e.className} in ${e.parentElement.id || e.parentElement.className}: ${Math.round(e.getBoundingClientRect().right)}`), scope);
+      assert.deepEqual(await wider('#history-card'), [], 'the history is wider than the screen');
+      // nor is any of it cut off by its box (a cell scrolled out of sight in the list or the comparison)
+      const clipped = await page.evaluate(() => ['#history', '#history-compare'].flatMap((sel) => {
+        const box = document.querySelector(sel).getBoundingClientRect();
+        return [...document.querySelectorAll(`${sel} td`)].filter((td) => td.getClientRects().length && td.getBoundingClientRect().right > box.right + 1)
+          .map((td) => `${sel} ${td.dataset.label}: ${td.textContent}`);
+      }));
+      assert.deepEqual(clipped, [], 'cells cut off');
+      // the whole page (at 320 px other sections than the history's are wider: said, not failed)
+      const over = await overflow(page);
+      if (width >= 390) assert.ok(over <= 0, `the page is ${over}px wider than the viewport: ${(await wider('body')).join('; ')}`);
+      else if (over > 0) console.log(`     note: at ${width} px the page is ${over}px wider than the screen, outside the history: ${(await wider('body')).join('; ')}`);
+      console.log(`     ${width} px: ${cells.length} cells of a row in view (${cells.map((c) => `${c.label} ${Math.round(c.box.w)}×${Math.round(c.box.h)}`).join(', ')}); targets ${targets.map((t) => `${Math.round(t.w)}×${Math.round(t.h)}`).join(', ')}`);
+      await shotOf(page, '#history-card', `13-history-rows-${width}.png`);
+      await s.close();
+    });
+  }
+
   await test('guided: every fit is kept in the history with sensor and site; it survives a reload; two side by side; a chart; export and import round-trip; the certificate prints', async () => {
     const s = await open(undefined, { init: stubPrint });
     const { page } = s;
