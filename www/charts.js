@@ -321,7 +321,8 @@ export function paramsChart(el, traces, names) {
       const { x, cols } = alignTraces(traces, (s) => s.params[p]);
       xs = x;
       data.push(cols[ti]);
-      series.push(line(`${names[p]} (${t.label})`, colors[p % colors.length], { dash: ti ? [6, 4] : undefined, points: { size: 4 } }));
+      // (the legend to 4 significant digits: uPlot's own shows a tiny angle as "-0")
+      series.push(line(`${names[p]} (${t.label})`, colors[p % colors.length], { dash: ti ? [6, 4] : undefined, points: { size: 4 }, value: (u, v, s, i) => (i == null ? '--' : sig(v, 4)) }));
     }
   });
   if (!xs) xs = seq(0);
@@ -330,12 +331,14 @@ export function paramsChart(el, traces, names) {
     axes: [countAxis('iteration'), axis('degrees (or gain, nT)', { size: ticksWidth, values: tickLabels })],
     series,
   }, [xs, ...data]);
-  // each method's start and last iteration (its result)
+  // each method's start and last iteration (its result): to 4 decimals, as the history's angles, or
+  // to 3 significant digits where those would show nothing (an ideal sensor's angles)
+  const degrees = (v) => (Math.abs(v) >= 0.01 || v === 0 ? fixed(v, 4) : sig(v, 3));
   const label = (n) => (PARAMS[`${n}_deg`] ? PARAMS[`${n}_deg`].label : n);
   setNumbers(el, traces.filter((t) => t.trace.length).map((t) => {
     const a = t.trace[0], b = t.trace[t.trace.length - 1];
     const k = Math.min(names.length, b.params.length);
-    return `${t.label}, iteration ${b.iteration}: ${names.slice(0, k).map((n, p) => `${label(n)} ${fixed(a.params[p], 4)} → ${fixed(b.params[p], 4)}°`).join(', ')}`;
+    return `${t.label}, iteration ${b.iteration}: ${names.slice(0, k).map((n, p) => `${label(n)} ${degrees(a.params[p])} → ${degrees(b.params[p])}°`).join(', ')}`;
   }).join('; '));
 }
 
@@ -423,7 +426,8 @@ export function histogramChart(el, step1, step2, unit = 'nT', fits = {}) {
   const words = (name, s, f) => {
     const n = total(s);
     const std = f ? `, std ${fixed(f.after.stdNt, 1)} ${unit}` : '';
-    return `${name}: ${n} ${n === 1 ? 'residual' : 'residuals'}${n ? `, mean ≈ ${fixed(binMean(s), 1)} ${unit} (of the bins)${std}` : ''}`;
+    const mean = fixed(binMean(s), 1).replace(/^-(0\.0)$/, '$1'); // (a mean that rounds to zero has no sign)
+    return `${name}: ${n} ${n === 1 ? 'residual' : 'residuals'}${n ? `, mean ≈ ${mean} ${unit} (of the bins)${std}` : ''}`;
   };
   const parts = [];
   if (step1) parts.push(words('step 1', step1, fits.ortho));
