@@ -306,6 +306,159 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     await s.close();
   });
 
+  await test('guided: one history entry per calibration: the example and Fit again on its samples are one; another model is another; its Fit again updates it, to the top', async () => {
+    const s = await open();
+    const { page } = s;
+    const rows = () => page.locator('[data-testid="history-entry"]').evaluateAll((trs) => trs.map((tr) => ({ id: tr.dataset.id, when: tr.children[1].textContent })));
+    const fit = async (n) => {
+      await page.click('[data-testid="run"]');
+      await waitResults(page);
+      await page.waitForFunction((k) => document.querySelectorAll('[data-testid="history-entry"]').length === k, n, { timeout: T });
+      return rows();
+    };
+    await page.click('[data-testid="load-example"]');
+    await waitResults(page);
+    await page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 1, null, { timeout: T });
+    const [example] = await rows();
+    // Fit again: the same samples (their SHA-256 and size) with the same options
+    await page.waitForTimeout(1100); // (a later time the list shows, to the second)
+    const again = await fit(1);
+    assert.equal(again.length, 1, 'Fit again on the same samples keeps one entry');
+    assert.equal(again[0].id, example.id, 'the same entry');
+    assert.notEqual(again[0].when, example.when, 'dated with the new fit');
+    assert.match(await text(page, 'history-status'), /^This fit is the calibration of .* again \(the same samples and options\): its entry now holds it, dated now\.$/);
+    // another model: another calibration
+    await page.selectOption('[data-testid="ortho-model"]', 'full');
+    const full = await fit(2);
+    assert.equal(full.length, 2);
+    assert.equal(full[1].id, example.id);
+    assert.equal(await text(page, 'history-status'), '');
+    // Fit again: still two; the angles model again: its entry moves to the top, with the new time
+    assert.deepEqual((await fit(2)).map((r) => r.id), full.map((r) => r.id), 'Fit again on the full model keeps two');
+    await page.selectOption('[data-testid="ortho-model"]', 'angles');
+    const back = await fit(2);
+    assert.deepEqual(back.map((r) => r.id), [example.id, full[0].id], 'the angles model\'s entry is on top again');
+    // the sensor's name is one of the options: another sensor, another entry
+    await page.fill('[data-testid="sensor-name"]', 'FG-17 #0043');
+    await page.locator('[data-testid="sensor-name"]').dispatchEvent('change');
+    assert.equal((await fit(3)).length, 3);
+    // kept so through a reload: three entries, the store holds one per calibration
+    await page.reload();
+    await page.waitForSelector('body[data-ready="true"]', { timeout: T });
+    await page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 3, null, { timeout: T });
+    const stored = await page.evaluate(() => new Promise((resolve, reject) => {
+      const r = indexedDB.open('fluxcal');
+      r.onsuccess = () => { const q = r.result.transaction('calibrations').objectStore('calibrations').count(); q.onsuccess = () => resolve(q.result); q.onerror = () => reject(q.error); };
+      r.onerror = () => reject(r.error);
+    }));
+    assert.equal(stored, 3);
+    console.log(`     history: example + Fit again → 1 entry; full model → 2; Fit again → 2; angles again → 2 (on top); another sensor → 3; ${stored} stored`);
+    await s.close();
+  });
+
+  await test('guided: an old history (entries without targets, a fluxcal/1-era entry without provenance) still loads, and a fit beside it adds its own entry', async () => {
+    const s = await open();
+    const { page } = s;
+    await page.click('[data-testid="load-example"]');
+    await waitResults(page);
+    await page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 1, null, { timeout: T });
+    // entries as an older page stored them: no targets; one whose document has no provenance
+    await page.evaluate(() => new Promise((resolve, reject) => {
+      const r = indexedDB.open('fluxcal');
+      r.onsuccess = () => {
+        const tx = r.result.transaction('calibrations', 'readwrite');
+        const store = tx.objectStore('calibrations');
+        const q = store.getAll();
+        q.onsuccess = () => {
+          const e = q.result[0];
+          const { targets, ...old } = e;
+          store.put({ ...old, id: 'cal-old-1', savedAt: e.savedAt - 86400e3 });
+          const { provenance, ...doc } = e.doc;
+          store.put({ ...old, id: 'cal-old-2', savedAt: e.savedAt - 2 * 86400e3, doc });
+        };
+        tx.oncomplete = () => resolve();
+        tx.onerror = () => reject(tx.error);
+      };
+      r.onerror = () => reject(r.error);
+    }));
+    await page.reload();
+    await page.waitForSelector('body[data-ready="true"]', { timeout: T });
+    await page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 3, null, { timeout: T });
+    // the example again: it updates its own entry (the one with targets), not the old ones
+    await page.click('[data-testid="load-example"]');
+    await waitResults(page);
+    const ids = await page.locator('[data-testid="history-entry"]').evaluateAll((trs) => trs.map((tr) => tr.dataset.id));
+    assert.equal(ids.length, 3, ids.join(' '));
+    assert.deepEqual(ids.slice(1), ['cal-old-1', 'cal-old-2']);
+    await s.close();
+  });
+
+  for (const width of [390, 320]) {
+    await test(`guided: the history's rows are readable at ${width} px: every column of a row in view, no page scroll sideways, touch targets of 44 px`, async () => {
+      const s = await open(undefined, { viewport: { width, height: 844 } });
+      const { page } = s;
+      await page.fill('[data-testid="sensor-name"]', 'FG-17 #0042');
+      await page.locator('[data-testid="sensor-name"]').dispatchEvent('change');
+      await page.fill('[data-testid="site"]', '52.38, 13.06');
+      await page.locator('[data-testid="site"]').dispatchEvent('change');
+      await page.click('[data-testid="load-example"]');
+      await waitResults(page);
+      await page.selectOption('[data-testid="ortho-method"]', 'paper-cg');
+      await page.click('[data-testid="run"]');
+      await waitResults(page);
+      await page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 2, null, { timeout: T });
+      const row = page.locator('[data-testid="history-entry"]').first();
+      await row.scrollIntoViewIfNeeded();
+      const cells = await row.locator('td').evaluateAll((tds) => tds.map((td) => {
+        const r = td.getBoundingClientRect();
+        const label = getComputedStyle(td, '::before').content;
+        return { label: td.dataset.label, shown: label, text: td.textContent, box: { left: r.left, right: r.right, top: r.top, bottom: r.bottom, w: r.width, h: r.height } };
+      }));
+      const vw = await page.evaluate(() => document.documentElement.clientWidth);
+      const vh = await page.evaluate(() => window.innerHeight);
+      assert.deepEqual(cells.map((c) => c.label), ['compare', 'date', 'sensor', 'site', 'α, °', 'β, °', 'γ, °', 'θ, °', 'φ, °']);
+      for (const c of cells) {
+        assert.ok(c.box.w > 0 && c.box.h > 0, `${c.label}: not shown`);
+        assert.ok(c.box.left >= 0 && c.box.right <= vw && c.box.top >= 0 && c.box.bottom <= vh, `${c.label} "${c.text}" is out of view: ${JSON.stringify(c.box)} in ${vw}×${vh}`);
+        // each value under its column's name (the compare box has its own accessible name)
+        if (c.label !== 'compare') assert.equal(c.shown, `"${c.label}"`, `${c.label}: its header is shown beside it`);
+      }
+      assert.match(cells[2].text, /FG-17 #0042/);
+      assert.match(cells[3].text, /52\.38, 13\.06/);
+      assert.match(cells[4].text, /0\.597\d/);
+      // the history's buttons, its sensor choice and the compare boxes: 44 px or more each way
+      const targets = await page.evaluate(() => ['#history-export', '#history-import', '#history-sensor', '[data-testid="history-entry"] td.pick label'].flatMap((sel) => [...document.querySelectorAll(sel)].map((e) => {
+        const t = e.closest('label.file') || e;
+        const r = t.getBoundingClientRect();
+        return { sel, w: r.width, h: r.height };
+      })));
+      for (const t of targets) assert.ok(t.w >= 44 && t.h >= 44, `${t.sel}: ${t.w}×${t.h} px`);
+      const boxes = page.locator('[data-testid="history-entry"] input[type=checkbox]');
+      await boxes.nth(0).check();
+      await boxes.nth(1).check();
+      await page.waitForSelector('[data-testid="history-compare-table"]', { timeout: T });
+      // nothing of the history (its rows, the comparison, the chart) reaches past the screen's edge
+      const wider = (scope) => page.evaluate((sel) => [...document.querySelectorAll(`${sel} *`)]
+        .filter((e) => e.getBoundingClientRect().right > document.documentElement.clientWidth + 1 && e.getClientRects().length)
+        .slice(0, 4).map((e) => `${e.tagName.toLowerCase()}#${e.id}.${e.className} in ${e.parentElement.id || e.parentElement.className}: ${Math.round(e.getBoundingClientRect().right)}`), scope);
+      assert.deepEqual(await wider('#history-card'), [], 'the history is wider than the screen');
+      // nor is any of it cut off by its box (a cell scrolled out of sight in the list or the comparison)
+      const clipped = await page.evaluate(() => ['#history', '#history-compare'].flatMap((sel) => {
+        const box = document.querySelector(sel).getBoundingClientRect();
+        return [...document.querySelectorAll(`${sel} td`)].filter((td) => td.getClientRects().length && td.getBoundingClientRect().right > box.right + 1)
+          .map((td) => `${sel} ${td.dataset.label}: ${td.textContent}`);
+      }));
+      assert.deepEqual(clipped, [], 'cells cut off');
+      // the whole page (at 320 px other sections than the history's are wider: said, not failed)
+      const over = await overflow(page);
+      if (width >= 390) assert.ok(over <= 0, `the page is ${over}px wider than the viewport: ${(await wider('body')).join('; ')}`);
+      else if (over > 0) console.log(`     note: at ${width} px the page is ${over}px wider than the screen, outside the history: ${(await wider('body')).join('; ')}`);
+      console.log(`     ${width} px: ${cells.length} cells of a row in view (${cells.map((c) => `${c.label} ${Math.round(c.box.w)}×${Math.round(c.box.h)}`).join(', ')}); targets ${targets.map((t) => `${Math.round(t.w)}×${Math.round(t.h)}`).join(', ')}`);
+      await shotOf(page, '#history-card', `13-history-rows-${width}.png`);
+      await s.close();
+    });
+  }
+
   await test('guided: every fit is kept in the history with sensor and site; it survives a reload; two side by side; a chart; export and import round-trip; the certificate prints', async () => {
     const s = await open(undefined, { init: stubPrint });
     const { page } = s;
