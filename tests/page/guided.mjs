@@ -507,7 +507,7 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     assert.equal(await page.inputValue('[data-testid="sensor-name"]'), 'FG-17 #0042');
     assert.equal(await page.inputValue('[data-testid="site"]'), '52.38, 13.06');
     // two side by side, with their differences
-    await page.click('#history-h'); // the history is behind its disclosure: open it, as a user would
+    await page.click('#history-box > summary'); // the history is behind its disclosure: open it, as a user would
     const boxes = page.locator('[data-testid="history-entry"] input[type=checkbox]');
     await boxes.nth(0).check();
     await boxes.nth(1).check();
@@ -543,7 +543,7 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
     await t.page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 2, null, { timeout: T });
     const ids = await t.page.locator('[data-testid="history-entry"]').evaluateAll((trs) => trs.map((tr) => tr.dataset.id).sort());
     assert.deepEqual(ids, body.calibrations.map((c) => c.id).sort());
-    await t.page.click('#history-h');
+    await t.page.click('#history-box > summary');
     const boxes2 = t.page.locator('[data-testid="history-entry"] input[type=checkbox]');
     await boxes2.nth(0).check();
     await boxes2.nth(1).check();

@@ -128,7 +128,7 @@ export default async function instrument({ test, open, root, art, T, waitResults
         assert.deepEqual(small, [], `touch targets under ${TOUCH_PX} px: ${JSON.stringify(small)}`);
       }
       // the history, opened
-      await page.click('#history-h');
+      await page.click('#history-box > summary');
       await page.locator('#history-card').scrollIntoViewIfNeeded();
       await shot(page, `${size}-history`);
       await s.close();
