@@ -407,8 +407,9 @@ export default async function guided({ test, open, art, T, text, waitResults, sh
       await page.click('[data-testid="run"]');
       await waitResults(page);
       await page.waitForFunction(() => document.querySelectorAll('[data-testid="history-entry"]').length === 2, null, { timeout: T });
+      await page.click('#history-box > summary'); // the history is behind its disclosure: open it, as a user would
       const row = page.locator('[data-testid="history-entry"]').first();
-      await row.scrollIntoViewIfNeeded();
+      await row.evaluate((e) => e.scrollIntoView({ block: 'center' }));
       const cells = await row.locator('td').evaluateAll((tds) => tds.map((td) => {
         const r = td.getBoundingClientRect();
         const label = getComputedStyle(td, '::before').content;
