@@ -34,12 +34,12 @@ for (let i = 0; i < argv.length; i++) {
 // name -> [file, { specifier as written: dependency name }]
 const modules = [
   ['fluxcal', path.join(root, 'pkg', 'fluxcal.js'), {}],
-  ['uplot', www('vendor/uplot/uPlot.esm.js'), {}],
+  ['uplot', www('vendor/uplot/uPlot.esm.min.js'), {}],
   ['capturecore', www('capture-core.js'), {}],
   ['engine', www('engine.js'), { './capture-core.js': 'capturecore' }],
   ['sources', www('sources.js'), { './capture-core.js': 'capturecore' }],
   ['exports', www('exports.js'), {}],
-  ['charts', www('charts.js'), { './vendor/uplot/uPlot.esm.js': 'uplot', './capture-core.js': 'capturecore' }],
+  ['charts', www('charts.js'), { './vendor/uplot/uPlot.esm.min.js': 'uplot', './capture-core.js': 'capturecore' }],
   ['dom', www('dom.js'), {}],
   ['guided', www('guided.js'), { './dom.js': 'dom' }],
   ['history', www('history.js'), {

@@ -29,7 +29,7 @@ export async function assets() {
     if (/\.(js|css)$/.test(n) && n !== 'sw.js' && n !== 'bench.js') list.push([`./${n}`, n]);
   }
   for (const n of ['manifest.webmanifest', 'icon.svg', 'icon-192.png', 'icon-512.png',
-    'vendor/uplot/uPlot.esm.js', 'vendor/uplot/uPlot.min.css']) list.push([`./${n}`, n]);
+    'vendor/uplot/uPlot.esm.min.js', 'vendor/uplot/uPlot.min.css']) list.push([`./${n}`, n]);
   for (const n of ['fluxcal.js', 'fluxcal_bg.wasm']) list.push([`../pkg/${n}`, `../pkg/${n}`]);
   return list.map(([url, f]) => [url, path.join(www, f)]);
 }

@@ -3,7 +3,7 @@
 // ordering, histogram bins, pixel positions) and decimation for display: a long series is cut to
 // its minimum and maximum per pixel column, so uPlot never gets more than 2 points per column
 // (capture-core.js decimate, which the worker also uses for the live serial chart).
-import uPlot from './vendor/uplot/uPlot.esm.js';
+import uPlot from './vendor/uplot/uPlot.esm.min.js';
 import { decimate, gapsAsNull, seq } from './capture-core.js';
 
 const C = {
