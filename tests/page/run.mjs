@@ -17,6 +17,8 @@
 // reference series, temperature terms, the site check), each given the helpers here.
 import { startServer, launchChromium, nodePkg } from './harness.mjs';
 import { execFileSync } from 'node:child_process';
+import http from 'node:http';
+import zlib from 'node:zlib';
 import { readFile, writeFile, mkdir, readdir } from 'node:fs/promises';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
@@ -166,6 +168,81 @@ await test('serve.mjs: www/ at /, pkg/ at /pkg/, 404 outside, CSP header', async
   assert.equal(w.headers.get('content-type'), 'application/wasm');
   assert.equal((await fetch(`${origin}/pkg/../../Cargo.toml`)).status, 404);
   assert.equal((await fetch(`${origin}/%2e%2e/Cargo.toml`)).status, 404);
+});
+
+/** A request with exactly these headers (fetch would add its own Accept-Encoding and decode): { status, headers, body }. */
+function rawRequest(url, headers = {}, method = 'GET') {
+  return new Promise((resolve, reject) => {
+    const req = http.request(url, { method, headers }, (res) => {
+      const chunks = [];
+      res.on('data', (c) => chunks.push(c));
+      res.on('end', () => resolve({ status: res.statusCode, headers: res.headers, body: Buffer.concat(chunks) }));
+      res.on('error', reject);
+    });
+    req.on('error', reject);
+    req.end();
+  });
+}
+
+await test('serve.mjs: br or gzip as asked (the exact bytes), ETag and Last-Modified, 304 when unchanged, HEAD', async () => {
+  const files = [['/', 'www/index.html'], ['/app.js', 'www/app.js'], ['/style.css', 'www/style.css'],
+    ['/vendor/uplot/uPlot.esm.min.js', 'www/vendor/uplot/uPlot.esm.min.js'], ['/pkg/fluxcal_bg.wasm', 'pkg/fluxcal_bg.wasm']];
+  for (const [url, file] of files) {
+    const bytes = await readFile(path.join(root, file));
+    const tags = new Set();
+    for (const [ae, coding, decode] of [
+      ['gzip, deflate, br', 'br', zlib.brotliDecompressSync], ['gzip;q=1, br;q=0.5', 'gzip', zlib.gunzipSync],
+      ['gzip', 'gzip', zlib.gunzipSync], ['identity', undefined, (b) => b], [undefined, undefined, (b) => b],
+    ]) {
+      const r = await rawRequest(origin + url, ae === undefined ? {} : { 'Accept-Encoding': ae });
+      const what = `${url} with Accept-Encoding ${ae}`;
+      assert.equal(r.status, 200, what);
+      assert.equal(r.headers['content-encoding'], coding, what);
+      assert.equal(r.headers.vary, 'Accept-Encoding', what);
+      assert.equal(Number(r.headers['content-length']), r.body.length, `${what}: Content-Length`);
+      assert.ok(decode(r.body).equals(bytes), `${what}: the body is not the file's bytes`);
+      if (coding) assert.ok(r.body.length < bytes.length, `${what}: ${r.body.length} B compressed of ${bytes.length}`);
+      const etag = r.headers.etag;
+      assert.match(etag ?? '', /^"[^"]+"$/, `${what}: a strong ETag`);
+      tags.add(etag);
+      assert.ok(!Number.isNaN(Date.parse(r.headers['last-modified'])), `${what}: Last-Modified`);
+      assert.equal(r.headers['cache-control'], 'no-cache', what);
+      // the same request again, with the validator it got: 304, no body, the same ETag
+      const again = await rawRequest(origin + url, { ...(ae === undefined ? {} : { 'Accept-Encoding': ae }), 'If-None-Match': etag });
+      assert.equal(again.status, 304, `${what}: If-None-Match ${etag}`);
+      assert.equal(again.body.length, 0, `${what}: a 304 with a body`);
+      assert.equal(again.headers.etag, etag, what);
+      // a HEAD: the GET's headers, no body
+      const head = await rawRequest(origin + url, ae === undefined ? {} : { 'Accept-Encoding': ae }, 'HEAD');
+      assert.equal(head.status, 200, `HEAD ${what}`);
+      assert.equal(head.headers['content-length'], r.headers['content-length'], `HEAD ${what}`);
+      assert.equal(head.headers.etag, etag, `HEAD ${what}`);
+      assert.equal(head.body.length, 0, `HEAD ${what}`);
+    }
+    assert.equal(tags.size, 3, `${url}: one ETag per body (br, gzip, identity): ${[...tags]}`);
+    // another body's ETag, or a changed file's, is not a match
+    const other = await rawRequest(origin + url, { 'Accept-Encoding': 'gzip', 'If-None-Match': '"not-this-one"' });
+    assert.equal(other.status, 200, `${url}: If-None-Match of another ETag`);
+    // If-Modified-Since when there is no If-None-Match
+    const { headers: h } = await rawRequest(origin + url, {}, 'HEAD');
+    assert.equal((await rawRequest(origin + url, { 'If-Modified-Since': h['last-modified'] })).status, 304, `${url}: If-Modified-Since`);
+    const before = new Date(Date.parse(h['last-modified']) - 1000).toUTCString();
+    assert.equal((await rawRequest(origin + url, { 'If-Modified-Since': before })).status, 200, `${url}: If-Modified-Since a second before`);
+    assert.equal((await rawRequest(origin + url, { 'If-Modified-Since': h['last-modified'], 'If-None-Match': '"x"' })).status, 200,
+      `${url}: If-None-Match decides over If-Modified-Since`);
+  }
+  // the wasm compressed is still application/wasm, and the browser compiles it streaming
+  const w = await rawRequest(`${origin}/pkg/fluxcal_bg.wasm`, { 'Accept-Encoding': 'br' }, 'HEAD');
+  assert.equal(w.headers['content-type'], 'application/wasm');
+  const s = await open();
+  const compiled = await s.page.evaluate(async () => {
+    const m = await WebAssembly.compileStreaming(fetch('/pkg/fluxcal_bg.wasm'));
+    return WebAssembly.Module.exports(m).length;
+  });
+  assert.ok(compiled > 10, `compileStreaming of the served wasm: ${compiled} exports`);
+  const png = await rawRequest(`${origin}/icon-192.png`, { 'Accept-Encoding': 'br, gzip' });
+  assert.equal(png.headers['content-encoding'], undefined, 'a PNG is sent as it is');
+  await s.close();
 });
 
 await test("example: one click shows the paper's figures (fits in a worker)", async () => {
