@@ -94,7 +94,7 @@ function updateLiveFit() {
   $('live-residual').textContent = e && Number.isFinite(e.residualStdNt) ? e.residualStdNt.toFixed(2) : '—';
   const sec = liveSection(e);
   $('live-more').textContent = sec && e.parameters.includes('kx')
-    ? `; kx ${e.gains[0].toFixed(5)} ± ${sig(se.gains[0], 2)}, ky ${e.gains[1].toFixed(5)} ± ${sig(se.gains[1], 2)}, offsets ${e.offsetsNt.map((o, i) => `${o.toFixed(1)} ± ${sig(se.offsetsNt[i], 2)}`).join(', ')} nT`
+    ? `Gains and offsets: kx ${e.gains[0].toFixed(5)} ± ${sig(se.gains[0], 2)}, ky ${e.gains[1].toFixed(5)} ± ${sig(se.gains[1], 2)}, offsets ${e.offsetsNt.map((o, i) => `${o.toFixed(1)} ± ${sig(se.offsetsNt[i], 2)}`).join(', ')} nT`
     : '';
   if (fresh && sec && (!liveHistory.length || liveHistory[liveHistory.length - 1].n !== e.samples)) {
     const values = {}, sd = {};
@@ -139,8 +139,22 @@ function configureCapture() {
 }
 
 let stoppingWhenReady = false;
+/**
+ * The live view belongs to the step the capture is for: shown while there is a capture (or a
+ * port open), right after that step's card (step 1's attitudes, or step 2's level turn).
+ */
+function placeLivePanel() {
+  const panel = $('serial');
+  panel.hidden = !(capture.connected || capture.count || capture.meta);
+  const turn = capturePurpose() === 'tilt';
+  const step = $(turn ? 'step-tilt' : 'step-ortho');
+  if (step.nextElementSibling !== panel) step.after(panel);
+  $('serial-for').textContent = turn ? 'for step 2: a level turn' : 'for step 1: attitudes';
+}
+
 export function renderSerialUi() {
   configureCapture();
+  placeLivePanel();
   $('serial-count').textContent = String(capture.count);
   if (capture.count) updateLiveFit();
   $('serial-rate').textContent = capture.rate().toFixed(1);
@@ -193,7 +207,7 @@ export function renderSerialUi() {
   for (const r of rej.slice(-50)) ul.append(el('li', { text: `line ${r.line}: ${r.reason}` }));
   const on = capture.connected;
   $('serial-connect').disabled = on || !serialSupported();
-  $('serial-connect').textContent = capture.meta && capture.count ? 'Connect and continue…' : 'Connect…';
+  $('serial-connect').textContent = capture.meta && capture.count ? 'Connect and continue…' : 'Connect a sensor…';
   $('serial-pause').disabled = !on;
   $('serial-pause').textContent = capture.paused ? 'Resume' : 'Pause';
   $('serial-stop').disabled = !on;
