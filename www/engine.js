@@ -30,6 +30,12 @@ export function tooBigMessage(size) {
 }
 const tooManyMessage = `the file holds more than ${MAX_SAMPLES.toLocaleString('en')} samples, more than this page fits in the browser's memory: decimate it (keep every 10th line) or split it, or use the fluxcal command line.`;
 
+/** Run `fn` when the page is idle (within 2 s at the latest). */
+function whenIdle(fn) {
+  if (typeof requestIdleCallback === 'function') requestIdleCallback(() => fn(), { timeout: 2000 });
+  else setTimeout(fn, 0);
+}
+
 /** A worker's init message with the page's compiled Module, or without it where a browser cannot post one (the worker then fetches the engine itself). */
 function postInit(worker, wasmModule, extra = {}) {
   try {
@@ -96,7 +102,10 @@ export class Engine {
     };
     this.worker = worker;
     this.mode = 'worker';
-    this.#startHasher(workerUrl, wasmModule, type);
+    // The hash worker serves only files of HASH_APART_MIN_BYTES or more: it starts once the page
+    // is idle, not in the task of this worker's 'ready', which the page's own set-up follows (a
+    // file loaded before it is up is hashed by this worker, as where it cannot start).
+    whenIdle(() => this.#startHasher(workerUrl, wasmModule, type));
     return this.mode;
   }
 
