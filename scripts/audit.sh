@@ -13,6 +13,9 @@
 # time (not a project dependency). Chromium: CHROME_PATH, /usr/bin/chromium by default.
 # Throttling is Lighthouse's default, simulated: mobile is a slow 4G network and 4x CPU
 # slowdown of what this machine did; desktop is the desktop preset (no CPU slowdown).
+# Besides Lighthouse's TBT, the report has one estimated from each run's trace by CPU time
+# ("TBT, CPU"): on a shared machine a task's wall time grows with the load, its thread time
+# much less (see docs/lighthouse.md).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -79,7 +82,7 @@ for preset in mobile desktop; do
     echo "lighthouse $preset run $i/$runs (load average $load) …"
     "$lh" "$url" "${extra[@]}" --chrome-flags="$chrome_flags" \
       --only-categories=performance,accessibility,best-practices,seo \
-      --output=json --output-path="$runs_dir/$preset-$i.json" --quiet \
+      --output=json --output-path="$runs_dir/$preset-$i.json" --save-assets --quiet \
       2>"$runs_dir/$preset-$i.log" || { echo "lighthouse failed; see $runs_dir/$preset-$i.log" >&2; exit 1; }
   done
 done
@@ -96,6 +99,30 @@ const runs = Number(runsArg);
 const load = new Map(loadLines.map((l) => { const [p, i, ...a] = l.split(' '); return [`${p}-${i}`, a.join(' ')]; }));
 const ms = (v) => `${Math.round(v).toLocaleString('en')} ms`;
 const s = (v) => `${(v / 1000).toFixed(2)} s`;
+/**
+ * TBT from the trace's thread (CPU) times: Σ max(0, slowdown × cpu − 50 ms) over the page's
+ * main-thread tasks from FCP on (Lighthouse uses wall times, which grow with the machine's load).
+ */
+function cpuTbt(traceFile, slowdown) {
+  const ev = JSON.parse(readFileSync(traceFile, 'utf8'));
+  const events = ev.traceEvents || ev;
+  const names = new Map();
+  for (const e of events) if (e.name === 'thread_name') names.set(`${e.pid}:${e.tid}`, e.args.name);
+  const count = new Map();
+  for (const e of events) {
+    const k = `${e.pid}:${e.tid}`;
+    if (e.name === 'RunTask' && names.get(k) === 'CrRendererMain') count.set(k, (count.get(k) || 0) + 1);
+  }
+  const main = [...count].sort((a, b) => b[1] - a[1])[0]?.[0];
+  const fcp = events.find((e) => e.name === 'firstContentfulPaint' && `${e.pid}:${e.tid}` === main);
+  if (!main || !fcp) return NaN;
+  let tbt = 0;
+  for (const e of events) {
+    if (e.name !== 'RunTask' || e.ph !== 'X' || `${e.pid}:${e.tid}` !== main || e.ts < fcp.ts) continue;
+    tbt += Math.max(0, (slowdown * (e.tdur ?? e.dur)) / 1000 - 50);
+  }
+  return tbt;
+}
 const median = (xs) => { const a = [...xs].sort((x, y) => x - y); const m = a.length >> 1; return a.length % 2 ? a[m] : (a[m - 1] + a[m]) / 2; };
 const metrics = [
   ['FCP', 'first-contentful-paint', s], ['LCP', 'largest-contentful-paint', s], ['TBT', 'total-blocking-time', ms],
@@ -111,13 +138,14 @@ for (const preset of ['mobile', 'desktop']) {
     const r = JSON.parse(readFileSync(path.join(runsDir, `${preset}-${i}.json`), 'utf8'));
     if (r.runtimeError) throw new Error(`${preset} run ${i}: ${r.runtimeError.message}`);
     version = r.lighthouseVersion;
+    r.cpuTbt = cpuTbt(path.join(runsDir, `${preset}-${i}-0.trace.json`), r.configSettings.throttling.cpuSlowdownMultiplier);
     reports.push(r);
     const score = (c) => Math.round(r.categories[c].score * 100);
-    rows.push(`| ${preset} | ${i} | ${cats.map(([, c]) => score(c)).join(' | ')} | ${metrics.map(([, a, f]) => f(r.audits[a].numericValue)).join(' | ')} | ${Math.round(r.environment.benchmarkIndex)} | ${load.get(`${preset}-${i}`)} |`);
+    rows.push(`| ${preset} | ${i} | ${cats.map(([, c]) => score(c)).join(' | ')} | ${metrics.map(([, a, f]) => f(r.audits[a].numericValue)).join(' | ')} | ${ms(r.cpuTbt)} | ${Math.round(r.environment.benchmarkIndex)} | ${load.get(`${preset}-${i}`)} |`);
   }
   if (runs > 1) {
     const med = (f) => median(reports.map(f));
-    rows.push(`| **${preset}** | **median** | ${cats.map(([, c]) => `**${Math.round(med((r) => r.categories[c].score) * 100)}**`).join(' | ')} | ${metrics.map(([, a, f]) => `**${f(med((r) => r.audits[a].numericValue))}**`).join(' | ')} | ${Math.round(med((r) => r.environment.benchmarkIndex))} | |`);
+    rows.push(`| **${preset}** | **median** | ${cats.map(([, c]) => `**${Math.round(med((r) => r.categories[c].score) * 100)}**`).join(' | ')} | ${metrics.map(([, a, f]) => `**${f(med((r) => r.audits[a].numericValue))}**`).join(' | ')} | **${ms(med((r) => r.cpuTbt))}** | ${Math.round(med((r) => r.environment.benchmarkIndex))} | |`);
   }
   // the longest tasks of the run whose TBT is the median (the lower middle one for an even count)
   const byTbt = reports.map((r, i) => [r.audits['total-blocking-time'].numericValue, i]).sort((a, b) => a[0] - b[0]);
@@ -138,14 +166,20 @@ Lighthouse's default simulated throttling (mobile: slow 4G and a 4x CPU slowdown
 machine measured; desktop: the desktop preset), against \`node scripts/serve.mjs\`. The raw JSON is
 in \`target/lighthouse/runs/\`. The figures move with the machine's load (the load average when
 each run started is in the table, and Lighthouse's own CPU benchmark, higher is faster): compare
-medians of runs made at the same load, not single runs.
+medians of runs made at the same load, not single runs. "TBT, CPU" is not Lighthouse's: it is the
+same sum, over the main-thread tasks from FCP on, of each task's time over 50 ms, with the
+task's thread (CPU) time from the run's trace instead of its wall time, times the preset's CPU
+slowdown (4 on mobile, 1 on desktop). A busy machine stretches wall times (the page waits for
+a core) far more than thread times, so this one moves less with the load; it leaves out what a
+task waits for without computing (a core taken by another process, but also a synchronous
+read), so it is a floor, not Lighthouse's figure.
 
 - Date: ${date}
 - Commit: ${commit}
 - Machine: ${uname}, ${cores} cores; ${chrome}
 
-| Preset | Run | Perf. | A11y | Best pr. | SEO | FCP | LCP | TBT | CLS | SI | CPU benchmark | Load average |
-|---|---|---|---|---|---|---|---|---|---|---|---|---|
+| Preset | Run | Perf. | A11y | Best pr. | SEO | FCP | LCP | TBT | CLS | SI | TBT, CPU | CPU benchmark | Load average |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
 ${rows.join('\n')}
 
 ## Longest main-thread tasks
