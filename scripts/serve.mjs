@@ -130,8 +130,9 @@ function entryFor(file, s) {
     lastModified: new Date(Math.floor(s.mtimeMs / 1000) * 1000).toUTCString(),
     encoded: {},
   }));
-  cache.set(file, { mtimeMs: s.mtimeMs, size: s.size, entry });
-  entry.catch(() => cache.delete(file)); // a read that failed is tried again next time
+  const slot = { mtimeMs: s.mtimeMs, size: s.size, entry };
+  cache.set(file, slot);
+  entry.catch(() => { if (cache.get(file) === slot) cache.delete(file); }); // a failed read is tried again next time
   return entry;
 }
 
@@ -143,7 +144,7 @@ function encodedBody(e, coding) {
       [zlib.constants.BROTLI_PARAM_SIZE_HINT]: e.body.length,
     } })
     : gzip(e.body, { level: 9 })
-  ).then((z) => (z.length < e.body.length ? z : null));
+  ).then((z) => (z.length < e.body.length ? z : null), () => null); // (sent as it is if that fails)
   return e.encoded[coding];
 }
 
