@@ -182,7 +182,13 @@ const server = http.createServer(async (req, res) => {
     res.end(req.method === 'HEAD' ? undefined : body);
   };
   if (req.method !== 'GET' && req.method !== 'HEAD') return send(405, 'method not allowed\n', undefined, { Allow: 'GET, HEAD' });
-  const url = new URL(req.url, 'http://127.0.0.1');
+  let url;
+  try {
+    // (a path is appended, not resolved: new URL('//', base) would throw and stop the server)
+    url = new URL(req.url.startsWith('/') ? `http://127.0.0.1${req.url}` : req.url);
+  } catch {
+    return send(400, 'bad request\n');
+  }
   const file = await resolveFile(url.pathname);
   if (!file) return send(404, `not found: ${url.pathname}\n`);
   try {

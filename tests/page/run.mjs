@@ -240,6 +240,11 @@ await test('serve.mjs: br or gzip as asked (the exact bytes), ETag and Last-Modi
     return WebAssembly.Module.exports(m).length;
   });
   assert.ok(compiled > 10, `compileStreaming of the served wasm: ${compiled} exports`);
+  // a path that is not one (it once threw in the server and stopped it): a 404, and the server goes on
+  for (const odd of ['//', '//example.com/index.html', '/%', '/a//b']) {
+    assert.equal((await rawRequest(origin + odd)).status, 404, `GET ${odd}`);
+  }
+  assert.equal((await rawRequest(server.url)).status, 200, 'the server still answers');
   const png = await rawRequest(`${origin}/icon-192.png`, { 'Accept-Encoding': 'br, gzip' });
   assert.equal(png.headers['content-encoding'], undefined, 'a PNG is sent as it is');
   await s.close();
