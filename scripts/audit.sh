@@ -80,10 +80,15 @@ for preset in mobile desktop; do
     load="$(cut -d' ' -f1-3 /proc/loadavg)"
     loads+=("$preset $i $load")
     echo "lighthouse $preset run $i/$runs (load average $load) …"
-    "$lh" "$url" "${extra[@]}" --chrome-flags="$chrome_flags" \
-      --only-categories=performance,accessibility,best-practices,seo \
-      --output=json --output-path="$runs_dir/$preset-$i.json" --save-assets --quiet \
-      2>"$runs_dir/$preset-$i.log" || { echo "lighthouse failed; see $runs_dir/$preset-$i.log" >&2; exit 1; }
+    # (a second try when Chromium's tab crashes, which a busy machine makes happen now and then)
+    for try in 1 2; do
+      if "$lh" "$url" "${extra[@]}" --chrome-flags="$chrome_flags" \
+        --only-categories=performance,accessibility,best-practices,seo \
+        --output=json --output-path="$runs_dir/$preset-$i.json" --save-assets --quiet \
+        2>"$runs_dir/$preset-$i.log"; then break; fi
+      if [ "$try" = 2 ]; then echo "lighthouse failed twice; see $runs_dir/$preset-$i.log" >&2; exit 1; fi
+      echo "lighthouse failed ($(grep -o 'LighthouseError: [A-Z_]*' "$runs_dir/$preset-$i.log" | head -1)); once more …"
+    done
   done
 done
 
