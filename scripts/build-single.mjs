@@ -34,7 +34,7 @@ for (let i = 0; i < argv.length; i++) {
 // name -> [file, { specifier as written: dependency name }]
 const modules = [
   ['fluxcal', path.join(root, 'pkg', 'fluxcal.js'), {}],
-  ['uplot', www('vendor/uplot/uPlot.esm.js'), {}],
+  ['uplot', www('vendor/uplot/uPlot.esm.min.js'), {}],
   ['capturecore', www('capture-core.js'), {}],
   ['engine', www('engine.js'), { './capture-core.js': 'capturecore' }],
   ['sources', www('sources.js'), { './capture-core.js': 'capturecore' }],
@@ -42,7 +42,7 @@ const modules = [
   ['dom', www('dom.js'), {}],
   ['guided', www('guided.js'), { './dom.js': 'dom' }],
   ['charts', www('charts.js'), {
-    './vendor/uplot/uPlot.esm.js': 'uplot', './capture-core.js': 'capturecore', '../pkg/fluxcal.js': 'fluxcal', './dom.js': 'dom', './guided.js': 'guided',
+    './vendor/uplot/uPlot.esm.min.js': 'uplot', './capture-core.js': 'capturecore', '../pkg/fluxcal.js': 'fluxcal', './dom.js': 'dom', './guided.js': 'guided',
   }],
   ['history', www('history.js'), {
     '../pkg/fluxcal.js': 'fluxcal', './charts.js': 'charts', './sources.js': 'sources',

@@ -7,7 +7,7 @@
 // when the chart is drawn, from the result it is drawn from or the arrays it plots (their
 // ranges survive the min–max decimation exactly); and its legend shows the last point (each
 // series' last value) whenever no pointer is over it, the point nearest the pointer while one is.
-import uPlot from './vendor/uplot/uPlot.esm.js';
+import uPlot from './vendor/uplot/uPlot.esm.min.js';
 import { decimate, gapsAsNull, seq } from './capture-core.js';
 import { roundToUncertainty } from '../pkg/fluxcal.js';
 import { fixed, sig } from './dom.js';
