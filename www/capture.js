@@ -151,6 +151,9 @@ function placeLivePanel() {
   const step = $(turn ? 'step-tilt' : 'step-ortho');
   if (step.nextElementSibling !== panel) step.after(panel);
   $('serial-for').textContent = turn ? 'for step 2: a level turn' : 'for step 1: attitudes';
+  // the primary action is the step's the capture is for
+  $('serial-use-ortho').classList.toggle('primary', !turn);
+  $('serial-use-tilt').classList.toggle('primary', turn);
 }
 
 export function renderSerialUi() {

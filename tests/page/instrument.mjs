@@ -187,6 +187,7 @@ export default async function instrument({ test, open, root, art, T, waitResults
       await t.page.waitForFunction(() => Number(document.querySelector('[data-testid="serial-count"]').textContent) > 40, null, { timeout: T });
       assert.equal(await t.page.evaluate(() => document.getElementById('step-tilt').nextElementSibling.id), 'serial');
       assert.ok(await t.page.locator('[data-testid="live-tilt"]').isVisible());
+      assert.equal(await t.page.locator('[data-testid="serial-use-tilt"]').getAttribute('class'), 'primary', 'the turn\'s primary action is "Use for step 2"');
       await t.page.locator('#serial').scrollIntoViewIfNeeded();
       await t.page.screenshot({ path: path.join(art, `26-${size}-live-turn.png`) });
       await t.page.click('[data-testid="serial-stop"]');
