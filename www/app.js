@@ -404,7 +404,6 @@ async function main() {
   $('load-example').addEventListener('click', whenReady(loadExample, () => { $('run-status').textContent = 'the example runs as soon as the engine has started…'; }));
   $('error-close').addEventListener('click', clearError);
   await engineReady;
-  for (const step of [STEP.ortho, STEP.tilt]) drawCoverage(step);
   $('run').addEventListener('click', run);
   $('trace-step').addEventListener('change', () => page.result && renderTrace(page.result));
   $('components-step').addEventListener('change', () => page.result && renderComponents(page.result));
@@ -420,7 +419,12 @@ async function main() {
   $('apply-file').addEventListener('change', (ev) => { const f = ev.target.files[0]; ev.target.value = ''; if (f) applyToFile(f); });
   $('apply-download').addEventListener('click', () => applied && download(`${applied.name.replace(/\.[^.]*$/, '')}-corrected.csv`, applied.blob, 'text/csv'));
   $('apply-download-iaga').addEventListener('click', () => applied && applied.iaga && download(`${applied.name.replace(/\.[^.]*$/, '')}-corrected.iaga2002.txt`, applied.iaga, 'text/plain'));
+  // the rest of the set-up in tasks of its own, not all in the task of the worker's 'ready'
+  // message (a phone's first long task: Lighthouse's TBT)
+  for (const step of [STEP.ortho, STEP.tilt]) { await nextTask(); drawCoverage(step); }
+  await nextTask();
   await setupSerial();
+  await nextTask();
   await setupGuided();
   updateButtons();
   document.body.dataset.ready = 'true';
@@ -431,6 +435,7 @@ async function main() {
 
 async function setupGuided() {
   setupSession();
+  await nextTask();
   guided.setupPlanner({ engine: page.engine, $ });
   await setupHistory();
   $('print-certificate').addEventListener('click', () => {
