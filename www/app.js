@@ -100,6 +100,13 @@ function showAnswer(res, focusAtStart) {
   $('result-summary').textContent = resultSummary(res);
 }
 
+/** The steps' coverage views and gates (and the capture's), after a fit or a failed one. */
+function redrawSteps() {
+  drawCoverage(STEP.ortho);
+  drawCoverage(STEP.tilt);
+  if (page.capture) renderSerialUi();
+}
+
 // ------------------------------------------------------------------ fitting
 
 const orthoParams = (o) => ({ model: o.model, alphaDeg: o.alphaDeg, betaDeg: o.betaDeg, gammaDeg: o.gammaDeg, gains: o.gains, offsetsNt: o.offsetsNt });
@@ -227,9 +234,7 @@ async function run() {
     await nextTask();
     // the answer first; the other method's fit (for the search-trace chart only) after it
     await renderResults(res, [], () => page.result);
-    drawCoverage(STEP.ortho);
-    drawCoverage(STEP.tilt);
-    if (page.capture) renderSerialUi();
+    redrawSteps();
     try { showAnswer(res, focusAtStart); } catch (e) { $('result-summary').textContent = `The fit is shown below; its summary could not be made: ${message(e)}`; }
     performance.mark('fluxcal:fit-shown');
     const shownMs = Math.round(performance.now() - started);
@@ -254,9 +259,7 @@ async function run() {
     showError(message(e));
     $('results').hidden = true;
     $('charts').hidden = true;
-    drawCoverage(STEP.ortho);
-    drawCoverage(STEP.tilt);
-    if (page.capture) renderSerialUi();
+    redrawSteps();
   } finally {
     busy = false;
     updateButtons();

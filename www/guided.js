@@ -46,6 +46,8 @@ export const PARAMS = {
   phi_deg: { label: 'φ', unit: '°', kind: 'angleDeg', digits: 5, value: (s) => s.phiDeg, sd: (s) => s.stdErr.phiDeg },
 };
 const fitted = (section) => section.correlation.parameters.filter((n) => PARAMS[n]);
+/** A check's σ with its unit, as the gate and the fit's verdict print it. */
+const sdText = (c) => `${sig(c.sd, 2)}${c.unit === '°' ? '°' : c.unit ? ` ${c.unit}` : ''}`;
 const targetText = (kind) => `${TARGETS[kind]}${kind === 'angleDeg' ? '°' : kind === 'offsetNt' ? ' nT' : ''}`;
 
 /** Each fitted parameter's σ (from the fit's stdErr) against its target. */
@@ -187,7 +189,7 @@ export function readiness(sum, fit, stale = false, { live = false } = {}) {
   else {
     checks = sigmaChecks(fit);
     const bad = checks.filter((c) => !c.ok);
-    if (bad.length) need.push(`σ below target: ${bad.map((c) => `${c.label} ${sig(c.sd, 2)}${c.unit === '°' ? '°' : c.unit ? ` ${c.unit}` : ''} (target ${targetText(c.kind)})`).join(', ')}`);
+    if (bad.length) need.push(`σ below target: ${bad.map((c) => `${c.label} ${sdText(c)} (target ${targetText(c.kind)})`).join(', ')}`);
   }
   const ready = need.length === 0;
   const worst = checks.length ? checks.reduce((a, c) => (c.sd / c.target > a.sd / a.target ? c : a)) : null;
@@ -199,7 +201,6 @@ export function readiness(sum, fit, stale = false, { live = false } = {}) {
   return { ready, text, checks };
 }
 
-const sdText = (c) => `${sig(c.sd, 2)}${c.unit === '°' ? '°' : c.unit ? ` ${c.unit}` : ''}`;
 /** A fit's figures against the targets: the coverage its samples had (null: a turn's), then each σ. */
 function fitShows(sum, checks) {
   const parts = [];

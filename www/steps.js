@@ -205,9 +205,9 @@ export function drawCoverage(step) {
     showCoverage('ortho', c, !src);
     const gate = guided.readiness(src ? c : null, step.fit);
     guided.renderGate($('ortho-ready'), gate);
-    if (src) showGateHint('ortho', gate, c, guided.READY_HINT);
     // a hint is for the next attitudes: once these samples are fitted, the gate says what the fit shows
     if (src && step.fit && !gate.ready) setText($('ortho-coverage-hint'), '');
+    else if (src) showGateHint('ortho', gate, c, guided.READY_HINT);
     // nothing to map before there are samples: the step stays short
     $('ortho-coverage-row').hidden = !src;
     $('ortho-coverage-text').textContent = src
