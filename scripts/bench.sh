@@ -83,7 +83,13 @@ grep -E '^[a-z_]+/[a-z0-9]+ +time:|^ +time:' "$out/raw/native.log" >&2 || true
 step "scipy: benches/scipy_fit.py"
 qarg=""; [ "$quick" = 1 ] && qarg="--quick"
 # shellcheck disable=SC2086
-"$py" benches/scipy_fit.py "$data" --max-n $max_n $qarg >"$out/raw/scipy.jsonl"
+# OpenBLAS on one thread: at load ≈ 1 its fits take the same time as with its default threads
+# (10⁶ samples, 2026-12-20: full model 2561 against 2339 ms, tilt 219 against 242 ms), but its
+# threads spin-wait for a core on a loaded machine: at load 4–8 the full model took 20.9 s with
+# them (9× its quiet time, while the CLI's took 2.7×), which made every ratio to scipy a
+# measure of the load. One thread keeps scipy's time and the CLI's in the same proportion.
+OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 \
+  "$py" benches/scipy_fit.py "$data" --max-n $max_n $qarg >"$out/raw/scipy.jsonl"
 
 step "wasm: node tests/page/bench.mjs (headless Chromium)"
 wruns=""; [ "$quick" = 1 ] && wruns="--runs 5"

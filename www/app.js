@@ -56,6 +56,7 @@ function updateButtons() {
   $('serial-use-ortho').disabled = n === 0;
   $('serial-use-tilt').disabled = n === 0;
   $('serial-download').disabled = n === 0;
+  $('serial-unread').hidden = !(page.capture && page.capture.unread.length);
   $('serial-discard').disabled = !(page.capture && (page.capture.meta || page.capture.connected));
 }
 

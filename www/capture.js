@@ -349,6 +349,10 @@ export async function setupSerial() {
   });
   $('serial-use-ortho').addEventListener('click', async () => { await useCapture(STEP.ortho); renderSerialUi(); });
   $('serial-use-tilt').addEventListener('click', () => useCapture(STEP.tilt));
+  // the bytes that stopped the worker again and again (sources.js RECOVERIES_WITHOUT_PROGRESS), as they came
+  $('serial-unread').addEventListener('click', () => {
+    download('fluxcal-serial-set-aside.txt', capture.unreadBlob(), 'application/octet-stream');
+  });
   $('serial-download').addEventListener('click', async () => {
     const c = await capture.columns();
     const hasT = c.t.some((v) => Number.isFinite(v));

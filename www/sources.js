@@ -98,6 +98,14 @@ export class HistoryStore {
 
 // ------------------------------------------------------------------ Web Serial capture
 
+/**
+ * A capture's chunks are set aside after the worker stopped this many times in a row with no
+ * sample stored in between (each time a new worker is given the chunks not stored yet, and each
+ * time it stops again): bytes that stop the worker are not given to it again and again. They are
+ * kept in the page (`unread`) for a download, and the port is closed.
+ */
+export const RECOVERIES_WITHOUT_PROGRESS = 3;
+
 export const serialSupported = () => typeof navigator !== 'undefined' && 'serial' in navigator && !!navigator.serial;
 
 /**
@@ -149,6 +157,8 @@ export class SerialCapture {
     this.acked = { seq: 0, unfinished: '' };
     this.tab = `${Date.now()}-${Math.floor(Math.random() * 1e9)}`; // names this page's chunks in the store
     this.recovering = null; // a promise while a new worker gets the capture back
+    this.stalls = 0;        // the worker's stops since a sample was last stored
+    this.unread = [];       // { seq, bytes, arrivalMs }: chunks set aside (RECOVERIES_WITHOUT_PROGRESS), not read
     this.session = { bytes: 0, samples: 0, rejected: 0 };
     this.config = {};       // what configure() said, for a new worker
     engine.onCapture = (u) => this.#take(u);
@@ -184,6 +194,7 @@ export class SerialCapture {
     if (u.chart) this.chart = u.chart;
     if (u.ack && u.ack.seq > this.acked.seq) {
       this.acked = u.ack;
+      this.stalls = 0;
       let drop = 0;
       while (drop < this.kept.length && this.kept[drop].seq <= u.ack.seq) drop++;
       if (drop) this.kept.splice(0, drop);
@@ -213,6 +224,15 @@ export class SerialCapture {
    */
   async #recover(reason) {
     let text;
+    this.stalls++;
+    if (this.stalls > RECOVERIES_WITHOUT_PROGRESS) {
+      // it stops again with nothing to set aside, or reading the stored capture back: not again
+      this.#setAside();
+      this.recovering = null;
+      this.onRecovered(`The background worker stopped ${this.stalls} times in a row (the last time: ${reason}) with nothing stored in between, so the serial capture was not read back into it again and the port was closed. The capture stays in this browser's storage as it was stored: reload the page to read it back.${this.unread.length ? ` The ${this.unreadBytes} bytes not stored are kept in this page: "Save the bytes set aside" saves them as a file.` : ''}`);
+      this.onUpdate();
+      return;
+    }
     try {
       this.engine.captureSend('capture-config', this.config);
       const got = await this.restore();
@@ -224,16 +244,27 @@ export class SerialCapture {
       let bytes = 0;
       for (const c of this.kept) bytes += c.bytes.length;
       const chunks = this.kept.length;
-      if (this.connected) {
-        await this.engine.capture('capture-start', { settings: this.settings, tab: this.tab });
-        if (mark.unfinished) this.engine.captureSend('capture-bytes', { seq: 0, bytes: new TextEncoder().encode(mark.unfinished), arrivalMs: this.kept.length ? this.kept[0].arrivalMs : Date.now(), keep: !this.paused });
-        // (the chunks read while the new worker started are in `kept` too; from here on they go as they come)
-        for (const c of this.kept) this.#send(c);
+      if (this.stalls >= RECOVERIES_WITHOUT_PROGRESS && chunks) {
+        // the same chunks stopped each new worker: set aside (with the line the stored ones left
+        // unfinished, which begins them), the port closed, and every later chunk set aside too
+        if (mark.unfinished) this.unread.push({ seq: mark.seq, bytes: new TextEncoder().encode(mark.unfinished), arrivalMs: this.kept[0].arrivalMs });
+        this.#setAside();
+        // (the new worker's capture is started, and ended by the read loop, as after any stop)
+        if (this.connected) await this.engine.capture('capture-start', { settings: this.settings, tab: this.tab });
+        this.recovering = null;
+        text = `The background worker stopped ${this.stalls} times in a row (the last time: ${reason}) while it read the same ${chunks === 1 ? 'chunk' : `${chunks} chunks`} (${bytes} bytes) of the serial capture, and nothing was stored in between. So those bytes were set aside, not read again, and the port was closed. The ${this.count} samples stored before them are kept; the bytes set aside are kept in this page: "Save the bytes set aside" saves them as a file. Samples loaded into step 1 or step 2 were in the stopped worker: load them again.`;
+      } else {
+        if (this.connected) {
+          await this.engine.capture('capture-start', { settings: this.settings, tab: this.tab });
+          if (mark.unfinished) this.engine.captureSend('capture-bytes', { seq: 0, bytes: new TextEncoder().encode(mark.unfinished), arrivalMs: this.kept.length ? this.kept[0].arrivalMs : Date.now(), keep: !this.paused });
+          // (the chunks read while the new worker started are in `kept` too; from here on they go as they come)
+          for (const c of this.kept) this.#send(c);
+        }
+        this.recovering = null;
+        await this.engine.capture('capture-flush');
+        text = !this.count && !this.connected ? `The background worker stopped (${reason}) and a new one was started. Samples loaded into step 1 or step 2 were in the stopped worker: load them again.`
+          : `The background worker stopped (${reason}) and a new one was started. The serial capture was read back from this browser's storage and the ${chunks} chunks (${bytes} bytes) received since its last stored batch were read again: no sample was lost (${this.count} samples so far). Samples loaded into step 1 or step 2 were in the stopped worker: load them again (or use the capture again).`;
       }
-      this.recovering = null;
-      await this.engine.capture('capture-flush');
-      text = !this.count && !this.connected ? `The background worker stopped (${reason}) and a new one was started. Samples loaded into step 1 or step 2 were in the stopped worker: load them again.`
-        : `The background worker stopped (${reason}) and a new one was started. The serial capture was read back from this browser's storage and the ${chunks} chunks (${bytes} bytes) received since its last stored batch were read again: no sample was lost (${this.count} samples so far). Samples loaded into step 1 or step 2 were in the stopped worker: load them again (or use the capture again).`;
     } catch (e) {
       text = `The background worker stopped (${reason}) and the serial capture could not be read back: ${e && e.message}. Samples received since the last stored batch may be missing; connect again to continue the stored capture.`;
     } finally {
@@ -242,6 +273,20 @@ export class SerialCapture {
     this.onRecovered(text);
     this.onUpdate();
   }
+
+  /** The chunks not stored go to `unread` (not to the worker), and so does every chunk until the port is closed. */
+  #setAside() {
+    for (const c of this.kept) this.unread.push({ seq: c.seq, bytes: c.bytes, arrivalMs: c.arrivalMs });
+    this.kept = [];
+    this.settingAside = true;
+    this.stop();
+  }
+
+  /** The bytes set aside, in the order they came, as one Blob (empty when none). */
+  unreadBlob() { return new Blob(this.unread.map((c) => c.bytes), { type: 'application/octet-stream' }); }
+
+  /** How many bytes are set aside. */
+  get unreadBytes() { let n = 0; for (const c of this.unread) n += c.bytes.length; return n; }
 
   #send(c) {
     // the worker gets the bytes (moved); the copy kept here goes once they are stored
@@ -264,6 +309,8 @@ export class SerialCapture {
     this.meta = { ...meta };
     this.port = port;
     this.stopping = false;
+    this.settingAside = false;
+    this.stalls = 0;
     this.paused = false;
     this.connectedAt = performance.now();
     this.lastDataAt = this.connectedAt;
@@ -332,7 +379,9 @@ export class SerialCapture {
     this.port = null;
     const none = this.session && this.session.samples === 0 && this.session.rejected > 0
       ? ` No valid line arrived (${this.session.rejected} rejected): check the baud rate.` : '';
-    this.onStatus('disconnected', this.stopping
+    this.onStatus('disconnected', this.settingAside
+      ? `the port was closed: ${this.unreadBytes} bytes that stopped the background worker were set aside${cut}; ${this.count} samples kept${lost}`
+      : this.stopping
       ? `stopped${cut}; ${this.count} samples kept${lost}`
       : `${reason}${cut}; ${this.count} samples kept${lost} — connect again to continue this capture.${none}`);
     this.onUpdate();
@@ -342,6 +391,7 @@ export class SerialCapture {
     this.lastDataAt = performance.now();
     this.#notice('silence', null);
     const c = { seq: ++this.seq, bytes, arrivalMs: performance.timeOrigin + performance.now(), keep: !this.paused };
+    if (this.settingAside) { this.unread.push({ seq: c.seq, bytes, arrivalMs: c.arrivalMs }); return; }
     // (kept until stored: also while a new worker starts or is given the capture back)
     if (this.engine.mode === 'worker' || this.engine.restarting || this.recovering) this.kept.push(c);
     if (!this.recovering && !this.engine.restarting) this.#send(c);
@@ -384,6 +434,7 @@ export class SerialCapture {
     this.live = null;
     this.chart = null;
     this.kept = [];
+    this.unread = [];
     this.#take(u, true);
   }
 

@@ -16,7 +16,8 @@ const FREEZE_MS = 250;
  * second, in 10 ms chunks; `cut`: each chunk ends 7 bytes into a line, the rest comes with the
  * next), {error: name, message} (the stream errors, readable becomes null), {hang: true} (stays
  * open, silent). After the last step the stream closes. `steps` may be { steps, noWorker: true }:
- * the page then has no Worker (its inline engine). window.__workers: every fit Worker the page made (not the hash worker);
+ * the page then has no Worker (its inline engine); or { steps, poison: 'TEXT' }: a chunk whose bytes
+ * hold TEXT stops the fit worker it is posted to (terminated, as a worker that traps on it). window.__workers: every fit Worker the page made (not the hash worker);
  * window.__posts: the page's messages to them by op (or fn, or type); window.__updates: the
  * capture's updates the page got ({ at, bytes }: when, and their size in bytes).
  */
@@ -43,6 +44,11 @@ function scriptedSerial(arg) {
         this.addEventListener('message', (ev) => { if (ev.data && ev.data.type === 'capture') window.__updates.push({ at: performance.now(), bytes: size(ev.data) }); });
       }
       postMessage(m, t) {
+        if (!Array.isArray(arg) && arg.poison && m && m.op === 'capture-bytes' && new TextDecoder().decode(m.bytes).includes(arg.poison)) {
+          window.__poisoned = (window.__poisoned || 0) + 1;
+          this.terminate();
+          return undefined;
+        }
         const k = (m && (m.op || m.fn || m.type)) || '?';
         window.__posts[k] = (window.__posts[k] || 0) + 1;
         return super.postMessage(m, t);
@@ -355,6 +361,31 @@ export default async function serial({ test, open, server, T, text, shot, waitRe
     }
     assert.equal(await s.page.locator('#serial-rejected li').count(), 0, 'a line was rejected');
     await survivesReload(s.page, lines);
+    await s.close();
+  });
+
+  await test('serial: bytes that stop every new worker — set aside after 3 stops in a row, the port closed, the stored samples kept and the bytes saved', async () => {
+    const bad = '21000,-13000,POISON\n';
+    const s = await open(server.url, { init: scriptedSerial, initArg: { steps: [{ text: good(50) }, { wait: 1500 }, { text: bad }, { wait: 200 }, { text: good(5, 50) }, { hang: true }], poison: 'POISON' } });
+    // the watchdog's patience while capturing, shortened for the test (5 s by default)
+    await s.page.evaluate(async () => { (await import('./state.js')).page.engine.silentMs = 1500; });
+    await s.page.click('[data-testid="serial-connect"]');
+    await waitCount(s.page, 50);
+    await waitState(s.page, 'disconnected', 60000);
+    const said = await text(s.page, 'error');
+    console.log(`     ${said.slice(0, 160)}…`);
+    assert.match(said, /^The background worker stopped 3 times in a row \(the last time: it did not answer for 2 s\) while it read the same (chunk|\d+ chunks) \(\d+ bytes\) of the serial capture, and nothing was stored in between\. So those bytes were set aside, not read again, and the port was closed\. The 50 samples stored before them are kept;/);
+    assert.equal(await s.page.evaluate(() => window.__poisoned), 3, 'the chunk was given to a worker after the third stop');
+    assert.equal(await s.page.evaluate(() => window.__workers.length), 4);
+    assert.match(await text(s.page, 'serial-status'), /^the port was closed: \d+ bytes that stopped the background worker were set aside; 50 samples kept/);
+    assert.equal(await count(s.page), 50);
+    // the bytes set aside, as they came: the bad line and what came after it before the port closed
+    const saved = await downloadText(s.page, 'serial-unread');
+    assert.equal(saved.name, 'fluxcal-serial-set-aside.txt');
+    assert.ok(saved.text.startsWith(bad), `the saved bytes begin "${saved.text.slice(0, 40)}"`);
+    // the fourth worker works: the capture fits as step 1's source
+    assert.equal(await s.page.locator('[data-testid="serial-unread"]').isVisible(), true);
+    await survivesReload(s.page, 50);
     await s.close();
   });
 
