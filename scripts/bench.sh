@@ -82,12 +82,12 @@ grep -E '^[a-z_]+/[a-z0-9]+ +time:|^ +time:' "$out/raw/native.log" >&2 || true
 
 step "scipy: benches/scipy_fit.py"
 qarg=""; [ "$quick" = 1 ] && qarg="--quick"
-# shellcheck disable=SC2086
 # OpenBLAS on one thread. At load ≈ 1 scipy's fits take about the same time as with its default
 # threads (10⁶ samples, 2026-12-20: full model lm 2561 against 2339 ms, tilt lm 219 against
 # 242 ms). With three busy loops on the 2 cores (load ≈ 4) the full model took 9.1 s with its
 # threads (3.9× its quiet time) and 6.0–6.7 s on one (2.5×), while the CLI took 1.7× its own: the
 # threads waiting for a core made each ratio to scipy a measure of the machine's load.
+# shellcheck disable=SC2086
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 \
   "$py" benches/scipy_fit.py "$data" --max-n $max_n $qarg >"$out/raw/scipy.jsonl"
 
