@@ -92,7 +92,7 @@ export class Engine {
         else if (ev.data && ev.data.type === 'init-failed') { clearTimeout(timer); resolve(false); }
       };
       worker.onerror = (ev) => { ev.preventDefault(); clearTimeout(timer); resolve(false); };
-      postInit(worker, wasmModule, { firstSource });
+      postInit(worker, wasmModule, { firstSource, warmUp: true });
     });
     if (!ok) { worker.terminate(); return this.mode; }
     worker.onmessage = (ev) => this.#settle(ev.data);

@@ -1,6 +1,7 @@
 // The fit worker: the wasm API behind postMessage, so a long read, parse or fit never freezes the page.
 // Protocol (page -> worker; every reply carries the request's id):
-//   {type:'init', wasm?: WebAssembly.Module, firstSource?} -> {type:'ready'} | {type:'init-failed', message}   (firstSource: this worker's first source id)
+//   {type:'init', wasm?: WebAssembly.Module, firstSource?, warmUp?} -> {type:'ready'} | {type:'init-failed', message}   (firstSource: this worker's first source id;
+//     warmUp: once ready, a small fit of simulated samples, see warmUp below)
 //   {id, fn, args, slim?}                            -> {id, ok, value | message, kind, step}   one wasm API call
 //   {id, op:'load', file, options, limits}           -> {id, progress, live}…, then {id, ok, value}
 //     (limits: readTableFile's; limits.live 'full' | 'angles': each progress carries the live estimate of what was read)
@@ -42,6 +43,27 @@ const sources = new Map();
 let nextSource = 1;
 let capture = null; // the serial capture's CaptureCore, made at its first op
 
+/**
+ * The engine's warm-up. V8 runs wasm first as its baseline compiler made it and optimises a
+ * function once it has run enough, so a fresh page's first fit was the slowest: for a file of 10⁶
+ * samples (full model) the worker's calibrate took 579–811 ms (median 709 of 6 fresh pages) and
+ * the next fits in the same page 278–466 ms. So, WARM_UP_AFTER_MS after the worker is ready, it
+ * fits WARM_UP_SAMPLES simulated attitudes and a level turn once (full model, robust, the charts'
+ * columns, as the page asks); the first fit of the same file then took 341–453 ms (median 370).
+ * The warm-up takes 180–300 ms here, in the worker, while the user has yet to choose a file (a
+ * message that comes during it waits for it); 9 000 samples took as long and helped less. Its
+ * result is dropped.
+ */
+const WARM_UP_SAMPLES = 30000;
+const WARM_UP_AFTER_MS = 50;
+function warmUp() {
+  try {
+    const attitudes = api.simulate({ samples: WARM_UP_SAMPLES, seed: 1 });
+    const turn = api.simulate({ run: 'level-turn', samples: WARM_UP_SAMPLES / 3, seed: 2 });
+    api.calibrate({ orthogonality: attitudes, tilt: turn }, { orthogonality: { model: 'full' }, chartColumns: 600 });
+  } catch { /* only a warm-up: the user's own fit says what is wrong */ }
+}
+
 function captureCore() {
   if (!capture) {
     capture = new CaptureCore({ api, putSource, emit: (u, transfer) => self.postMessage(u, transfer) });
@@ -58,6 +80,7 @@ self.onmessage = async (ev) => {
       const out = await ready;
       wasmMemory = out && out.memory ? out.memory.buffer : null;
       self.postMessage({ type: 'ready', version: api.version() });
+      if (msg.warmUp) setTimeout(warmUp, WARM_UP_AFTER_MS);
     } catch (e) {
       self.postMessage({ type: 'init-failed', message: String(e && e.message || e) });
     }
