@@ -109,7 +109,7 @@ for (const [name, file, deps] of modules) {
   const worker = await readFile(www('worker.js'), 'utf8');
   const importLine = "import init, * as api from '../pkg/fluxcal.js';";
   if (!worker.includes(importLine)) fail(`www/worker.js does not start with ${importLine}`);
-  const coreImport = "import { CaptureCore } from './capture-core.js';";
+  const coreImport = "import { CaptureCore, loadedReply } from './capture-core.js';";
   if (!worker.includes(coreImport)) fail(`www/worker.js does not import ${coreImport}`);
   const core = (await readFile(www('capture-core.js'), 'utf8')).replace(/^export (async function|function|class|const) /gm, '$1 ');
   if (/^\s*(export|import)\s/m.test(core)) fail('www/capture-core.js has an import/export the build cannot make classic');

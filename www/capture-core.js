@@ -93,6 +93,19 @@ export async function openDb() {
 }
 
 /** The serial capture's store: a meta record per capture, its samples in batches. */
+/** The rejected lines a loaded file's reply carries (rejectedCount says how many there are in all). */
+export const REPLY_REJECTED_LINES = 200;
+
+/**
+ * readTableFile's result as the reply to a file's load (engine.js load, in the worker or inline):
+ * its store kept as a source by `putSource`, the rest of the table, and the first
+ * REPLY_REJECTED_LINES rejected lines with their count.
+ */
+export function loadedReply(t, putSource) {
+  const { store, ...table } = t;
+  return { ...putSource(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, REPLY_REJECTED_LINES) };
+}
+
 export class CaptureStore {
   static async open() {
     const db = await openDb();

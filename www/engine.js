@@ -6,7 +6,7 @@
 // captureSend(); its updates come to onCapture). If the worker stops (an error it did not catch,
 // no answer to the watchdog's ping while a capture runs or a call is pending), a new one is started and onRestart
 // called, so that the capture is read back from IndexedDB and its unstored chunks fed again.
-import { CaptureCore } from './capture-core.js';
+import { CaptureCore, loadedReply } from './capture-core.js';
 
 /** Files above this are refused before reading: see LIMITS in www/README.md. */
 export const MAX_FILE_BYTES = 150 * 1000 * 1000;
@@ -45,14 +45,53 @@ function postInit(worker, wasmModule, extra = {}) {
   }
 }
 
+/**
+ * One worker's calls and their replies (worker.js protocol): each call gets an id and a promise,
+ * settled by the reply with that id; its progress messages go to its onProgress. The fit worker
+ * and the hash worker each have one.
+ */
+class Channel {
+  constructor(worker) {
+    this.worker = worker;
+    this.pending = new Map(); // id -> { resolve, reject, onProgress, op }
+    this.nextId = 1;
+  }
+
+  post(msg, transfer = [], onProgress = null) {
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.pending.set(id, { resolve, reject, onProgress, op: msg.op || msg.fn });
+      this.worker.postMessage({ id, ...msg }, transfer);
+    });
+  }
+
+  /** A call's progress or reply settled: 'progress', 'settled', or null when msg is no call's. */
+  settle(msg) {
+    const p = this.pending.get(msg.id);
+    if (!p) return null;
+    if ('progress' in msg) { if (p.onProgress) p.onProgress(msg.progress, msg.live || null); return 'progress'; }
+    this.pending.delete(msg.id);
+    if (msg.ok) p.resolve(msg.value);
+    else p.reject(Object.assign(new Error(msg.message), { kind: msg.kind, step: msg.step }));
+    return 'settled';
+  }
+
+  /** Every pending call fails with `err`. */
+  failAll(err) {
+    for (const { reject } of this.pending.values()) reject(err);
+    this.pending.clear();
+  }
+}
+
+const NO_CALLS = new Map();
+
 export class Engine {
   constructor(api) {
     this.api = api;          // the page's initialised wasm module (inline fallback)
     this.worker = null;
+    this.channel = null;    // the worker's calls (Channel)
     this.hasher = null;     // a second worker for the files' SHA-256 (#startHasher)
     this.mode = 'inline';
-    this.pending = new Map();
-    this.nextId = 1;
     this.local = new Map();  // inline mode: the sources
     // (the inline engine's ids never meet a worker's: those are below 10⁹, see start)
     this.nextLocal = 1e9;
@@ -95,6 +134,7 @@ export class Engine {
       postInit(worker, wasmModule, { firstSource, warmUp: true });
     });
     if (!ok) { worker.terminate(); return this.mode; }
+    this.channel = new Channel(worker);
     worker.onmessage = (ev) => this.#settle(ev.data);
     worker.onerror = (ev) => {
       ev.preventDefault();
@@ -118,11 +158,9 @@ export class Engine {
     this.hasherStarting = true;
     let w;
     try { w = new Worker(workerUrl, { type, name: 'fluxcal-hash' }); } catch { this.hasherStarting = false; return; }
-    const pending = new Map();
-    let next = 1;
+    const channel = new Channel(w);
     const fail = (why) => {
-      for (const { reject } of pending.values()) reject(new Error(why));
-      pending.clear();
+      channel.failAll(new Error(why));
       if (this.hasher && this.hasher.worker === w) this.hasher = null;
       this.hasherStarting = false;
       w.terminate();
@@ -131,17 +169,10 @@ export class Engine {
       const m = ev.data;
       if (m && m.type === 'ready') { this.hasher = { worker: w, hash }; this.hasherStarting = false; return; }
       if (m && m.type === 'init-failed') { fail('the hash worker did not start'); return; }
-      const p = pending.get(m.id);
-      if (!p) return;
-      pending.delete(m.id);
-      if (m.ok) p.resolve(m.value); else p.reject(new Error(m.message));
+      if (m) channel.settle(m);
     };
     w.onerror = (ev) => { ev.preventDefault(); fail('the hash worker stopped'); };
-    const hash = (file, name) => new Promise((resolve, reject) => {
-      const id = next++;
-      pending.set(id, { resolve, reject });
-      w.postMessage({ id, op: 'hash', file, name });
-    });
+    const hash = (file, name) => channel.post({ op: 'hash', file, name });
     postInit(w, wasmModule);
   }
 
@@ -155,9 +186,8 @@ export class Engine {
     this.worker = null;
     this.restarts++;
     try { old.terminate(); } catch { /* gone */ }
-    const err = new Error(`the background worker stopped (${reason}); a new one was started`);
-    for (const { reject } of this.pending.values()) reject(err);
-    this.pending.clear();
+    this.channel.failAll(new Error(`the background worker stopped (${reason}); a new one was started`));
+    this.channel = null;
     this.ping = null;
     this.#rewatch();
     this.restarting = (async () => {
@@ -213,28 +243,22 @@ export class Engine {
     return false;
   }
 
+  /** The worker's pending calls (none without a worker). */
+  get pending() { return this.channel ? this.channel.pending : NO_CALLS; }
+
   #settle(msg) {
     // anything the worker says shows it is alive: the ping's clock starts again
     if (this.ping) this.ping.at = performance.now();
     if (msg.type === 'capture') { if (this.onCapture) this.onCapture(msg); return; }
     if (msg.type === 'capture-error') { this.#died(`the capture failed there: ${msg.message}`); return; }
-    const p = this.pending.get(msg.id);
-    if (!p) return;
-    if ('progress' in msg) { if (p.onProgress) p.onProgress(msg.progress, msg.live || null); return; }
-    this.pending.delete(msg.id);
-    this.#rewatch();
-    if (msg.ok) p.resolve(msg.value);
-    else p.reject(Object.assign(new Error(msg.message), { kind: msg.kind, step: msg.step }));
+    if (this.channel && this.channel.settle(msg) === 'settled') this.#rewatch();
   }
 
   #post(msg, transfer = [], onProgress = null) {
-    const id = this.nextId++;
     if (!this.worker) return Promise.reject(new Error('the background worker stopped; a new one is being started: try again'));
-    return new Promise((resolve, reject) => {
-      this.pending.set(id, { resolve, reject, onProgress, op: msg.op || msg.fn });
-      this.worker.postMessage({ id, ...msg }, transfer);
-      this.#rewatch();
-    });
+    const reply = this.channel.post(msg, transfer, onProgress);
+    this.#rewatch();
+    return reply;
   }
 
   // ---------------------------------------------------------------- the serial capture
@@ -335,10 +359,7 @@ export class Engine {
       return loaded.then((t) => hashed.then((input) => ({ ...t, input }), (e) => { this.release(t.source); throw e; }));
     }
     if (this.worker) return this.#post({ op: 'load', file, options, limits }, [], onProgress);
-    return this.#inline(() => this.api.readTableFile(file, options, limits, onProgress)).then((t) => {
-      const { store, ...table } = t;
-      return { ...this.#putLocal(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200) };
-    });
+    return this.#inline(() => this.api.readTableFile(file, options, limits, onProgress)).then((t) => loadedReply(t, (store) => this.#putLocal(store)));
   }
 
   #putLocal(store) {

@@ -34,7 +34,7 @@
 // transferred (moved, not copied). No number about the data is computed here and nothing is
 // parsed here: parsing, fits and directions are the wasm API's.
 import init, * as api from '../pkg/fluxcal.js';
-import { CaptureCore } from './capture-core.js';
+import { CaptureCore, loadedReply } from './capture-core.js';
 
 const allowed = new Set(['parseTable', 'parseReferenceSeries', 'fitOrthogonality', 'fitTilt', 'calibrate', 'leaveOneOut', 'applyCalibration', 'directions', 'simulate', 'version']);
 let ready = null;
@@ -227,7 +227,5 @@ async function hashOf(file, name) {
  */
 async function loadFile(id, file, options, limits) {
   const progress = (frac, live = null) => self.postMessage({ id, progress: frac, live });
-  const t = await api.readTableFile(file, options, limits, progress);
-  const { store, ...table } = t;
-  return { ...putSource(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, 200) };
+  return loadedReply(await api.readTableFile(file, options, limits, progress), putSource);
 }

@@ -283,8 +283,8 @@ pub fn certify(
     }
     // (the results with who, what and when: a reissue, another serial or other inputs is
     // another certificate, and an edit of any of them no longer matches its ID)
-    let results = serde_json::to_string(&(&document.orthogonality, &document.tilt, certificate))
-        .unwrap_or_default();
+    let results =
+        crate::calibration::json::compact(&(&document.orthogonality, &document.tilt, certificate));
     document.identification = Some(Identification {
         certificate_id: certificate_id(&results),
         sensor: certificate.sensor.clone(),

@@ -327,7 +327,7 @@ impl CalibrationDocument {
     #[must_use]
     pub fn to_json(&self) -> String {
         // Serialising plain numbers, strings and vectors cannot fail.
-        serde_json::to_string_pretty(self).unwrap_or_default()
+        crate::calibration::json::pretty(self)
     }
 
     /// Read a document (`fluxcal/1` or `fluxcal/2`), refusing other and newer formats with a
@@ -506,8 +506,7 @@ impl CalibrationDocument {
     pub fn certificate_id(&self) -> String {
         self.identification.as_ref().map_or_else(
             || {
-                let results =
-                    serde_json::to_string(&(&self.orthogonality, &self.tilt)).unwrap_or_default();
+                let results = crate::calibration::json::compact(&(&self.orthogonality, &self.tilt));
                 crate::calibration::certificate::certificate_id(&results)
             },
             |i| i.certificate_id.clone(),

@@ -17,5 +17,6 @@ pub mod chart;
 pub mod deviation;
 pub mod document;
 pub mod export;
+pub mod json;
 pub mod pipeline;
 pub mod uncertainty;
