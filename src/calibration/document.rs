@@ -336,8 +336,9 @@ impl CalibrationDocument {
     /// # Errors
     /// [`DocumentError`] naming what is wrong.
     pub fn from_json(text: &str) -> Result<Self, DocumentError> {
-        let value: serde_json::Value = serde_json::from_str(text.trim_start_matches('\u{feff}'))
-            .map_err(|e| DocumentError::NotJson(e.to_string()))?;
+        let text = text.trim_start_matches('\u{feff}');
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| DocumentError::NotJson(e.to_string()))?;
         let format = match value.get("format") {
             Some(serde_json::Value::String(s)) => s.clone(),
             Some(other) => {
@@ -364,8 +365,11 @@ impl CalibrationDocument {
                 }
             });
         }
+        // Read again from the text, not from the Value: each type's Deserialize is then compiled
+        // for one deserializer only (in the wasm module, options come as text too), and the
+        // refusal names the line and column.
         let doc: CalibrationDocument =
-            serde_json::from_value(value).map_err(|e| DocumentError::BadField(e.to_string()))?;
+            serde_json::from_str(text).map_err(|e| DocumentError::BadField(e.to_string()))?;
         if doc.orthogonality.is_none() && doc.tilt.is_none() {
             return Err(DocumentError::Empty);
         }

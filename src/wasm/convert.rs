@@ -94,6 +94,11 @@ pub(super) fn to_js<T: Serialize>(value: &T) -> Result<Object, JsValue> {
 
 /// A JS value as JSON, typed arrays (a fit result's chart series) left out.
 pub(super) fn json_of(value: &JsValue) -> Result<Value, String> {
+    serde_json::from_str(&json_text_of(value)?).map_err(|e| e.to_string())
+}
+
+/// A JS value as JSON text, typed arrays left out.
+fn json_text_of(value: &JsValue) -> Result<String, String> {
     let drop_series =
         Closure::<dyn Fn(JsValue, JsValue) -> JsValue>::new(|_key: JsValue, value: JsValue| {
             if js_sys::ArrayBuffer::is_view(&value) {
@@ -104,11 +109,11 @@ pub(super) fn json_of(value: &JsValue) -> Result<Value, String> {
         });
     let text = js_sys::JSON::stringify_with_replacer(value, drop_series.as_ref().unchecked_ref())
         .map_err(|_| "cannot be read as JSON".to_string())?;
-    serde_json::from_str(&String::from(text)).map_err(|e| e.to_string())
+    Ok(String::from(text))
 }
 
 /// serde_json's message without its " at line 1 column 7" (JS gave an object, not text).
-fn without_position(e: &serde_json::Error) -> String {
+pub(super) fn without_position(e: &serde_json::Error) -> String {
     let m = e.to_string();
     match m.find(" at line ") {
         Some(i) => m[..i].to_string(),
@@ -117,8 +122,9 @@ fn without_position(e: &serde_json::Error) -> String {
 }
 
 /// A JS options object as a core option struct (camelCase keys, defaults, unknown keys
-/// refused). Read through JSON, which refuses an unknown key (serde-wasm-bindgen reads only
-/// the keys it knows and would let a misspelt one pass silently).
+/// refused). Read through JSON text, which refuses an unknown key (serde-wasm-bindgen reads only
+/// the keys it knows and would let a misspelt one pass silently); from the text itself, not a
+/// `Value`, as documents are, so that each option type's Deserialize is compiled once.
 pub(super) fn options<T: for<'de> Deserialize<'de> + Default>(
     value: JsValue,
     what: &str,
@@ -126,8 +132,8 @@ pub(super) fn options<T: for<'de> Deserialize<'de> + Default>(
     if value.is_undefined() || value.is_null() {
         return Ok(T::default());
     }
-    let json = json_of(&value).map_err(|e| option_error(what, e))?;
-    serde_json::from_value(json).map_err(|e| option_error(what, without_position(&e)))
+    let text = json_text_of(&value).map_err(|e| option_error(what, e))?;
+    serde_json::from_str(&text).map_err(|e| option_error(what, without_position(&e)))
 }
 
 /// The shell's own keys of an options object, and a copy of it without them.

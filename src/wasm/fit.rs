@@ -11,7 +11,7 @@ use wasm_bindgen::prelude::*;
 use super::charts::{set_charts, set_series};
 use super::convert::{
     f64_array, fit_error, js_error, json_of, option_error, options, rename_keys, samples, set,
-    shell_keys, snake, step_error, to_js,
+    shell_keys, snake, step_error, to_js, without_position,
 };
 use super::step::{step_from_columns, StepData};
 use super::store;
@@ -194,8 +194,9 @@ pub fn calibrate(
     } else {
         let json = json_of(&prior_js).map_err(|e| option_error("priorOrthogonality", e))?;
         Some(
-            serde_json::from_value(rename_keys(json, &snake))
-                .map_err(|e| option_error("priorOrthogonality", e))?,
+            // (read from text, as documents and options are: one Deserialize of each type)
+            serde_json::from_str(&rename_keys(json, &snake).to_string())
+                .map_err(|e| option_error("priorOrthogonality", without_position(&e)))?,
         )
     };
     let reference_js =
