@@ -157,7 +157,8 @@ export class SerialCapture {
     this.acked = { seq: 0, unfinished: '' };
     this.tab = `${Date.now()}-${Math.floor(Math.random() * 1e9)}`; // names this page's chunks in the store
     this.recovering = null; // a promise while a new worker gets the capture back
-    this.stalls = 0;        // the worker's stops since a sample was last stored
+    this.stalls = 0;        // the worker's stops in a row during a capture with no sample stored in between
+    this.readBackFailed = false; // the last new worker could not read the capture back
     this.unread = [];       // { seq, bytes, arrivalMs }: chunks set aside (RECOVERIES_WITHOUT_PROGRESS), not read
     this.session = { bytes: 0, samples: 0, rejected: 0 };
     this.config = {};       // what configure() said, for a new worker
@@ -224,7 +225,10 @@ export class SerialCapture {
    */
   async #recover(reason) {
     let text;
-    this.stalls++;
+    // a stop in a row counts when the capture was going on (a port open, chunks not stored yet)
+    // or when the last new worker could not read the capture back: a fit's stop does not
+    const involved = this.connected || this.kept.length > 0 || this.readBackFailed;
+    this.stalls = involved ? this.stalls + 1 : 0;
     if (this.stalls > RECOVERIES_WITHOUT_PROGRESS) {
       // it stops again with nothing to set aside, or reading the stored capture back: not again
       this.#setAside();
@@ -236,6 +240,7 @@ export class SerialCapture {
     try {
       this.engine.captureSend('capture-config', this.config);
       const got = await this.restore();
+      this.readBackFailed = false;
       // what the store holds of this tab's chunks (written with the samples, in one transaction):
       // the chunks after it are given again, after the line the last stored one left unfinished
       const mark = got.chunk && got.chunk.tab === this.tab ? got.chunk : { seq: 0, unfinished: '' };
@@ -266,6 +271,7 @@ export class SerialCapture {
           : `The background worker stopped (${reason}) and a new one was started. The serial capture was read back from this browser's storage and the ${chunks} chunks (${bytes} bytes) received since its last stored batch were read again: no sample was lost (${this.count} samples so far). Samples loaded into step 1 or step 2 were in the stopped worker: load them again (or use the capture again).`;
       }
     } catch (e) {
+      this.readBackFailed = true;
       text = `The background worker stopped (${reason}) and the serial capture could not be read back: ${e && e.message}. Samples received since the last stored batch may be missing; connect again to continue the stored capture.`;
     } finally {
       this.recovering = null;
