@@ -52,12 +52,13 @@ function updateButtons() {
   $('apply-download-iaga').disabled = !(applied && applied.iaga);
   $('print-certificate').disabled = !doc;
   updateTasks();
-  const n = page.capture ? page.capture.count : 0;
+  // (a capture that waits for a reload, sources.js needsReload, is not in the worker)
+  const n = page.capture && !page.capture.needsReload ? page.capture.count : 0;
   $('serial-use-ortho').disabled = n === 0;
   $('serial-use-tilt').disabled = n === 0;
   $('serial-download').disabled = n === 0;
   $('serial-unread').hidden = !(page.capture && page.capture.unread.length);
-  $('serial-discard').disabled = !(page.capture && (page.capture.meta || page.capture.connected));
+  $('serial-discard').disabled = !(page.capture && !page.capture.needsReload && (page.capture.meta || page.capture.connected));
 }
 
 /** The task list in the header: each step's state in a word or two. */

@@ -92,7 +92,6 @@ export async function openDb() {
   return db;
 }
 
-/** The serial capture's store: a meta record per capture, its samples in batches. */
 /** The rejected lines a loaded file's reply carries (rejectedCount says how many there are in all). */
 export const REPLY_REJECTED_LINES = 200;
 
@@ -106,6 +105,7 @@ export function loadedReply(t, putSource) {
   return { ...putSource(store), ...table, rejectedCount: table.rejectedLines.length, rejectedLines: table.rejectedLines.slice(0, REPLY_REJECTED_LINES) };
 }
 
+/** The serial capture's store: a meta record per capture, its samples in batches. */
 export class CaptureStore {
   static async open() {
     const db = await openDb();
@@ -315,6 +315,8 @@ export class CaptureCore {
 
   /** The connection ended: the last line read or dropped (given back as `unfinished`), everything stored. */
   async #end(keep, stopping) {
+    // (no capture here: a worker that was not given one back; nothing to end)
+    if (!this.meta || !this.samples) return { unfinished: null };
     const end = this.samples.endOfStream(keep);
     this.#took(end);
     const rest = end.unfinished;

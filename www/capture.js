@@ -210,7 +210,7 @@ export function renderSerialUi() {
   ul.textContent = '';
   for (const r of rej.slice(-50)) ul.append(el('li', { text: `line ${r.line}: ${r.reason}` }));
   const on = capture.connected;
-  $('serial-connect').disabled = on || !serialSupported();
+  $('serial-connect').disabled = on || !serialSupported() || capture.needsReload;
   $('serial-connect').textContent = capture.meta && capture.count ? 'Connect and continue…' : 'Connect a sensor…';
   $('serial-pause').disabled = !on;
   $('serial-pause').textContent = capture.paused ? 'Resume' : 'Pause';

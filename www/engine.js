@@ -131,7 +131,8 @@ export class Engine {
         else if (ev.data && ev.data.type === 'init-failed') { clearTimeout(timer); resolve(false); }
       };
       worker.onerror = (ev) => { ev.preventDefault(); clearTimeout(timer); resolve(false); };
-      postInit(worker, wasmModule, { firstSource, warmUp: true });
+      // (a worker started after one stopped has work waiting: no warm-up before it)
+      postInit(worker, wasmModule, { firstSource, warmUp: this.restarts === 0 });
     });
     if (!ok) { worker.terminate(); return this.mode; }
     this.channel = new Channel(worker);
@@ -185,6 +186,9 @@ export class Engine {
     const old = this.worker;
     this.worker = null;
     this.restarts++;
+    // (its late messages, if any, settle nothing: the new worker's calls are numbered from 1 again)
+    old.onmessage = null;
+    old.onerror = null;
     try { old.terminate(); } catch { /* gone */ }
     this.channel.failAll(new Error(`the background worker stopped (${reason}); a new one was started`));
     this.channel = null;

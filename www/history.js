@@ -40,11 +40,24 @@ export function calibrationKey(entry) {
   const measured = d.session ? [d.session.measuredStartUtc ?? null, d.session.measuredEndUtc ?? null] : [null, null];
   if (inputs.length < steps.length && measured[0] == null) return null;
   const step = (s) => (s ? { samples: s.samples, rejected: (s.rejectedLines || []).length, referenceSeries: s.referenceSeries || null } : null);
-  return JSON.stringify({
+  return sortedJson({
     inputs: inputs.map((i) => [i.bytes, i.sha256]), orthogonality: step(d.orthogonality), tilt: step(d.tilt), measured,
     validity: d.validity || null, options: p.options, reference: d.reference || null, software: [p.software, p.version],
     sensor: entry.sensor || '', site: entry.site || '', targets: entry.targets || null,
   });
+}
+
+/**
+ * JSON text with every object's keys sorted: the key does not depend on the order the engine
+ * gave the keys in (it changed once, when its documents came to keep their fields' order).
+ */
+function sortedJson(v) {
+  const sorted = (x) => {
+    if (Array.isArray(x)) return x.map(sorted);
+    if (x && typeof x === 'object') return Object.fromEntries(Object.keys(x).sort().map((k) => [k, sorted(x[k])]));
+    return x;
+  };
+  return JSON.stringify(sorted(v));
 }
 
 /** Readiness targets as kept with an entry: each a finite number, or null when they are not. */

@@ -158,6 +158,7 @@ export class SerialCapture {
     this.tab = `${Date.now()}-${Math.floor(Math.random() * 1e9)}`; // names this page's chunks in the store
     this.recovering = null; // a promise while a new worker gets the capture back
     this.stalls = 0;        // the worker's stops in a row during a capture with no sample stored in between
+    this.needsReload = false; // the worker stopped too often to be given the capture back: this page waits for a reload
     this.readBackFailed = false; // the last new worker could not read the capture back
     this.unread = [];       // { seq, bytes, arrivalMs }: chunks set aside (RECOVERIES_WITHOUT_PROGRESS), not read
     this.session = { bytes: 0, samples: 0, rejected: 0 };
@@ -230,16 +231,22 @@ export class SerialCapture {
     const involved = this.connected || this.kept.length > 0 || this.readBackFailed;
     this.stalls = involved ? this.stalls + 1 : 0;
     if (this.stalls > RECOVERIES_WITHOUT_PROGRESS) {
-      // it stops again with nothing to set aside, or reading the stored capture back: not again
+      // it stops again with nothing to set aside, or reading the stored capture back: not again.
+      // The new worker holds no capture, so this page's view of it waits for a reload.
+      const wasConnected = this.connected;
+      this.engine.captureSend('capture-config', this.config);
+      this.needsReload = true;
       this.#setAside();
       this.recovering = null;
-      this.onRecovered(`The background worker stopped ${this.stalls} times in a row (the last time: ${reason}) with nothing stored in between, so the serial capture was not read back into it again and the port was closed. The capture stays in this browser's storage as it was stored: reload the page to read it back.${this.unread.length ? ` The ${this.unreadBytes} bytes not stored are kept in this page: "Save the bytes set aside" saves them as a file.` : ''}`);
+      this.onRecovered(`The background worker stopped ${this.stalls} times in a row (the last time: ${reason}) with nothing stored in between, so the serial capture was not read back into it again${wasConnected ? ' and the port was closed' : ''}. The capture stays in this browser's storage as it was stored: reload the page to read it back.${this.unread.length ? ` The ${this.unreadBytes} bytes not stored are kept in this page until then: "Save the bytes set aside" saves them as a file.` : ''}`);
       this.onUpdate();
       return;
     }
+    const restarts = this.engine.restarts;
     try {
       this.engine.captureSend('capture-config', this.config);
-      const got = await this.restore();
+      let got;
+      try { got = await this.restore(); } catch (e) { this.readBackFailed = true; throw e; }
       this.readBackFailed = false;
       // what the store holds of this tab's chunks (written with the samples, in one transaction):
       // the chunks after it are given again, after the line the last stored one left unfinished
@@ -271,7 +278,8 @@ export class SerialCapture {
           : `The background worker stopped (${reason}) and a new one was started. The serial capture was read back from this browser's storage and the ${chunks} chunks (${bytes} bytes) received since its last stored batch were read again: no sample was lost (${this.count} samples so far). Samples loaded into step 1 or step 2 were in the stopped worker: load them again (or use the capture again).`;
       }
     } catch (e) {
-      this.readBackFailed = true;
+      // (stopped again meanwhile: the recovery after that stop says what happened)
+      if (this.engine.restarts !== restarts) return;
       text = `The background worker stopped (${reason}) and the serial capture could not be read back: ${e && e.message}. Samples received since the last stored batch may be missing; connect again to continue the stored capture.`;
     } finally {
       this.recovering = null;
@@ -282,6 +290,7 @@ export class SerialCapture {
 
   /** The chunks not stored go to `unread` (not to the worker), and so does every chunk until the port is closed. */
   #setAside() {
+    // (after earlier set-asides `unread` holds theirs too; this one's chunks follow them)
     for (const c of this.kept) this.unread.push({ seq: c.seq, bytes: c.bytes, arrivalMs: c.arrivalMs });
     this.kept = [];
     this.settingAside = true;
@@ -304,6 +313,7 @@ export class SerialCapture {
   async connect(settings) {
     if (!serialSupported()) throw new Error('this browser has no Web Serial (navigator.serial); use Chrome or Edge on a desktop, or load a file instead');
     if (this.port) throw new Error('already connected');
+    if (this.needsReload) throw new Error('the background worker stopped too often to be given the capture back: reload the page to read the stored capture back, then connect');
     const port = await navigator.serial.requestPort();
     await port.open({
       baudRate: settings.baudRate, dataBits: settings.dataBits, parity: settings.parity,
@@ -368,7 +378,7 @@ export class SerialCapture {
     let cut = '';
     let end = null;
     let failed = null;
-    for (let tries = 0; !end && !failed; tries++) {
+    for (let tries = 0; !end && !failed && !this.needsReload; tries++) {
       // (a worker that stops now is replaced, given the capture back, and asked again)
       await this.engine.settled();
       if (this.recovering) await this.recovering;
@@ -385,8 +395,10 @@ export class SerialCapture {
     this.port = null;
     const none = this.session && this.session.samples === 0 && this.session.rejected > 0
       ? ` No valid line arrived (${this.session.rejected} rejected): check the baud rate.` : '';
-    this.onStatus('disconnected', this.settingAside
-      ? `the port was closed: ${this.unreadBytes} bytes that stopped the background worker were set aside${cut}; ${this.count} samples kept${lost}`
+    this.onStatus('disconnected', this.needsReload
+      ? `the port was closed; ${this.unreadBytes} bytes not stored were set aside. Reload the page to read the stored capture back`
+      : this.settingAside
+      ? `the port was closed: ${this.unreadBytes} bytes were set aside (the chunks that stopped the background worker and those after them)${cut}; ${this.count} samples kept${lost}`
       : this.stopping
       ? `stopped${cut}; ${this.count} samples kept${lost}`
       : `${reason}${cut}; ${this.count} samples kept${lost} — connect again to continue this capture.${none}`);

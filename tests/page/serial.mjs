@@ -17,13 +17,15 @@ const FREEZE_MS = 250;
  * next), {error: name, message} (the stream errors, readable becomes null), {hang: true} (stays
  * open, silent). After the last step the stream closes. `steps` may be { steps, noWorker: true }:
  * the page then has no Worker (its inline engine); or { steps, poison: 'TEXT' }: a chunk whose bytes
- * hold TEXT stops the fit worker it is posted to (terminated, as a worker that traps on it). window.__workers: every fit Worker the page made (not the hash worker);
+ * hold TEXT stops the fit worker it is posted to (terminated, as a worker that traps on it); and
+ * any op in window.__poisonOps (a Set, empty at first) stops the worker it is posted to. window.__workers: every fit Worker the page made (not the hash worker);
  * window.__posts: the page's messages to them by op (or fn, or type); window.__updates: the
  * capture's updates the page got ({ at, bytes }: when, and their size in bytes).
  */
 function scriptedSerial(arg) {
   const steps = Array.isArray(arg) ? arg : arg.steps;
   window.__workers = [];
+  window.__poisonOps = new Set();
   window.__posts = {};
   window.__updates = [];
   const size = (v) => {
@@ -44,6 +46,11 @@ function scriptedSerial(arg) {
         this.addEventListener('message', (ev) => { if (ev.data && ev.data.type === 'capture') window.__updates.push({ at: performance.now(), bytes: size(ev.data) }); });
       }
       postMessage(m, t) {
+        if (m && window.__poisonOps.has(m.op)) {
+          window.__poisoned = (window.__poisoned || 0) + 1;
+          this.terminate();
+          return undefined;
+        }
         if (!Array.isArray(arg) && arg.poison && m && m.op === 'capture-bytes' && new TextDecoder().decode(m.bytes).includes(arg.poison)) {
           window.__poisoned = (window.__poisoned || 0) + 1;
           this.terminate();
@@ -377,7 +384,7 @@ export default async function serial({ test, open, server, T, text, shot, waitRe
     assert.match(said, /^The background worker stopped 3 times in a row \(the last time: it did not answer for 2 s\) while it read the same (chunk|\d+ chunks) \(\d+ bytes\) of the serial capture, and nothing was stored in between\. So those bytes were set aside, not read again, and the port was closed\. The 50 samples stored before them are kept;/);
     assert.equal(await s.page.evaluate(() => window.__poisoned), 3, 'the chunk was given to a worker after the third stop');
     assert.equal(await s.page.evaluate(() => window.__workers.length), 4);
-    assert.match(await text(s.page, 'serial-status'), /^the port was closed: \d+ bytes that stopped the background worker were set aside; 50 samples kept/);
+    assert.match(await text(s.page, 'serial-status'), /^the port was closed: \d+ bytes were set aside \(the chunks that stopped the background worker and those after them\); 50 samples kept/);
     assert.equal(await count(s.page), 50);
     // the bytes set aside, as they came: the bad line and what came after it before the port closed
     const saved = await downloadText(s.page, 'serial-unread');
@@ -386,6 +393,34 @@ export default async function serial({ test, open, server, T, text, shot, waitRe
     // the fourth worker works: the capture fits as step 1's source
     assert.equal(await s.page.locator('[data-testid="serial-unread"]').isVisible(), true);
     await survivesReload(s.page, 50);
+    await s.close();
+  });
+
+  await test('serial: a stored capture whose read-back stops every new worker — not read back again after 4 stops in a row, the page waits for a reload, which reads it', async () => {
+    const s = await open(server.url, { init: scriptedSerial, initArg: [{ text: good(40) }] });
+    await s.page.click('[data-testid="serial-connect"]');
+    await waitState(s.page, 'disconnected');
+    await waitCount(s.page, 40);
+    // from now on each new worker stops when asked to read the capture back
+    await s.page.evaluate(async () => {
+      const { engine } = (await import('./state.js')).page;
+      engine.silentMs = 1500;
+      engine.busySilentMs = 1500;
+      window.__poisonOps.add('capture-restore');
+      window.__workers[window.__workers.length - 1].terminate();
+    });
+    // (an idle worker's stop is found at the next call: the capture used for step 1)
+    await s.page.click('[data-testid="serial-use-ortho"]');
+    await s.page.waitForFunction(() => /not read back into it again/.test(document.querySelector('[data-testid="error"]').textContent), null, { timeout: 90000 });
+    const said = await text(s.page, 'error');
+    console.log(`     ${said.slice(0, 150)}…`);
+    assert.match(said, /^The background worker stopped 4 times in a row \(the last time: it did not answer for 2 s\) with nothing stored in between, so the serial capture was not read back into it again\. The capture stays in this browser's storage as it was stored: reload the page to read it back\.$/);
+    assert.equal(await s.page.evaluate(() => window.__poisoned), 4);
+    // nothing acts on a capture the new worker does not hold
+    for (const id of ['serial-connect', 'serial-use-ortho', 'serial-download', 'serial-discard']) {
+      assert.equal(await s.page.locator(`[data-testid="${id}"]`).isDisabled(), true, `${id} is enabled`);
+    }
+    await survivesReload(s.page, 40);
     await s.close();
   });
 
