@@ -316,7 +316,7 @@ export class CaptureCore {
   /** The connection ended: the last line read or dropped (given back as `unfinished`), everything stored. */
   async #end(keep, stopping) {
     // (no capture here: a worker that was not given one back; nothing to end)
-    if (!this.meta || !this.samples) return { unfinished: null };
+    if (!this.meta) return { unfinished: null };
     const end = this.samples.endOfStream(keep);
     this.#took(end);
     const rest = end.unfinished;

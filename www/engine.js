@@ -88,8 +88,7 @@ const NO_CALLS = new Map();
 export class Engine {
   constructor(api) {
     this.api = api;          // the page's initialised wasm module (inline fallback)
-    this.worker = null;
-    this.channel = null;    // the worker's calls (Channel)
+    this.channel = null;    // the fit worker and its calls (Channel); `worker` is its worker
     this.hasher = null;     // a second worker for the files' SHA-256 (#startHasher)
     this.mode = 'inline';
     this.local = new Map();  // inline mode: the sources
@@ -135,13 +134,12 @@ export class Engine {
       postInit(worker, wasmModule, { firstSource, warmUp: this.restarts === 0 });
     });
     if (!ok) { worker.terminate(); return this.mode; }
-    this.channel = new Channel(worker);
     worker.onmessage = (ev) => this.#settle(ev.data);
     worker.onerror = (ev) => {
       ev.preventDefault();
       this.#died(`an error it did not catch: ${ev.message || 'unknown'}`);
     };
-    this.worker = worker;
+    this.channel = new Channel(worker);
     this.mode = 'worker';
     // The hash worker serves only files of HASH_APART_MIN_BYTES or more: it starts once the page
     // is idle, not in the task of this worker's 'ready', which the page's own set-up follows (a
@@ -184,14 +182,14 @@ export class Engine {
   #died(reason) {
     if (this.restarting || !this.worker) return;
     const old = this.worker;
-    this.worker = null;
+    const calls = this.channel;
+    this.channel = null;
     this.restarts++;
     // (its late messages, if any, settle nothing: the new worker's calls are numbered from 1 again)
     old.onmessage = null;
     old.onerror = null;
     try { old.terminate(); } catch { /* gone */ }
-    this.channel.failAll(new Error(`the background worker stopped (${reason}); a new one was started`));
-    this.channel = null;
+    calls.failAll(new Error(`the background worker stopped (${reason}); a new one was started`));
     this.ping = null;
     this.#rewatch();
     this.restarting = (async () => {
@@ -246,6 +244,9 @@ export class Engine {
     for (const p of this.pending.values()) if (p.op && !LIGHT_OPS.has(p.op)) return true;
     return false;
   }
+
+  /** The fit worker (null in the inline engine, and while a stopped one is replaced). */
+  get worker() { return this.channel ? this.channel.worker : null; }
 
   /** The worker's pending calls (none without a worker). */
   get pending() { return this.channel ? this.channel.pending : NO_CALLS; }

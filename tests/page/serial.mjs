@@ -46,12 +46,8 @@ function scriptedSerial(arg) {
         this.addEventListener('message', (ev) => { if (ev.data && ev.data.type === 'capture') window.__updates.push({ at: performance.now(), bytes: size(ev.data) }); });
       }
       postMessage(m, t) {
-        if (m && window.__poisonOps.has(m.op)) {
-          window.__poisoned = (window.__poisoned || 0) + 1;
-          this.terminate();
-          return undefined;
-        }
-        if (!Array.isArray(arg) && arg.poison && m && m.op === 'capture-bytes' && new TextDecoder().decode(m.bytes).includes(arg.poison)) {
+        const poisonBytes = !Array.isArray(arg) && arg.poison && m && m.op === 'capture-bytes' && new TextDecoder().decode(m.bytes).includes(arg.poison);
+        if (poisonBytes || (m && window.__poisonOps.has(m.op))) {
           window.__poisoned = (window.__poisoned || 0) + 1;
           this.terminate();
           return undefined;
